@@ -1,0 +1,8 @@
+//! railvib: time-domain prediction of ground-borne vibration caused by trains running over
+//! local rail and wheel defects, after Kouroussis et al. (2015).
+//!
+//! Data flow (one direction): scenario -> vehicle/track stage (`track`) -> sleeper loads ->
+//! soil stage (`soil` model, `solver` backends) -> receiver velocities and fields ->
+//! indicators (`metrics`) -> report (`report`).
+
+pub mod soil;
