@@ -60,3 +60,6 @@ pub struct Mesh {
     pub regions: Vec<String>,
     pub boundary: Vec<BoundaryFace>,
 }
+
+pub mod check;
+pub mod gmsh;

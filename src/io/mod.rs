@@ -1,0 +1,3 @@
+//! File formats for fields and meshes read by other programs (ParaView).
+
+pub mod vtu;
