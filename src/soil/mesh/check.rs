@@ -169,18 +169,23 @@ pub struct ElementShape {
     pub scaled_jacobian: f64,
     /// Longest edge (m).
     pub longest_edge: f64,
+    /// Volume (m^3), by the 2x2x2 Gauss rule (exact for a trilinear hex8).
+    pub volume: f64,
 }
 
 /// Shape measures of element `e` of `mesh`.
 pub fn element_shape(mesh: &Mesh, e: usize) -> ElementShape {
     let x = mesh.elements[e].map(|n| mesh.nodes[n as usize]);
     let (mut min_det, mut max_det, mut scaled) = (f64::INFINITY, -f64::INFINITY, f64::INFINITY);
+    let mut volume = 0.0;
     for (i, p) in sample_points().into_iter().enumerate() {
         let j = jacobian(&x, p);
         let d = det(&j);
         min_det = min_det.min(d);
         max_det = max_det.max(d);
-        if i >= 8 {
+        if i < 8 {
+            volume += d;
+        } else {
             let norm: f64 = (0..3)
                 .map(|c| (0..3).map(|r| j[r][c] * j[r][c]).sum::<f64>().sqrt())
                 .product();
@@ -197,6 +202,7 @@ pub fn element_shape(mesh: &Mesh, e: usize) -> ElementShape {
         jacobian_ratio: if min_det > 0.0 { max_det / min_det } else { f64::INFINITY },
         scaled_jacobian: scaled,
         longest_edge,
+        volume,
     }
 }
 
@@ -217,8 +223,8 @@ pub fn check_mesh(mesh: &Mesh, spec: &CheckSpec) -> MeshReport {
     let centroid = |e: usize| {
         let mut c = [0.0; 3];
         for n in mesh.elements[e] {
-            for k in 0..3 {
-                c[k] += mesh.nodes[n as usize][k] / 8.0;
+            for (ck, xk) in c.iter_mut().zip(mesh.nodes[n as usize]) {
+                *ck += xk / 8.0;
             }
         }
         format!("({:.3}, {:.3}, {:.3})", c[0], c[1], c[2])

@@ -368,7 +368,10 @@ impl<'a> Scanner<'a> {
         while self.pos < self.data.len() && self.data[self.pos] != b'\n' {
             self.pos += 1;
         }
-        Some(std::str::from_utf8(&self.data[start..self.pos]).map_or("?", str::trim))
+        let line = std::str::from_utf8(&self.data[start..self.pos]).map_or("?", str::trim);
+        // Past the newline: binary data may start with a byte that looks like white space.
+        self.pos += 1;
+        Some(line)
     }
 
     fn token(&mut self) -> Result<&'a str, MshError> {
@@ -484,6 +487,7 @@ pub fn parse_msh(data: &[u8]) -> Result<MshMesh, MshError> {
     let mut hexes: Vec<(u64, i32, [u64; 8])> = Vec::new();
     let mut quads: Vec<(u64, i32, [u64; 4])> = Vec::new();
     let mut seen_format = false;
+    let (mut non_hex, mut non_quad) = (None, None);
 
     while let Some(header) = sc.line() {
         let Some(section) = header.strip_prefix('$') else {
@@ -605,12 +609,12 @@ pub fn parse_msh(data: &[u8]) -> Result<MshMesh, MshError> {
                             (3, GMSH_HEX8) => hexes.push((tag, entity, connectivity[..8].try_into().expect("8"))),
                             (3, _) => {
                                 let group = group_label(&names, &entities, 3, entity);
-                                return Err(MshError::NonHexElement { tag, kind, group });
+                                non_hex.get_or_insert(MshError::NonHexElement { tag, kind, group });
                             }
                             (2, GMSH_QUAD4) => quads.push((tag, entity, connectivity[..4].try_into().expect("4"))),
                             (2, _) if !entities.get(&(2, entity)).is_none_or(Vec::is_empty) => {
                                 let group = group_label(&names, &entities, 2, entity);
-                                return Err(MshError::NonQuadFace { tag, kind, group });
+                                non_quad.get_or_insert(MshError::NonQuadFace { tag, kind, group });
                             }
                             _ => {}
                         }
@@ -627,6 +631,10 @@ pub fn parse_msh(data: &[u8]) -> Result<MshMesh, MshError> {
     }
     if !seen_format {
         return Err(sc.error("not an MSH file: no $MeshFormat"));
+    }
+    // A volume of tetrahedra also has triangles on its surfaces: name the volume's first.
+    if let Some(error) = non_hex.or(non_quad) {
+        return Err(error);
     }
     assemble(names, &entities, node_tags, nodes, hexes, quads)
 }
