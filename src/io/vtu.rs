@@ -89,9 +89,24 @@ pub struct Grid<'a> {
 impl<'a> Grid<'a> {
     /// The hexahedra of `mesh`, no arrays.
     pub fn hexes(mesh: &'a Mesh) -> Self {
+        Self::hexes_of(&mesh.nodes, &mesh.elements)
+    }
+
+    /// Hexahedra `cells` over `points`, no arrays.
+    pub fn hexes_of(points: &'a [[f64; 3]], cells: &'a [[u32; 8]]) -> Self {
         Self {
-            points: &mesh.nodes,
-            cells: Cells::Hex8(&mesh.elements),
+            points,
+            cells: Cells::Hex8(cells),
+            point_data: Vec::new(),
+            cell_data: Vec::new(),
+        }
+    }
+
+    /// Quadrangles `cells` over `points` (surface fields), no arrays.
+    pub fn quads_of(points: &'a [[f64; 3]], cells: &'a [[u32; 4]]) -> Self {
+        Self {
+            points,
+            cells: Cells::Quad4(cells),
             point_data: Vec::new(),
             cell_data: Vec::new(),
         }
@@ -399,14 +414,139 @@ pub fn save_boundary(mesh: &Mesh, encoding: Encoding, path: &Path) -> Result<(),
             }
         })
         .collect();
-    let grid = Grid {
-        points: &mesh.nodes,
-        cells: Cells::Quad4(&quads),
-        point_data: Vec::new(),
-        cell_data: vec![DataArray {
-            name: "kind",
-            values: Values::Int(&kinds),
-        }],
-    };
-    save_vtu(&grid, encoding, path)
+    save_vtu(&Grid::quads_of(&mesh.nodes, &quads).cell("kind", Values::Int(&kinds)), encoding, path)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Inverse of [`base64`], for the tests.
+    fn decode(text: &str) -> Vec<u8> {
+        let value = |c: u8| match c {
+            b'A'..=b'Z' => c - b'A',
+            b'a'..=b'z' => c - b'a' + 26,
+            b'0'..=b'9' => c - b'0' + 52,
+            b'+' => 62,
+            _ => 63,
+        };
+        let mut out = Vec::new();
+        for chunk in text.as_bytes().chunks(4) {
+            let pad = chunk.iter().filter(|&&c| c == b'=').count();
+            let n = chunk.iter().fold(0u32, |n, &c| (n << 6) | if c == b'=' { 0 } else { u32::from(value(c)) });
+            out.extend_from_slice(&n.to_be_bytes()[1..4 - pad]);
+        }
+        out
+    }
+
+    fn unit_cube() -> (Vec<[f64; 3]>, Vec<[u32; 8]>) {
+        let points = crate::soil::mesh::HEX8_REFERENCE.map(|r| r.map(|c| 0.5 * (c + 1.0))).to_vec();
+        (points, vec![[0, 1, 2, 3, 4, 5, 6, 7]])
+    }
+
+    /// The text between `<DataArray ... Name="name" ...>` and `</DataArray>`.
+    fn array_text<'a>(xml: &'a str, name: &str) -> &'a str {
+        let start = xml.find(&format!("Name=\"{name}\"")).expect("array");
+        let body = &xml[start..];
+        let open = body.find('>').unwrap() + 1;
+        body[open..body.find("</DataArray>").unwrap()].trim()
+    }
+
+    #[test]
+    fn base64_matches_rfc_4648_vectors() {
+        let cases = [("", ""), ("f", "Zg=="), ("fo", "Zm8="), ("foo", "Zm9v"), ("foob", "Zm9vYg=="), ("foobar", "Zm9vYmFy")];
+        for (plain, encoded) in cases {
+            assert_eq!(base64(plain.as_bytes()), encoded);
+            assert_eq!(decode(encoded), plain.as_bytes());
+        }
+    }
+
+    #[test]
+    fn ascii_hexahedron_with_point_and_cell_arrays() {
+        let (points, cells) = unit_cube();
+        let temperature: Vec<f64> = (0..8).map(|i| i as f64 * 0.5).collect();
+        let velocity: Vec<[f32; 3]> = (0..8).map(|i| [i as f32, 0.0, -1.5]).collect();
+        let grid = Grid {
+            points: &points,
+            cells: Cells::Hex8(&cells),
+            point_data: Vec::new(),
+            cell_data: Vec::new(),
+        }
+        .point("vz", Values::Scalar(&temperature))
+        .point("velocity", Values::VectorF32(&velocity))
+        .cell("region", Values::Int(&[3]));
+        let mut out = Vec::new();
+        write_vtu(&grid, Encoding::Ascii, &mut out).unwrap();
+        let xml = String::from_utf8(out).unwrap();
+        assert!(xml.contains("<Piece NumberOfPoints=\"8\" NumberOfCells=\"1\">"));
+        assert_eq!(array_text(&xml, "connectivity"), "0 1 2 3\n4 5 6 7");
+        assert_eq!(array_text(&xml, "offsets"), "8");
+        assert_eq!(array_text(&xml, "types"), "12");
+        assert_eq!(array_text(&xml, "region"), "3");
+        assert_eq!(array_text(&xml, "vz"), "0 0.5 1 1.5\n2 2.5 3 3.5");
+        assert!(xml.contains("<DataArray type=\"Float32\" Name=\"velocity\" NumberOfComponents=\"3\" format=\"ascii\">"));
+        let coordinates: Vec<f64> = array_text(&xml, "Points").split_whitespace().map(|v| v.parse().unwrap()).collect();
+        assert_eq!(coordinates, points.concat());
+        // Balanced tags: every opened element is closed.
+        for tag in ["VTKFile", "UnstructuredGrid", "Piece", "PointData", "CellData", "Points", "Cells"] {
+            assert_eq!(xml.matches(&format!("<{tag}")).count(), xml.matches(&format!("</{tag}>")).count(), "{tag}");
+        }
+    }
+
+    #[test]
+    fn base64_arrays_hold_the_exact_bytes_behind_a_length_header() {
+        let points = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.1], [0.0, 1.0, 0.0]];
+        let quads = [[0, 1, 2, 3]];
+        let vz = [1.0e-7, -2.5e-3, 3.0, f64::MIN_POSITIVE];
+        let grid = Grid {
+            points: &points,
+            cells: Cells::Quad4(&quads),
+            point_data: vec![DataArray { name: "vz", values: Values::Scalar(&vz) }],
+            cell_data: Vec::new(),
+        };
+        let mut out = Vec::new();
+        write_vtu(&grid, Encoding::Base64, &mut out).unwrap();
+        let xml = String::from_utf8(out).unwrap();
+        let bytes = decode(array_text(&xml, "vz"));
+        assert_eq!(u64::from_le_bytes(bytes[..8].try_into().unwrap()), 32);
+        let values: Vec<f64> = bytes[8..].chunks(8).map(|c| f64::from_le_bytes(c.try_into().unwrap())).collect();
+        assert_eq!(values, vz);
+        let types = decode(array_text(&xml, "types"));
+        assert_eq!(types, [1, 0, 0, 0, 0, 0, 0, 0, VTK_QUAD]);
+        let offsets = decode(array_text(&xml, "offsets"));
+        assert_eq!(i64::from_le_bytes(offsets[8..16].try_into().unwrap()), 4);
+    }
+
+    #[test]
+    fn bad_arrays_are_refused_by_name() {
+        let (points, cells) = unit_cube();
+        let short = [1.0; 7];
+        let grid = Grid::hexes_of(&points, &cells).point("vx", Values::Scalar(&short));
+        let err = write_vtu(&grid, Encoding::Ascii, &mut Vec::new()).unwrap_err();
+        assert_eq!(err.to_string(), "point array 'vx' has 7 values, the grid has 8 points");
+        let nan = [0.0, f64::NAN];
+        let grid = Grid::hexes_of(&points, &cells).cell("ppv", Values::Scalar(&nan[..1])).cell("bad", Values::Scalar(&nan[1..]));
+        let err = write_vtu(&grid, Encoding::Base64, &mut Vec::new()).unwrap_err();
+        assert!(err.to_string().starts_with("cell array 'bad' holds a non-finite value at index 0"), "{err}");
+        let far = [[0, 1, 2, 3, 4, 5, 6, 8]];
+        let err = write_vtu(&Grid::hexes_of(&points, &far), Encoding::Ascii, &mut Vec::new()).unwrap_err();
+        assert_eq!(err.to_string(), "cell 0 refers to point 8, beyond the 8 points");
+    }
+
+    #[test]
+    fn series_writes_steps_and_collection() {
+        let dir = std::env::temp_dir().join(format!("railvib_vtu_series_{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let (points, cells) = unit_cube();
+        let mut series = VtuSeries::new(&dir, "field", Encoding::Base64);
+        for step in 0..3 {
+            let vz = [step as f64; 8];
+            let path = series.push(0.01 * step as f64, &Grid::hexes_of(&points, &cells).point("vz", Values::Scalar(&vz))).unwrap();
+            assert!(path.ends_with(format!("field_{step:05}.vtu")));
+        }
+        let pvd = std::fs::read_to_string(series.finish().unwrap()).unwrap();
+        std::fs::remove_dir_all(&dir).ok();
+        assert_eq!(pvd.matches("<DataSet ").count(), 3);
+        assert!(pvd.contains("<DataSet timestep=\"0.02\" group=\"\" part=\"0\" file=\"field_00002.vtu\"/>"), "{pvd}");
+    }
 }
