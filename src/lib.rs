@@ -5,5 +5,5 @@
 //! soil stage (`soil` model, `solver` backends) -> receiver velocities and fields ->
 //! indicators (`metrics`) -> report (`report`).
 
-pub mod soil;
 pub mod io;
+pub mod soil;

@@ -7,7 +7,9 @@ use railvib::soil::mesh::{FaceKind, HEX8_FACES, Mesh};
 use std::path::Path;
 
 fn load(name: &str) -> MshMesh {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("meshes").join(name);
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("meshes")
+        .join(name);
     read_msh(&path).unwrap_or_else(|e| panic!("{name}: {e}"))
 }
 
@@ -25,7 +27,11 @@ fn area(mesh: &Mesh, kind: &FaceKind) -> f64 {
     let x = |n: u32| mesh.nodes[n as usize];
     let tri = |a: [f64; 3], b: [f64; 3], c: [f64; 3]| {
         let (u, v) = (sub(b, a), sub(c, a));
-        0.5 * norm([u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]])
+        0.5 * norm([
+            u[1] * v[2] - u[2] * v[1],
+            u[2] * v[0] - u[0] * v[2],
+            u[0] * v[1] - u[1] * v[0],
+        ])
     };
     mesh.boundary
         .iter()
@@ -54,8 +60,10 @@ fn close(a: f64, b: f64) -> bool {
 
 /// The checks with every region's material defined and no frequency: no finding at all.
 fn assert_clean(m: &MshMesh, speeds: &[(&str, f64)]) {
-    let materials: Vec<RegionMaterial> =
-        speeds.iter().map(|&(name, shear_speed)| RegionMaterial { name, shear_speed }).collect();
+    let materials: Vec<RegionMaterial> = speeds
+        .iter()
+        .map(|&(name, shear_speed)| RegionMaterial { name, shear_speed })
+        .collect();
     let mut spec = CheckSpec::new(&materials);
     spec.tags = Some(&m.tags);
     let report = check_mesh(&m.mesh, &spec);
@@ -78,11 +86,18 @@ fn gmsh_lamb_block_is_a_uniform_grid_of_unit_cubes() {
     grid.sort_unstable();
     grid.dedup();
     assert_eq!(grid.len(), 13 * 13 * 9);
-    assert!(grid.iter().all(|g| (0..=12).contains(&g[0]) && (0..=12).contains(&g[1]) && (-8..=0).contains(&g[2])));
+    assert!(
+        grid.iter().all(|g| (0..=12).contains(&g[0])
+            && (0..=12).contains(&g[1])
+            && (-8..=0).contains(&g[2]))
+    );
     for e in 0..mesh.elements.len() {
         let s = element_shape(mesh, e);
         // Unit cubes up to the round-off of the Gauss-point sums (a few ulp).
-        assert!(close(s.volume, 1.0) && close(s.jacobian_ratio, 1.0) && s.longest_edge == 1.0, "{s:?}");
+        assert!(
+            close(s.volume, 1.0) && close(s.jacobian_ratio, 1.0) && s.longest_edge == 1.0,
+            "{s:?}"
+        );
     }
     assert!(close(area(mesh, &FaceKind::FreeSurface), 144.0));
     assert!(close(area(mesh, &FaceKind::Symmetry), 2.0 * 96.0));
@@ -106,12 +121,28 @@ fn gmsh_watermael_embankment_has_its_geometry() {
     assert!(close(v[1], top), "{v:?}");
     assert!(close(v[2], 16.0 * 20.0 * 12.0 - top), "{v:?}");
     let slope = (1.5f64 * 1.5 + 1.0).sqrt();
-    assert!(close(area(mesh, &FaceKind::Loaded("track".into())), 16.0 * 1.25));
-    assert!(close(area(mesh, &FaceKind::FreeSurface), 16.0 * (0.75 + slope + 16.5)));
+    assert!(close(
+        area(mesh, &FaceKind::Loaded("track".into())),
+        16.0 * 1.25
+    ));
+    assert!(close(
+        area(mesh, &FaceKind::FreeSurface),
+        16.0 * (0.75 + slope + 16.5)
+    ));
     assert!(close(area(mesh, &FaceKind::Symmetry), 16.0 * 13.0));
     let section = 20.0 * 12.0 + 2.75;
-    assert!(close(area(mesh, &FaceKind::Absorbing), 2.0 * section + 16.0 * 12.0 + 16.0 * 20.0));
-    assert_clean(&m, &[("embankment", 171.0), ("top_layer", 171.0), ("bottom_layer", 278.0)]);
+    assert!(close(
+        area(mesh, &FaceKind::Absorbing),
+        2.0 * section + 16.0 * 12.0 + 16.0 * 20.0
+    ));
+    assert_clean(
+        &m,
+        &[
+            ("embankment", 171.0),
+            ("top_layer", 171.0),
+            ("bottom_layer", 278.0),
+        ],
+    );
 }
 
 #[test]
@@ -128,11 +159,22 @@ fn gmsh_trench_has_its_geometry() {
     // long walls, two end walls and floor.
     let free = 16.0 * 16.0 - 16.0 * 1.5 - 10.0 + 2.0 * 10.0 * 3.0 + 2.0 * 3.0 + 10.0;
     assert!(close(area(mesh, &FaceKind::FreeSurface), free));
-    assert!(close(area(mesh, &FaceKind::Loaded("track".into())), 16.0 * 1.5));
+    assert!(close(
+        area(mesh, &FaceKind::Loaded("track".into())),
+        16.0 * 1.5
+    ));
     assert!(close(area(mesh, &FaceKind::Symmetry), 16.0 * 8.0));
-    assert!(close(area(mesh, &FaceKind::Absorbing), 2.0 * 16.0 * 8.0 + 16.0 * 8.0 + 16.0 * 16.0));
+    assert!(close(
+        area(mesh, &FaceKind::Absorbing),
+        2.0 * 16.0 * 8.0 + 16.0 * 8.0 + 16.0 * 16.0
+    ));
     // No node inside the trench: it is open.
-    assert!(!mesh.nodes.iter().any(|p| p[0].abs() < 5.0 && p[1] > 6.0 && p[1] < 7.0 && p[2] > -3.0));
+    assert!(
+        !mesh
+            .nodes
+            .iter()
+            .any(|p| p[0].abs() < 5.0 && p[1] > 6.0 && p[1] < 7.0 && p[2] > -3.0)
+    );
     assert_clean(&m, &[("top_layer", 171.0), ("bottom_layer", 278.0)]);
 }
 
@@ -141,13 +183,28 @@ fn gmsh_frequency_check_on_the_shipped_meshes() {
     // At 80 Hz with c_S = 171 m/s, 10 elements per wavelength need 0.214 m: the 1 m Lamb
     // block resolves 171 / (1 m x 10) = 17.1 Hz and says so.
     let m = load("lamb_block.msh");
-    let materials = [RegionMaterial { name: "halfspace", shear_speed: 171.0 }];
+    let materials = [RegionMaterial {
+        name: "halfspace",
+        shear_speed: 171.0,
+    }];
     let mut spec = CheckSpec::new(&materials);
     spec.max_frequency = Some(80.0);
-    let findings = check_mesh(&m.mesh, &spec).into_result().expect("only warnings");
+    let findings = check_mesh(&m.mesh, &spec)
+        .into_result()
+        .expect("only warnings");
     assert_eq!(findings.len(), 1);
-    assert!(findings[0].message.contains("1152 elements are longer than lambda_S / 10 = 0.214 m at 80 Hz"), "{}", findings[0]);
-    assert!(findings[0].message.ends_with("resolves up to 17.1 Hz"), "{}", findings[0]);
+    assert!(
+        findings[0]
+            .message
+            .contains("1152 elements are longer than lambda_S / 10 = 0.214 m at 80 Hz"),
+        "{}",
+        findings[0]
+    );
+    assert!(
+        findings[0].message.ends_with("resolves up to 17.1 Hz"),
+        "{}",
+        findings[0]
+    );
     spec.max_frequency = Some(17.0);
     assert!(check_mesh(&m.mesh, &spec).findings.is_empty());
 }

@@ -21,7 +21,8 @@ fn hand_mesh(n: [usize; 3]) -> Mesh {
         for j in 0..=n[1] {
             for i in 0..=n[0] {
                 let c = [i, j, k];
-                mesh.nodes.push(std::array::from_fn(|a| origin[a] + c[a] as f64 * d[a]));
+                mesh.nodes
+                    .push(std::array::from_fn(|a| origin[a] + c[a] as f64 * d[a]));
             }
         }
     }
@@ -34,7 +35,14 @@ fn hand_mesh(n: [usize; 3]) -> Mesh {
                     node(i + o[0], j + o[1], k + o[2])
                 }));
                 mesh.element_region.push(((i + j + k) % 2) as u16);
-                let at_edge = [i == 0, i + 1 == n[0], j == 0, j + 1 == n[1], k == 0, k + 1 == n[2]];
+                let at_edge = [
+                    i == 0,
+                    i + 1 == n[0],
+                    j == 0,
+                    j + 1 == n[1],
+                    k == 0,
+                    k + 1 == n[2],
+                ];
                 for (face, _) in at_edge.iter().enumerate().filter(|(_, on)| **on) {
                     let kind = match face {
                         0 | 2 => FaceKind::Symmetry,
@@ -55,7 +63,9 @@ fn hand_mesh(n: [usize; 3]) -> Mesh {
 }
 
 fn fixture(name: &str) -> std::path::PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("meshes/fixtures").join(name)
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("meshes/fixtures")
+        .join(name)
 }
 
 fn fixture_text(name: &str) -> String {
@@ -108,8 +118,14 @@ fn gmsh_ascii_and_binary_files_read_alike() {
         let e = m.elements[f.element as usize];
         let q = HEX8_FACES[f.face as usize].map(|l| x(e[l]));
         let (a, b) = (sub(q[2], q[0]), sub(q[3], q[1]));
-        let normal = [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
-        let centre = e.iter().fold([0.0; 3], |c, &n| std::array::from_fn(|k| c[k] + x(n)[k] / 8.0));
+        let normal = [
+            a[1] * b[2] - a[2] * b[1],
+            a[2] * b[0] - a[0] * b[2],
+            a[0] * b[1] - a[1] * b[0],
+        ];
+        let centre = e.iter().fold([0.0; 3], |c, &n| {
+            std::array::from_fn(|k| c[k] + x(n)[k] / 8.0)
+        });
         let out = sub(q[0], centre);
         assert!(dot(normal, out) > 0.0, "face {f:?} points inward");
         if f.kind == FaceKind::FreeSurface {
@@ -117,7 +133,16 @@ fn gmsh_ascii_and_binary_files_read_alike() {
         }
     }
     // Gmsh's hexahedra are positive in railvib's node order: the checks find no error.
-    let materials = [RegionMaterial { name: "lower", shear_speed: 200.0 }, RegionMaterial { name: "upper", shear_speed: 150.0 }];
+    let materials = [
+        RegionMaterial {
+            name: "lower",
+            shear_speed: 200.0,
+        },
+        RegionMaterial {
+            name: "upper",
+            shear_speed: 150.0,
+        },
+    ];
     let report = check_mesh(m, &CheckSpec::new(&materials));
     assert_eq!(report.errors().count(), 0, "{:?}", report.findings);
 }
@@ -133,7 +158,12 @@ fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
 #[test]
 fn gmsh_tetrahedra_are_refused_naming_element_and_group() {
     let err = read_msh(&fixture("small_box_tets.msh")).unwrap_err();
-    let MshError::NonHexElement { tag, kind: 4, ref group } = err else {
+    let MshError::NonHexElement {
+        tag,
+        kind: 4,
+        ref group,
+    } = err
+    else {
         panic!("expected a tetrahedron error, got {err}");
     };
     assert_eq!(group, "physical volume 'lower'");
@@ -148,7 +178,10 @@ fn gmsh_tetrahedra_are_refused_naming_element_and_group() {
     let mut lines = section.lines().skip(1);
     let mut block_type = None;
     while let Some(header) = lines.next() {
-        let h: Vec<usize> = header.split_whitespace().map(|v| v.parse().unwrap()).collect();
+        let h: Vec<usize> = header
+            .split_whitespace()
+            .map(|v| v.parse().unwrap())
+            .collect();
         for line in lines.by_ref().take(h[3]) {
             if line.split(' ').next() == Some(&tag.to_string()) {
                 block_type = Some(h[2]);
@@ -165,27 +198,50 @@ fn gmsh_tetrahedra_are_refused_naming_element_and_group() {
 fn gmsh_misspelled_reserved_name_is_refused() {
     let text = fixture_text("small_box.msh").replace("\"absorbing\"", "\"Absorbing\"");
     let err = parse_msh(text.as_bytes()).unwrap_err();
-    assert!(matches!(err, MshError::MisspelledReserved { ref name, suggestion: "absorbing" } if name == "Absorbing"));
-    assert!(err.to_string().contains("physical surface 'Absorbing': did you mean 'absorbing'?"), "{err}");
+    assert!(
+        matches!(err, MshError::MisspelledReserved { ref name, suggestion: "absorbing" } if name == "Absorbing")
+    );
+    assert!(
+        err.to_string()
+            .contains("physical surface 'Absorbing': did you mean 'absorbing'?"),
+        "{err}"
+    );
 }
 
 #[test]
 fn gmsh_unnamed_physical_group_is_refused() {
     let text = fixture_text("small_box.msh");
     let named_lines: Vec<&str> = text.lines().filter(|l| l.contains("\"upper\"")).collect();
-    let [line] = named_lines[..] else { panic!("fixture") };
+    let [line] = named_lines[..] else {
+        panic!("fixture")
+    };
     let tag: i32 = line.split(' ').nth(1).unwrap().parse().unwrap();
-    let text = text.replace(&format!("{line}\n"), "").replacen("$PhysicalNames\n6\n", "$PhysicalNames\n5\n", 1);
+    let text = text.replace(&format!("{line}\n"), "").replacen(
+        "$PhysicalNames\n6\n",
+        "$PhysicalNames\n5\n",
+        1,
+    );
     let err = parse_msh(text.as_bytes()).unwrap_err();
-    assert!(matches!(err, MshError::UnnamedGroup { dim: 3, tag: t } if t == tag), "{err}");
-    assert!(err.to_string().starts_with(&format!("physical volume {tag} has no name")));
+    assert!(
+        matches!(err, MshError::UnnamedGroup { dim: 3, tag: t } if t == tag),
+        "{err}"
+    );
+    assert!(
+        err.to_string()
+            .starts_with(&format!("physical volume {tag} has no name"))
+    );
 }
 
 #[test]
 fn gmsh_unknown_material_name_is_reported_by_group() {
     let read = read_msh(&fixture("small_box.msh")).unwrap();
-    let materials = [RegionMaterial { name: "upper", shear_speed: 150.0 }];
-    let err = check_mesh(&read.mesh, &CheckSpec::new(&materials)).into_result().unwrap_err();
+    let materials = [RegionMaterial {
+        name: "upper",
+        shear_speed: 150.0,
+    }];
+    let err = check_mesh(&read.mesh, &CheckSpec::new(&materials))
+        .into_result()
+        .unwrap_err();
     assert_eq!(err.errors.len(), 1);
     assert_eq!(
         err.errors[0].message,
@@ -202,26 +258,52 @@ fn gmsh_inverted_element_is_named_by_its_tag() {
     let header = section
         + lines[section..]
             .iter()
-            .position(|l| l.starts_with("3 ") && l.split_whitespace().count() == 4 && l.split(' ').nth(2) == Some("5"))
+            .position(|l| {
+                l.starts_with("3 ")
+                    && l.split_whitespace().count() == 4
+                    && l.split(' ').nth(2) == Some("5")
+            })
             .unwrap();
     let fields: Vec<&str> = lines[header + 1].split_whitespace().collect();
     let tag = fields[0].to_string();
-    let swapped = [fields[0], fields[5], fields[6], fields[7], fields[8], fields[1], fields[2], fields[3], fields[4]].join(" ");
+    let swapped = [
+        fields[0], fields[5], fields[6], fields[7], fields[8], fields[1], fields[2], fields[3],
+        fields[4],
+    ]
+    .join(" ");
     lines[header + 1] = swapped;
     let read = parse_msh((lines.join("\n") + "\n").as_bytes()).unwrap();
-    let materials = [RegionMaterial { name: "lower", shear_speed: 200.0 }, RegionMaterial { name: "upper", shear_speed: 150.0 }];
+    let materials = [
+        RegionMaterial {
+            name: "lower",
+            shear_speed: 200.0,
+        },
+        RegionMaterial {
+            name: "upper",
+            shear_speed: 150.0,
+        },
+    ];
     let mut spec = CheckSpec::new(&materials);
     spec.tags = Some(&read.tags);
     let err = check_mesh(&read.mesh, &spec).into_result().unwrap_err();
     assert_eq!(err.errors.len(), 1, "{err}");
-    assert!(err.errors[0].message.starts_with(&format!("element {tag} at (")), "{err}");
+    assert!(
+        err.errors[0]
+            .message
+            .starts_with(&format!("element {tag} at (")),
+        "{err}"
+    );
     assert!(err.errors[0].message.contains("is inverted"), "{err}");
 }
 
 #[test]
 fn gmsh_other_versions_and_garbage_are_refused() {
     let err = parse_msh(b"$MeshFormat\n2.2 0 8\n$EndMeshFormat\n").unwrap_err();
-    assert!(err.to_string().starts_with("MSH format version 2.2: railvib reads MSH 4.1"), "{err}");
+    assert!(
+        err.to_string()
+            .starts_with("MSH format version 2.2: railvib reads MSH 4.1"),
+        "{err}"
+    );
     let err = parse_msh(b"hello").unwrap_err();
     assert!(matches!(err, MshError::Syntax { .. }), "{err}");
     // Truncated in the middle of $Nodes: a syntax error with its line, no panic.

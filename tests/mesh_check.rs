@@ -35,9 +35,16 @@ fn mesh_check_box_measures() {
     // A 2 x 3 x 0.5 m box: J = diag(1, 1.5, 0.25) everywhere.
     let mesh = one_element(|r| [r[0] + 1.0, 1.5 * r[1], 0.25 * r[2] - 0.25]);
     let s = element_shape(&mesh, 0);
-    assert!(close(s.min_det, 0.375) && close(s.jacobian_ratio, 1.0) && close(s.scaled_jacobian, 1.0), "{s:?}");
+    assert!(
+        close(s.min_det, 0.375) && close(s.jacobian_ratio, 1.0) && close(s.scaled_jacobian, 1.0),
+        "{s:?}"
+    );
     assert!(close(s.volume, 3.0) && close(s.longest_edge, 3.0), "{s:?}");
-    assert!(check_mesh(&mesh, &CheckSpec::new(&SOIL)).findings.is_empty());
+    assert!(
+        check_mesh(&mesh, &CheckSpec::new(&SOIL))
+            .findings
+            .is_empty()
+    );
 }
 
 #[test]
@@ -47,13 +54,22 @@ fn mesh_check_sheared_element_has_scaled_jacobian_cos_of_the_shear() {
     let k = 60f64.to_radians().tan();
     let mesh = one_element(|r| [r[0] + k * r[2], r[1], r[2]]);
     let s = element_shape(&mesh, 0);
-    assert!(close(s.jacobian_ratio, 1.0) && close(s.scaled_jacobian, 0.5) && close(s.volume, 8.0), "{s:?}");
+    assert!(
+        close(s.jacobian_ratio, 1.0) && close(s.scaled_jacobian, 0.5) && close(s.volume, 8.0),
+        "{s:?}"
+    );
     let mut spec = CheckSpec::new(&SOIL);
     spec.min_scaled_jacobian = 0.6;
     let report = check_mesh(&mesh, &spec);
     let warnings: Vec<_> = report.warnings().collect();
     assert_eq!(warnings.len(), 1);
-    assert!(warnings[0].message.starts_with("1 elements have a scaled Jacobian below 0.6: worst element #0"), "{}", warnings[0]);
+    assert!(
+        warnings[0]
+            .message
+            .starts_with("1 elements have a scaled Jacobian below 0.6: worst element #0"),
+        "{}",
+        warnings[0]
+    );
     assert_eq!(report.errors().count(), 0);
 }
 
@@ -68,7 +84,10 @@ fn mesh_check_frustum_jacobian_ratio_is_four() {
         [0.5 * w * r[0], 0.5 * w * r[1], 0.5 * (r[2] + 1.0)]
     });
     let s = element_shape(&mesh, 0);
-    assert!(close(s.jacobian_ratio, 4.0) && close(s.min_det, 0.125) && close(s.volume, 7.0 / 3.0), "{s:?}");
+    assert!(
+        close(s.jacobian_ratio, 4.0) && close(s.min_det, 0.125) && close(s.volume, 7.0 / 3.0),
+        "{s:?}"
+    );
     let mut spec = CheckSpec::new(&SOIL);
     spec.max_jacobian_ratio = 3.0;
     let report = check_mesh(&mesh, &spec);
@@ -80,7 +99,9 @@ fn mesh_check_frustum_jacobian_ratio_is_four() {
 #[test]
 fn mesh_check_inverted_and_degenerate_elements_are_errors() {
     let mirrored = one_element(|r| [-r[0], r[1], r[2]]);
-    let err = check_mesh(&mirrored, &CheckSpec::new(&SOIL)).into_result().unwrap_err();
+    let err = check_mesh(&mirrored, &CheckSpec::new(&SOIL))
+        .into_result()
+        .unwrap_err();
     assert_eq!(err.errors.len(), 1);
     assert!(err.errors[0].message.starts_with("element #0 at (0.000, 0.000, 0.000) is inverted or degenerate (Jacobian determinant -1.000e0 <= 0)"), "{err}");
     // Top face collapsed to a point: zero determinant at the top corners.
@@ -104,7 +125,11 @@ fn mesh_check_unreferenced_nodes_missing_material_and_absorbing() {
         shear_speed: 150.0,
     }];
     let report = check_mesh(&mesh, &CheckSpec::new(&clay));
-    let messages: Vec<(Severity, &str)> = report.findings.iter().map(|f| (f.severity, f.message.as_str())).collect();
+    let messages: Vec<(Severity, &str)> = report
+        .findings
+        .iter()
+        .map(|f| (f.severity, f.message.as_str()))
+        .collect();
     assert_eq!(
         messages,
         [
@@ -148,7 +173,13 @@ fn mesh_check_broken_indices_are_reported_not_panicking() {
     let mut mesh = one_element(|r| r);
     mesh.elements[0][3] = 99;
     mesh.boundary[0].element = 4;
-    let err = check_mesh(&mesh, &CheckSpec::new(&SOIL)).into_result().unwrap_err();
+    let err = check_mesh(&mesh, &CheckSpec::new(&SOIL))
+        .into_result()
+        .unwrap_err();
     assert_eq!(err.errors.len(), 2, "{err}");
-    assert!(err.to_string().contains("element #0 refers to node #99, beyond the 8 nodes"), "{err}");
+    assert!(
+        err.to_string()
+            .contains("element #0 refers to node #99, beyond the 8 nodes"),
+        "{err}"
+    );
 }

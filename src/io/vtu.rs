@@ -149,14 +149,20 @@ pub enum VtuError {
         found: usize,
         expected: usize,
     },
-    #[error("{place} array '{name}' holds a non-finite value at index {index}: the field is unstable or undefined there")]
+    #[error(
+        "{place} array '{name}' holds a non-finite value at index {index}: the field is unstable or undefined there"
+    )]
     NonFinite {
         place: &'static str,
         name: String,
         index: usize,
     },
     #[error("cell {cell} refers to point {point}, beyond the {points} points")]
-    PointIndex { cell: usize, point: u32, points: usize },
+    PointIndex {
+        cell: usize,
+        point: u32,
+        points: usize,
+    },
     #[error("array name '{0}' is empty or holds a quote, '<' or '&'")]
     Name(String),
 }
@@ -192,11 +198,26 @@ pub fn write_vtu(grid: &Grid, encoding: Encoding, out: &mut impl Write) -> Resul
     out.write_all(b"</CellData>\n<Points>\n")?;
     write_array(out, encoding, "Points", &Data::F64(grid.points.concat(), 3))?;
     out.write_all(b"</Points>\n<Cells>\n")?;
-    let connectivity = grid.cells.connectivity().into_iter().map(i64::from).collect();
+    let connectivity = grid
+        .cells
+        .connectivity()
+        .into_iter()
+        .map(i64::from)
+        .collect();
     write_array(out, encoding, "connectivity", &Data::I64(connectivity))?;
     let per = grid.cells.nodes_per_cell() as i64;
-    write_array(out, encoding, "offsets", &Data::I64((1..=n_cells as i64).map(|c| c * per).collect()))?;
-    write_array(out, encoding, "types", &Data::U8(vec![grid.cells.vtk_type(); n_cells]))?;
+    write_array(
+        out,
+        encoding,
+        "offsets",
+        &Data::I64((1..=n_cells as i64).map(|c| c * per).collect()),
+    )?;
+    write_array(
+        out,
+        encoding,
+        "types",
+        &Data::U8(vec![grid.cells.vtk_type(); n_cells]),
+    )?;
     out.write_all(b"</Cells>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n")?;
     Ok(())
 }
@@ -212,7 +233,10 @@ fn validate(grid: &Grid) -> Result<(), VtuError> {
             points,
         });
     }
-    let lists = [("point", points, &grid.point_data), ("cell", grid.cells.len(), &grid.cell_data)];
+    let lists = [
+        ("point", points, &grid.point_data),
+        ("cell", grid.cells.len(), &grid.cell_data),
+    ];
     for (place, expected, arrays) in lists {
         for array in arrays {
             let name = array.name.to_string();
@@ -239,7 +263,11 @@ fn validate(grid: &Grid) -> Result<(), VtuError> {
             }
         }
     }
-    if let Some(index) = grid.points.iter().position(|p| !p.iter().all(|c| c.is_finite())) {
+    if let Some(index) = grid
+        .points
+        .iter()
+        .position(|p| !p.iter().all(|c| c.is_finite()))
+    {
         return Err(VtuError::NonFinite {
             place: "point",
             name: "Points".to_string(),
@@ -268,7 +296,12 @@ fn array_data(values: &Values) -> Data {
     }
 }
 
-fn write_array(out: &mut impl Write, encoding: Encoding, name: &str, data: &Data) -> io::Result<()> {
+fn write_array(
+    out: &mut impl Write,
+    encoding: Encoding,
+    name: &str,
+    data: &Data,
+) -> io::Result<()> {
     let (kind, components) = match data {
         Data::F64(_, c) => ("Float64", *c),
         Data::F32(_, c) => ("Float32", *c),
@@ -319,7 +352,11 @@ pub fn base64(bytes: &[u8]) -> String {
     const ALPHABET: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
     let mut s = String::with_capacity(bytes.len().div_ceil(3) * 4);
     for chunk in bytes.chunks(3) {
-        let b = [chunk[0], *chunk.get(1).unwrap_or(&0), *chunk.get(2).unwrap_or(&0)];
+        let b = [
+            chunk[0],
+            *chunk.get(1).unwrap_or(&0),
+            *chunk.get(2).unwrap_or(&0),
+        ];
         let n = (u32::from(b[0]) << 16) | (u32::from(b[1]) << 8) | u32::from(b[2]);
         for k in 0..4 {
             if k <= chunk.len() {
@@ -382,7 +419,10 @@ impl VtuSeries {
 pub fn write_pvd(steps: &[(f64, &str)], out: &mut impl Write) -> io::Result<()> {
     out.write_all(b"<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n<Collection>\n")?;
     for (time, file) in steps {
-        writeln!(out, "<DataSet timestep=\"{time}\" group=\"\" part=\"0\" file=\"{file}\"/>")?;
+        writeln!(
+            out,
+            "<DataSet timestep=\"{time}\" group=\"\" part=\"0\" file=\"{file}\"/>"
+        )?;
     }
     out.write_all(b"</Collection>\n</VTKFile>\n")
 }
@@ -390,7 +430,11 @@ pub fn write_pvd(steps: &[(f64, &str)], out: &mut impl Write) -> io::Result<()> 
 /// Writes the hexahedra of `mesh` with the cell array `region` (index into `mesh.regions`).
 pub fn save_mesh(mesh: &Mesh, encoding: Encoding, path: &Path) -> Result<(), VtuError> {
     let regions: Vec<i32> = mesh.element_region.iter().map(|&r| i32::from(r)).collect();
-    save_vtu(&Grid::hexes(mesh).cell("region", Values::Int(&regions)), encoding, path)
+    save_vtu(
+        &Grid::hexes(mesh).cell("region", Values::Int(&regions)),
+        encoding,
+        path,
+    )
 }
 
 /// Writes the tagged boundary faces of `mesh` as quadrangles with the cell array `kind`:
@@ -414,7 +458,11 @@ pub fn save_boundary(mesh: &Mesh, encoding: Encoding, path: &Path) -> Result<(),
             }
         })
         .collect();
-    save_vtu(&Grid::quads_of(&mesh.nodes, &quads).cell("kind", Values::Int(&kinds)), encoding, path)
+    save_vtu(
+        &Grid::quads_of(&mesh.nodes, &quads).cell("kind", Values::Int(&kinds)),
+        encoding,
+        path,
+    )
 }
 
 #[cfg(test)]
@@ -433,14 +481,18 @@ mod tests {
         let mut out = Vec::new();
         for chunk in text.as_bytes().chunks(4) {
             let pad = chunk.iter().filter(|&&c| c == b'=').count();
-            let n = chunk.iter().fold(0u32, |n, &c| (n << 6) | if c == b'=' { 0 } else { u32::from(value(c)) });
+            let n = chunk.iter().fold(0u32, |n, &c| {
+                (n << 6) | if c == b'=' { 0 } else { u32::from(value(c)) }
+            });
             out.extend_from_slice(&n.to_be_bytes()[1..4 - pad]);
         }
         out
     }
 
     fn unit_cube() -> (Vec<[f64; 3]>, Vec<[u32; 8]>) {
-        let points = crate::soil::mesh::HEX8_REFERENCE.map(|r| r.map(|c| 0.5 * (c + 1.0))).to_vec();
+        let points = crate::soil::mesh::HEX8_REFERENCE
+            .map(|r| r.map(|c| 0.5 * (c + 1.0)))
+            .to_vec();
         (points, vec![[0, 1, 2, 3, 4, 5, 6, 7]])
     }
 
@@ -454,7 +506,14 @@ mod tests {
 
     #[test]
     fn base64_matches_rfc_4648_vectors() {
-        let cases = [("", ""), ("f", "Zg=="), ("fo", "Zm8="), ("foo", "Zm9v"), ("foob", "Zm9vYg=="), ("foobar", "Zm9vYmFy")];
+        let cases = [
+            ("", ""),
+            ("f", "Zg=="),
+            ("fo", "Zm8="),
+            ("foo", "Zm9v"),
+            ("foob", "Zm9vYg=="),
+            ("foobar", "Zm9vYmFy"),
+        ];
         for (plain, encoded) in cases {
             assert_eq!(base64(plain.as_bytes()), encoded);
             assert_eq!(decode(encoded), plain.as_bytes());
@@ -485,23 +544,46 @@ mod tests {
         assert_eq!(array_text(&xml, "region"), "3");
         assert_eq!(array_text(&xml, "vz"), "0 0.5 1 1.5\n2 2.5 3 3.5");
         assert!(xml.contains("<DataArray type=\"Float32\" Name=\"velocity\" NumberOfComponents=\"3\" format=\"ascii\">"));
-        let coordinates: Vec<f64> = array_text(&xml, "Points").split_whitespace().map(|v| v.parse().unwrap()).collect();
+        let coordinates: Vec<f64> = array_text(&xml, "Points")
+            .split_whitespace()
+            .map(|v| v.parse().unwrap())
+            .collect();
         assert_eq!(coordinates, points.concat());
         // Balanced tags: every opened element is closed.
-        for tag in ["VTKFile", "UnstructuredGrid", "Piece", "PointData", "CellData", "Points", "Cells"] {
-            assert_eq!(xml.matches(&format!("<{tag}")).count(), xml.matches(&format!("</{tag}>")).count(), "{tag}");
+        for tag in [
+            "VTKFile",
+            "UnstructuredGrid",
+            "Piece",
+            "PointData",
+            "CellData",
+            "Points",
+            "Cells",
+        ] {
+            assert_eq!(
+                xml.matches(&format!("<{tag}")).count(),
+                xml.matches(&format!("</{tag}>")).count(),
+                "{tag}"
+            );
         }
     }
 
     #[test]
     fn base64_arrays_hold_the_exact_bytes_behind_a_length_header() {
-        let points = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.1], [0.0, 1.0, 0.0]];
+        let points = [
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [1.0, 1.0, 0.1],
+            [0.0, 1.0, 0.0],
+        ];
         let quads = [[0, 1, 2, 3]];
         let vz = [1.0e-7, -2.5e-3, 3.0, f64::MIN_POSITIVE];
         let grid = Grid {
             points: &points,
             cells: Cells::Quad4(&quads),
-            point_data: vec![DataArray { name: "vz", values: Values::Scalar(&vz) }],
+            point_data: vec![DataArray {
+                name: "vz",
+                values: Values::Scalar(&vz),
+            }],
             cell_data: Vec::new(),
         };
         let mut out = Vec::new();
@@ -509,7 +591,10 @@ mod tests {
         let xml = String::from_utf8(out).unwrap();
         let bytes = decode(array_text(&xml, "vz"));
         assert_eq!(u64::from_le_bytes(bytes[..8].try_into().unwrap()), 32);
-        let values: Vec<f64> = bytes[8..].chunks(8).map(|c| f64::from_le_bytes(c.try_into().unwrap())).collect();
+        let values: Vec<f64> = bytes[8..]
+            .chunks(8)
+            .map(|c| f64::from_le_bytes(c.try_into().unwrap()))
+            .collect();
         assert_eq!(values, vz);
         let types = decode(array_text(&xml, "types"));
         assert_eq!(types, [1, 0, 0, 0, 0, 0, 0, 0, VTK_QUAD]);
@@ -523,14 +608,31 @@ mod tests {
         let short = [1.0; 7];
         let grid = Grid::hexes_of(&points, &cells).point("vx", Values::Scalar(&short));
         let err = write_vtu(&grid, Encoding::Ascii, &mut Vec::new()).unwrap_err();
-        assert_eq!(err.to_string(), "point array 'vx' has 7 values, the grid has 8 points");
+        assert_eq!(
+            err.to_string(),
+            "point array 'vx' has 7 values, the grid has 8 points"
+        );
         let nan = [0.0, f64::NAN];
-        let grid = Grid::hexes_of(&points, &cells).cell("ppv", Values::Scalar(&nan[..1])).cell("bad", Values::Scalar(&nan[1..]));
+        let grid = Grid::hexes_of(&points, &cells)
+            .cell("ppv", Values::Scalar(&nan[..1]))
+            .cell("bad", Values::Scalar(&nan[1..]));
         let err = write_vtu(&grid, Encoding::Base64, &mut Vec::new()).unwrap_err();
-        assert!(err.to_string().starts_with("cell array 'bad' holds a non-finite value at index 0"), "{err}");
+        assert!(
+            err.to_string()
+                .starts_with("cell array 'bad' holds a non-finite value at index 0"),
+            "{err}"
+        );
         let far = [[0, 1, 2, 3, 4, 5, 6, 8]];
-        let err = write_vtu(&Grid::hexes_of(&points, &far), Encoding::Ascii, &mut Vec::new()).unwrap_err();
-        assert_eq!(err.to_string(), "cell 0 refers to point 8, beyond the 8 points");
+        let err = write_vtu(
+            &Grid::hexes_of(&points, &far),
+            Encoding::Ascii,
+            &mut Vec::new(),
+        )
+        .unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "cell 0 refers to point 8, beyond the 8 points"
+        );
     }
 
     #[test]
@@ -541,12 +643,22 @@ mod tests {
         let mut series = VtuSeries::new(&dir, "field", Encoding::Base64);
         for step in 0..3 {
             let vz = [step as f64; 8];
-            let path = series.push(0.01 * step as f64, &Grid::hexes_of(&points, &cells).point("vz", Values::Scalar(&vz))).unwrap();
+            let path = series
+                .push(
+                    0.01 * step as f64,
+                    &Grid::hexes_of(&points, &cells).point("vz", Values::Scalar(&vz)),
+                )
+                .unwrap();
             assert!(path.ends_with(format!("field_{step:05}.vtu")));
         }
         let pvd = std::fs::read_to_string(series.finish().unwrap()).unwrap();
         std::fs::remove_dir_all(&dir).ok();
         assert_eq!(pvd.matches("<DataSet ").count(), 3);
-        assert!(pvd.contains("<DataSet timestep=\"0.02\" group=\"\" part=\"0\" file=\"field_00002.vtu\"/>"), "{pvd}");
+        assert!(
+            pvd.contains(
+                "<DataSet timestep=\"0.02\" group=\"\" part=\"0\" file=\"field_00002.vtu\"/>"
+            ),
+            "{pvd}"
+        );
     }
 }

@@ -85,16 +85,24 @@ pub struct MeshCheckError {
 }
 
 fn list(findings: &[Finding]) -> String {
-    findings.iter().map(|f| format!("  {f}")).collect::<Vec<_>>().join("\n")
+    findings
+        .iter()
+        .map(|f| format!("  {f}"))
+        .collect::<Vec<_>>()
+        .join("\n")
 }
 
 impl MeshReport {
     pub fn errors(&self) -> impl Iterator<Item = &Finding> {
-        self.findings.iter().filter(|f| f.severity == Severity::Error)
+        self.findings
+            .iter()
+            .filter(|f| f.severity == Severity::Error)
     }
 
     pub fn warnings(&self) -> impl Iterator<Item = &Finding> {
-        self.findings.iter().filter(|f| f.severity == Severity::Warning)
+        self.findings
+            .iter()
+            .filter(|f| f.severity == Severity::Warning)
     }
 
     /// The warnings if there is no error, else the errors.
@@ -154,7 +162,8 @@ fn jacobian(x: &[[f64; 3]; 8], p: [f64; 3]) -> [[f64; 3]; 3] {
 }
 
 fn det(j: &[[f64; 3]; 3]) -> f64 {
-    j[0][0] * (j[1][1] * j[2][2] - j[1][2] * j[2][1]) - j[0][1] * (j[1][0] * j[2][2] - j[1][2] * j[2][0])
+    j[0][0] * (j[1][1] * j[2][2] - j[1][2] * j[2][1])
+        - j[0][1] * (j[1][0] * j[2][2] - j[1][2] * j[2][0])
         + j[0][2] * (j[1][0] * j[2][1] - j[1][1] * j[2][0])
 }
 
@@ -195,11 +204,20 @@ pub fn element_shape(mesh: &Mesh, e: usize) -> ElementShape {
     let longest_edge = HEX8_FACES
         .iter()
         .flat_map(|f| (0..4).map(move |k| (f[k], f[(k + 1) % 4])))
-        .map(|(a, b)| (0..3).map(|c| (x[a][c] - x[b][c]).powi(2)).sum::<f64>().sqrt())
+        .map(|(a, b)| {
+            (0..3)
+                .map(|c| (x[a][c] - x[b][c]).powi(2))
+                .sum::<f64>()
+                .sqrt()
+        })
         .fold(0.0, f64::max);
     ElementShape {
         min_det,
-        jacobian_ratio: if min_det > 0.0 { max_det / min_det } else { f64::INFINITY },
+        jacobian_ratio: if min_det > 0.0 {
+            max_det / min_det
+        } else {
+            f64::INFINITY
+        },
         scaled_jacobian: scaled,
         longest_edge,
         volume,
@@ -231,7 +249,9 @@ pub fn check_mesh(mesh: &Mesh, spec: &CheckSpec) -> MeshReport {
     };
 
     // Shapes: every inverted element is an error; badly shaped ones are summarised.
-    let shapes: Vec<ElementShape> = (0..mesh.elements.len()).map(|e| element_shape(mesh, e)).collect();
+    let shapes: Vec<ElementShape> = (0..mesh.elements.len())
+        .map(|e| element_shape(mesh, e))
+        .collect();
     let mut inverted = 0;
     for (e, s) in shapes.iter().enumerate() {
         if s.min_det <= 0.0 {
@@ -250,11 +270,18 @@ pub fn check_mesh(mesh: &Mesh, spec: &CheckSpec) -> MeshReport {
         report.error(format!("{} more inverted elements", inverted - 10));
     }
     let worst = |bad: &dyn Fn(&ElementShape) -> bool, key: &dyn Fn(&ElementShape) -> f64| {
-        let bad: Vec<usize> = (0..shapes.len()).filter(|&e| shapes[e].min_det > 0.0 && bad(&shapes[e])).collect();
-        let worst = bad.iter().copied().max_by(|&a, &b| key(&shapes[a]).total_cmp(&key(&shapes[b])));
+        let bad: Vec<usize> = (0..shapes.len())
+            .filter(|&e| shapes[e].min_det > 0.0 && bad(&shapes[e]))
+            .collect();
+        let worst = bad
+            .iter()
+            .copied()
+            .max_by(|&a, &b| key(&shapes[a]).total_cmp(&key(&shapes[b])));
         (bad.len(), worst)
     };
-    if let (n, Some(e)) = worst(&|s| s.jacobian_ratio > spec.max_jacobian_ratio, &|s| s.jacobian_ratio) {
+    if let (n, Some(e)) = worst(&|s| s.jacobian_ratio > spec.max_jacobian_ratio, &|s| {
+        s.jacobian_ratio
+    }) {
         report.warn(format!(
             "{n} elements have a Jacobian ratio above {}: worst {} at {} ({:.1}); strongly distorted elements are stiff and inaccurate",
             spec.max_jacobian_ratio,
@@ -263,7 +290,9 @@ pub fn check_mesh(mesh: &Mesh, spec: &CheckSpec) -> MeshReport {
             shapes[e].jacobian_ratio
         ));
     }
-    if let (n, Some(e)) = worst(&|s| s.scaled_jacobian < spec.min_scaled_jacobian, &|s| -s.scaled_jacobian) {
+    if let (n, Some(e)) = worst(&|s| s.scaled_jacobian < spec.min_scaled_jacobian, &|s| {
+        -s.scaled_jacobian
+    }) {
         report.warn(format!(
             "{n} elements have a scaled Jacobian below {}: worst {} at {} ({:.3}); their corner angles are far from 90 degrees",
             spec.min_scaled_jacobian,
@@ -294,7 +323,12 @@ pub fn check_mesh(mesh: &Mesh, spec: &CheckSpec) -> MeshReport {
     }
 
     // Regions and materials.
-    let known = spec.materials.iter().map(|m| m.name).collect::<Vec<_>>().join(", ");
+    let known = spec
+        .materials
+        .iter()
+        .map(|m| m.name)
+        .collect::<Vec<_>>()
+        .join(", ");
     let mut counts = vec![0usize; mesh.regions.len()];
     for &r in &mesh.element_region {
         counts[r as usize] += 1;
@@ -321,13 +355,25 @@ pub fn check_mesh(mesh: &Mesh, spec: &CheckSpec) -> MeshReport {
     untagged_outer_faces(mesh, &mut report, &element_label, &centroid);
 
     if let Some(f) = spec.max_frequency {
-        size_against_frequency(mesh, spec, f, &shapes, &mut report, &element_label, &centroid);
+        size_against_frequency(
+            mesh,
+            spec,
+            f,
+            &shapes,
+            &mut report,
+            &element_label,
+            &centroid,
+        );
     }
     report
 }
 
 /// Index ranges and array lengths; later checks index with them.
-fn structure_ok(mesh: &Mesh, report: &mut MeshReport, element_label: &dyn Fn(usize) -> String) -> bool {
+fn structure_ok(
+    mesh: &Mesh,
+    report: &mut MeshReport,
+    element_label: &dyn Fn(usize) -> String,
+) -> bool {
     let before = report.findings.len();
     if mesh.element_region.len() != mesh.elements.len() {
         report.error(format!(
@@ -338,15 +384,31 @@ fn structure_ok(mesh: &Mesh, report: &mut MeshReport, element_label: &dyn Fn(usi
     }
     for (e, element) in mesh.elements.iter().enumerate() {
         if let Some(n) = element.iter().find(|&&n| n as usize >= mesh.nodes.len()) {
-            report.error(format!("{} refers to node #{n}, beyond the {} nodes", element_label(e), mesh.nodes.len()));
+            report.error(format!(
+                "{} refers to node #{n}, beyond the {} nodes",
+                element_label(e),
+                mesh.nodes.len()
+            ));
         }
-        if mesh.element_region.get(e).is_some_and(|&r| r as usize >= mesh.regions.len()) {
-            report.error(format!("{} is in region #{}, beyond the {} regions", element_label(e), mesh.element_region[e], mesh.regions.len()));
+        if mesh
+            .element_region
+            .get(e)
+            .is_some_and(|&r| r as usize >= mesh.regions.len())
+        {
+            report.error(format!(
+                "{} is in region #{}, beyond the {} regions",
+                element_label(e),
+                mesh.element_region[e],
+                mesh.regions.len()
+            ));
         }
     }
     for (i, face) in mesh.boundary.iter().enumerate() {
         if face.element as usize >= mesh.elements.len() || face.face >= 6 {
-            report.error(format!("boundary face #{i} refers to element #{} face {}, which does not exist", face.element, face.face));
+            report.error(format!(
+                "boundary face #{i} refers to element #{} face {}, which does not exist",
+                face.element, face.face
+            ));
         }
     }
     for (n, p) in mesh.nodes.iter().enumerate() {
@@ -377,7 +439,11 @@ fn untagged_outer_faces(
         key.sort_unstable();
         faces.remove(&key);
     }
-    let mut untagged: Vec<(usize, usize)> = faces.values().filter(|v| v.2 == 1).map(|v| (v.0, v.1)).collect();
+    let mut untagged: Vec<(usize, usize)> = faces
+        .values()
+        .filter(|v| v.2 == 1)
+        .map(|v| (v.0, v.1))
+        .collect();
     untagged.sort_unstable();
     if let Some(&(e, f)) = untagged.first() {
         report.warn(format!(
@@ -407,7 +473,10 @@ fn size_against_frequency(
         let large: Vec<usize> = (0..mesh.elements.len())
             .filter(|&e| mesh.element_region[e] as usize == r && shapes[e].longest_edge > allowed)
             .collect();
-        if let Some(&e) = large.iter().max_by(|&&a, &&b| shapes[a].longest_edge.total_cmp(&shapes[b].longest_edge)) {
+        if let Some(&e) = large
+            .iter()
+            .max_by(|&&a, &&b| shapes[a].longest_edge.total_cmp(&shapes[b].longest_edge))
+        {
             let h = shapes[e].longest_edge;
             report.warn(format!(
                 "region '{name}': {} elements are longer than lambda_S / {} = {:.3} m at {frequency} Hz (c_S = {} m/s); largest {} at {}, {h:.3} m, resolves up to {:.1} Hz",

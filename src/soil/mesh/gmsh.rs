@@ -42,17 +42,16 @@ pub struct GmshTags {
 #[derive(Debug, thiserror::Error)]
 pub enum MshError {
     #[error("{path}: {source}")]
-    Io {
-        path: PathBuf,
-        source: io::Error,
-    },
+    Io { path: PathBuf, source: io::Error },
     #[error("MSH {at}: {what}")]
     Syntax { at: String, what: String },
     #[error(
         "MSH format version {found}: railvib reads MSH 4.1; in Gmsh set `Mesh.MshFileVersion = 4.1;` (or run `gmsh -3 -format msh41`)"
     )]
     Version { found: String },
-    #[error("partitioned MSH files are not supported: mesh without `Mesh.PartitionSplitMeshFiles` or partitioning")]
+    #[error(
+        "partitioned MSH files are not supported: mesh without `Mesh.PartitionSplitMeshFiles` or partitioning"
+    )]
     Partitioned,
     #[error("element {tag} has Gmsh element type {kind}, which railvib does not know")]
     UnknownElementType { tag: u64, kind: i32 },
@@ -71,7 +70,10 @@ pub enum MshError {
     #[error(
         "physical surface '{name}': did you mean '{suggestion}'? The reserved names are free_surface, symmetry and absorbing; any other name marks a loaded footprint"
     )]
-    MisspelledReserved { name: String, suggestion: &'static str },
+    MisspelledReserved {
+        name: String,
+        suggestion: &'static str,
+    },
     #[error(
         "volume {entity} holds elements but belongs to no physical volume: put every volume in a physical volume named after its material"
     )]
@@ -159,9 +161,9 @@ fn face_kind(name: &str) -> Result<FaceKind, MshError> {
         .filter(|c| !matches!(c, ' ' | '_' | '-'))
         .flat_map(char::to_lowercase)
         .collect();
-    let reserved = RESERVED_SURFACE_NAMES
-        .into_iter()
-        .find(|r| normal.starts_with(&r.replace('_', "")) || normal == "freesurf" || normal == "sym");
+    let reserved = RESERVED_SURFACE_NAMES.into_iter().find(|r| {
+        normal.starts_with(&r.replace('_', "")) || normal == "freesurf" || normal == "sym"
+    });
     match reserved {
         Some(suggestion) => Err(MshError::MisspelledReserved {
             name: name.to_string(),
@@ -224,7 +226,14 @@ pub fn write_msh(mesh: &Mesh, out: &mut impl Write) -> io::Result<()> {
     };
     let quad_nodes: Vec<[u32; 4]> = mesh.boundary.iter().map(|f| face_nodes(mesh, f)).collect();
     let bbox = |nodes: &mut dyn Iterator<Item = u32>| {
-        let mut b = [f64::INFINITY, f64::INFINITY, f64::INFINITY, -f64::INFINITY, -f64::INFINITY, -f64::INFINITY];
+        let mut b = [
+            f64::INFINITY,
+            f64::INFINITY,
+            f64::INFINITY,
+            -f64::INFINITY,
+            -f64::INFINITY,
+            -f64::INFINITY,
+        ];
         for n in nodes {
             let p = mesh.nodes[n as usize];
             for k in 0..3 {
@@ -284,8 +293,12 @@ pub fn write_msh(mesh: &Mesh, out: &mut impl Write) -> io::Result<()> {
     out.write_all(s.as_bytes())?;
     s.clear();
 
-    let region_counts = (0..mesh.regions.len())
-        .map(|r| mesh.element_region.iter().filter(|&&x| x as usize == r).count());
+    let region_counts = (0..mesh.regions.len()).map(|r| {
+        mesh.element_region
+            .iter()
+            .filter(|&&x| x as usize == r)
+            .count()
+    });
     let kind_counts = kinds
         .iter()
         .map(|k| mesh.boundary.iter().filter(|f| &&f.kind == k).count());
@@ -318,7 +331,15 @@ pub fn write_msh(mesh: &Mesh, out: &mut impl Write) -> io::Result<()> {
         let _ = writeln!(s, "2 {} {GMSH_QUAD4} {}", k + 1, members.len());
         for f in members {
             let q = quad_nodes[f];
-            let _ = writeln!(s, "{} {} {} {} {}", first_face_tag + f, q[0] + 1, q[1] + 1, q[2] + 1, q[3] + 1);
+            let _ = writeln!(
+                s,
+                "{} {} {} {} {}",
+                first_face_tag + f,
+                q[0] + 1,
+                q[1] + 1,
+                q[2] + 1,
+                q[3] + 1
+            );
         }
         out.write_all(s.as_bytes())?;
         s.clear();
@@ -606,12 +627,16 @@ pub fn parse_msh(data: &[u8]) -> Result<MshMesh, MshError> {
                             *slot = sc.size()?;
                         }
                         match (dim, kind) {
-                            (3, GMSH_HEX8) => hexes.push((tag, entity, connectivity[..8].try_into().expect("8"))),
+                            (3, GMSH_HEX8) => {
+                                hexes.push((tag, entity, connectivity[..8].try_into().expect("8")))
+                            }
                             (3, _) => {
                                 let group = group_label(&names, &entities, 3, entity);
                                 non_hex.get_or_insert(MshError::NonHexElement { tag, kind, group });
                             }
-                            (2, GMSH_QUAD4) => quads.push((tag, entity, connectivity[..4].try_into().expect("4"))),
+                            (2, GMSH_QUAD4) => {
+                                quads.push((tag, entity, connectivity[..4].try_into().expect("4")))
+                            }
                             (2, _) if !entities.get(&(2, entity)).is_none_or(Vec::is_empty) => {
                                 let group = group_label(&names, &entities, 2, entity);
                                 non_quad.get_or_insert(MshError::NonQuadFace { tag, kind, group });
@@ -640,8 +665,16 @@ pub fn parse_msh(data: &[u8]) -> Result<MshMesh, MshError> {
 }
 
 /// "physical volume 'soil'" or "volume 3" for messages.
-fn group_label(names: &BTreeMap<(i32, i32), String>, entities: &Entities, dim: i32, entity: i32) -> String {
-    let physicals = entities.get(&(dim, entity)).map(Vec::as_slice).unwrap_or_default();
+fn group_label(
+    names: &BTreeMap<(i32, i32), String>,
+    entities: &Entities,
+    dim: i32,
+    entity: i32,
+) -> String {
+    let physicals = entities
+        .get(&(dim, entity))
+        .map(Vec::as_slice)
+        .unwrap_or_default();
     match physicals.first().and_then(|p| names.get(&(dim, *p))) {
         Some(name) => format!("physical {} '{name}'", dim_name(dim)),
         None => format!("{} {entity}", dim_name(dim)),
@@ -664,11 +697,16 @@ fn assemble(
         }
     }
     let named = |dim: i32, tag: i32| -> Result<&String, MshError> {
-        names.get(&(dim, tag)).ok_or(MshError::UnnamedGroup { dim, tag })
+        names
+            .get(&(dim, tag))
+            .ok_or(MshError::UnnamedGroup { dim, tag })
     };
     // Regions: the physical volumes in tag order.
     let volume_groups: Vec<i32> = names.keys().filter(|k| k.0 == 3).map(|k| k.1).collect();
-    let regions: Vec<String> = volume_groups.iter().map(|&t| names[&(3, t)].clone()).collect();
+    let regions: Vec<String> = volume_groups
+        .iter()
+        .map(|&t| names[&(3, t)].clone())
+        .collect();
 
     // Nodes and elements in tag order (the writer's tags follow the mesh's own order).
     let mut order: Vec<usize> = (0..nodes.len()).collect();
@@ -701,7 +739,10 @@ fn assemble(
     let mut region_of_entity: HashMap<i32, u16> = HashMap::new();
     for (i, &(tag, entity, conn)) in hexes.iter().enumerate() {
         if i > 0 && hexes[i - 1].0 == tag {
-            return Err(MshError::DuplicateTag { what: "element", tag });
+            return Err(MshError::DuplicateTag {
+                what: "element",
+                tag,
+            });
         }
         let region = match region_of_entity.get(&entity) {
             Some(&r) => r,
@@ -715,7 +756,10 @@ fn assemble(
                     [] => return Err(MshError::VolumeWithoutGroup { entity }),
                     [p] => {
                         named(3, *p)?;
-                        volume_groups.iter().position(|g| g == p).expect("named group") as u16
+                        volume_groups
+                            .iter()
+                            .position(|g| g == p)
+                            .expect("named group") as u16
                     }
                     many => {
                         let names = many
@@ -742,7 +786,8 @@ fn assemble(
     }
 
     // Exterior faces by their sorted nodes; a face met twice is interior.
-    let mut faces: HashMap<[u32; 4], (u32, u8, Option<u32>)> = HashMap::with_capacity(elements.len() * 3);
+    let mut faces: HashMap<[u32; 4], (u32, u8, Option<u32>)> =
+        HashMap::with_capacity(elements.len() * 3);
     for (e, element) in elements.iter().enumerate() {
         for (f, local) in HEX8_FACES.iter().enumerate() {
             let mut key = local.map(|l| element[l]);
@@ -769,10 +814,11 @@ fn assemble(
                 *slot = lookup(tag, node)?;
             }
             key.sort_unstable();
-            let &(element, face, other) = faces.get(&key).ok_or_else(|| MshError::FaceNotOnHex {
-                tag,
-                group: group.clone(),
-            })?;
+            let &(element, face, other) =
+                faces.get(&key).ok_or_else(|| MshError::FaceNotOnHex {
+                    tag,
+                    group: group.clone(),
+                })?;
             if let Some(other) = other {
                 return Err(MshError::InteriorFace {
                     tag,
@@ -781,7 +827,11 @@ fn assemble(
                     second: element_tags[other as usize],
                 });
             }
-            boundary.push(BoundaryFace { element, face, kind });
+            boundary.push(BoundaryFace {
+                element,
+                face,
+                kind,
+            });
         }
     }
     Ok(MshMesh {
