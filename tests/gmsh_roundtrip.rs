@@ -206,6 +206,30 @@ fn gmsh_misspelled_reserved_name_is_refused() {
             .contains("physical surface 'Absorbing': did you mean 'absorbing'?"),
         "{err}"
     );
+    for (name, suggestion) in [
+        ("Free Surface", "free_surface"),
+        ("symmetry_x", "symmetry"),
+        ("sym", "symmetry"),
+        ("dashpots", "absorbing"),
+    ] {
+        let text = fixture_text("small_box.msh").replace("\"absorbing\"", &format!("\"{name}\""));
+        let err = parse_msh(text.as_bytes()).unwrap_err();
+        assert!(
+            matches!(err, MshError::MisspelledReserved { suggestion: s, .. } if s == suggestion),
+            "{name}: {err}"
+        );
+    }
+    // Other names are loaded footprints, as `footing` in the fixture.
+    let text = fixture_text("small_box.msh").replace("\"absorbing\"", "\"sleeper_12\"");
+    let read = parse_msh(text.as_bytes()).unwrap();
+    assert_eq!(
+        read.mesh
+            .boundary
+            .iter()
+            .filter(|f| f.kind == FaceKind::Loaded("sleeper_12".into()))
+            .count(),
+        8
+    );
 }
 
 #[test]

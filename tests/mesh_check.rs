@@ -183,3 +183,25 @@ fn mesh_check_broken_indices_are_reported_not_panicking() {
         "{err}"
     );
 }
+
+#[test]
+fn mesh_check_unmerged_volumes_are_an_error() {
+    // Two cubes side by side, each with its own nodes on the shared face x = 1: a crack.
+    let mut mesh = one_element(|r| r.map(|c| 0.5 * (c + 1.0)));
+    let shifted: Vec<[f64; 3]> = mesh
+        .nodes
+        .iter()
+        .map(|p| [p[0] + 1.0, p[1], p[2]])
+        .collect();
+    mesh.nodes.extend(shifted);
+    mesh.elements.push(std::array::from_fn(|a| 8 + a as u32));
+    mesh.element_region.push(0);
+    let err = check_mesh(&mesh, &CheckSpec::new(&SOIL))
+        .into_result()
+        .unwrap_err();
+    assert_eq!(err.errors.len(), 1, "{err}");
+    assert!(
+        err.errors[0].message.starts_with("4 pairs of distinct nodes coincide (first: node #1 and node #8 at (1.000, 0.000, 0.000))"),
+        "{err}"
+    );
+}

@@ -322,6 +322,8 @@ pub fn check_mesh(mesh: &Mesh, spec: &CheckSpec) -> MeshReport {
         ));
     }
 
+    coincident_nodes(mesh, &mut report, &node_label);
+
     // Regions and materials.
     let known = spec
         .materials
@@ -417,6 +419,59 @@ fn structure_ok(
         }
     }
     report.findings.len() == before
+}
+
+/// Distinct nodes at one place: the volumes on either side are not connected (a crack).
+fn coincident_nodes(mesh: &Mesh, report: &mut MeshReport, node_label: &dyn Fn(usize) -> String) {
+    let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+    for p in &mesh.nodes {
+        for k in 0..3 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    let diagonal = (0..3).map(|k| (hi[k] - lo[k]).powi(2)).sum::<f64>().sqrt();
+    // Far below any element size, far above the round-off of written coordinates.
+    let tol = 1e-9 * diagonal.max(f64::MIN_POSITIVE);
+    let cell = |p: &[f64; 3]| p.map(|c| (c / tol).floor() as i64);
+    let mut grid: HashMap<[i64; 3], Vec<usize>> = HashMap::with_capacity(mesh.nodes.len());
+    let mut pairs = Vec::new();
+    for (n, p) in mesh.nodes.iter().enumerate() {
+        let c = cell(p);
+        for d in 0..27 {
+            let key = [c[0] + d % 3 - 1, c[1] + d / 3 % 3 - 1, c[2] + d / 9 - 1];
+            for &m in grid.get(&key).into_iter().flatten() {
+                let q = mesh.nodes[m];
+                if (0..3).map(|k| (p[k] - q[k]).powi(2)).sum::<f64>() <= tol * tol {
+                    pairs.push((m, n));
+                }
+            }
+        }
+        grid.entry(c).or_default().push(n);
+    }
+    if pairs.is_empty() {
+        return;
+    }
+    // Two corners of one element at one place make a degenerate element, reported as such.
+    let mut elements_of = vec![Vec::new(); mesh.nodes.len()];
+    for (e, element) in mesh.elements.iter().enumerate() {
+        for &n in element {
+            elements_of[n as usize].push(e);
+        }
+    }
+    pairs.retain(|&(a, b)| !elements_of[a].iter().any(|e| elements_of[b].contains(e)));
+    if let Some(&(a, b)) = pairs.first() {
+        let pairs = pairs.len();
+        let p = mesh.nodes[a];
+        report.error(format!(
+            "{pairs} pairs of distinct nodes coincide (first: {} and {} at ({:.3}, {:.3}, {:.3})): the volumes on either side are not connected; merge them in Gmsh (Coherence, or BooleanFragments with OpenCASCADE)",
+            node_label(a),
+            node_label(b),
+            p[0],
+            p[1],
+            p[2]
+        ));
+    }
 }
 
 /// Outer faces in no physical surface are traction-free; usually a forgotten tag.

@@ -161,9 +161,16 @@ fn face_kind(name: &str) -> Result<FaceKind, MshError> {
         .filter(|c| !matches!(c, ' ' | '_' | '-'))
         .flat_map(char::to_lowercase)
         .collect();
-    let reserved = RESERVED_SURFACE_NAMES.into_iter().find(|r| {
-        normal.starts_with(&r.replace('_', "")) || normal == "freesurf" || normal == "sym"
-    });
+    // Starting with a reserved word ("absorbing_bottom", "symmetry_x"), or a common short form.
+    let reserved = RESERVED_SURFACE_NAMES
+        .into_iter()
+        .find(|r| normal.starts_with(&r.replace('_', "")))
+        .or(match normal.as_str() {
+            "free" | "freesurf" | "surface" | "ground" => Some("free_surface"),
+            "sym" | "symm" => Some("symmetry"),
+            "absorb" | "absorbent" | "dashpot" | "dashpots" | "abc" => Some("absorbing"),
+            _ => None,
+        });
     match reserved {
         Some(suggestion) => Err(MshError::MisspelledReserved {
             name: name.to_string(),
