@@ -1,9 +1,10 @@
 // An open trench beside the track: a case the structured generator cannot build.
 // Two layers (interface at z = -3 m) under a flat free surface; the trench, 1 m wide and
-// 3 m deep, runs 10 m along the track at 6 <= y <= 7 m, -5 <= x <= 5 m. Its walls and floor
-// are traction-free. Half model in y (track centre line y = 0 is a symmetry plane).
+// 4 m deep (through the top layer, 1 m into the bottom one), runs 10 m along the track at
+// 6 <= y <= 7 m, -5 <= x <= 5 m. Its walls and floor are traction-free. Half model in y
+// (the track centre line y = 0 is a symmetry plane).
 //   -8 <= x <= 8 m, 0 <= y <= 16 m, -8 <= z <= 0 m; elements of at most 1 m.
-// Built as a tiling of boxes (the trench's box left out) fused conformally with
+// Built as a tiling of boxes (the trench's boxes left out) fused conformally with
 // BooleanFragments, then every curve transfinite by its length, every surface recombined
 // and every volume transfinite: all hexahedra.
 // Physical volumes: top_layer, bottom_layer. Physical surfaces: track (loaded strip
@@ -14,18 +15,18 @@ SetFactory("OpenCASCADE");
 h = 1.0;
 xs[] = {-8, -5, 5, 8};
 ys[] = {0, 1.5, 6, 7, 16};
-zs[] = {-8, -3, 0};
-Bs = 1.5; Ty0 = 6; Ty1 = 7; Tx = 5; Td = 3;
+zs[] = {-8, -4, -3, 0};
+Bs = 1.5; Ty0 = 6; Ty1 = 7; Tx = 5; Td = 4;
 
 top[] = {}; bot[] = {};
 For i In {0:2}
   For j In {0:3}
-    For k In {0:1}
-      // Leave out the trench: middle x span, y in [6, 7], upper layer.
-      If (!(i == 1 && j == 2 && k == 1))
+    For k In {0:2}
+      // Leave out the trench: middle x span, y in [6, 7], z in [-4, 0].
+      If (!(i == 1 && j == 2 && k >= 1))
         b = newv;
         Box(b) = {xs[i], ys[j], zs[k], xs[i + 1] - xs[i], ys[j + 1] - ys[j], zs[k + 1] - zs[k]};
-        If (k == 1)
+        If (k == 2)
           top[] += b;
         Else
           bot[] += b;

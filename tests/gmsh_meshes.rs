@@ -150,14 +150,14 @@ fn gmsh_trench_has_its_geometry() {
     let m = load("trench.msh");
     let mesh = &m.mesh;
     assert_eq!(mesh.regions, ["top_layer", "bottom_layer"]);
-    // 16 x 17 x 8 elements of at most 1 m, less the trench's 10 x 1 x 3.
-    assert_eq!(mesh.elements.len(), 16 * 17 * 8 - 30);
+    // 16 x 17 x 8 elements of at most 1 m, less the trench's 10 x 1 x 4.
+    assert_eq!(mesh.elements.len(), 16 * 17 * 8 - 40);
     let v = region_volumes(mesh);
     assert!(close(v[0], 16.0 * 16.0 * 3.0 - 30.0), "{v:?}");
-    assert!(close(v[1], 16.0 * 16.0 * 5.0), "{v:?}");
+    assert!(close(v[1], 16.0 * 16.0 * 5.0 - 10.0), "{v:?}");
     // Free: the ground less the track strip and the trench opening, plus the trench's two
-    // long walls, two end walls and floor.
-    let free = 16.0 * 16.0 - 16.0 * 1.5 - 10.0 + 2.0 * 10.0 * 3.0 + 2.0 * 3.0 + 10.0;
+    // long walls, two end walls (4 m deep) and floor.
+    let free = 16.0 * 16.0 - 16.0 * 1.5 - 10.0 + 2.0 * 10.0 * 4.0 + 2.0 * 4.0 + 10.0;
     assert!(close(area(mesh, &FaceKind::FreeSurface), free));
     assert!(close(
         area(mesh, &FaceKind::Loaded("track".into())),
@@ -173,7 +173,7 @@ fn gmsh_trench_has_its_geometry() {
         !mesh
             .nodes
             .iter()
-            .any(|p| p[0].abs() < 5.0 && p[1] > 6.0 && p[1] < 7.0 && p[2] > -3.0)
+            .any(|p| p[0].abs() < 5.0 && p[1] > 6.0 && p[1] < 7.0 && p[2] > -4.0)
     );
     assert_clean(&m, &[("top_layer", 171.0), ("bottom_layer", 278.0)]);
 }
