@@ -437,10 +437,21 @@ pub fn save_mesh(mesh: &Mesh, encoding: Encoding, path: &Path) -> Result<(), Vtu
     )
 }
 
+/// The boundary faces of `mesh` whose kind passes `keep`, as quadrangles over `mesh.nodes`
+/// (counter-clockwise seen from outside), in `mesh.boundary` order: with
+/// [`Grid::quads_of`] a surface grid whose point arrays are nodal fields of the whole mesh.
+pub fn face_quads(mesh: &Mesh, keep: impl Fn(&FaceKind) -> bool) -> Vec<[u32; 4]> {
+    mesh.boundary
+        .iter()
+        .filter(|f| keep(&f.kind))
+        .map(|f| face_nodes(mesh, f))
+        .collect()
+}
+
 /// Writes the tagged boundary faces of `mesh` as quadrangles with the cell array `kind`:
 /// 0 free surface, 1 symmetry, 2 absorbing, 3 + k the k-th loaded footprint name met.
 pub fn save_boundary(mesh: &Mesh, encoding: Encoding, path: &Path) -> Result<(), VtuError> {
-    let quads: Vec<[u32; 4]> = mesh.boundary.iter().map(|f| face_nodes(mesh, f)).collect();
+    let quads = face_quads(mesh, |_| true);
     let mut loaded: Vec<&str> = Vec::new();
     let kinds: Vec<i32> = mesh
         .boundary
@@ -633,6 +644,35 @@ mod tests {
             err.to_string(),
             "cell 0 refers to point 8, beyond the 8 points"
         );
+    }
+
+    #[test]
+    fn free_surface_quads_face_up() {
+        // One unit cube with a free top and absorbing sides: the free-surface grid is its
+        // top face, counter-clockwise from above (outward normal +z).
+        let (points, cells) = unit_cube();
+        let mesh = Mesh {
+            nodes: points,
+            elements: cells,
+            element_region: vec![0],
+            regions: vec!["soil".into()],
+            boundary: (0..6)
+                .map(|face| crate::soil::mesh::BoundaryFace {
+                    element: 0,
+                    face,
+                    kind: if face == 5 {
+                        FaceKind::FreeSurface
+                    } else {
+                        FaceKind::Absorbing
+                    },
+                })
+                .collect(),
+        };
+        assert_eq!(
+            face_quads(&mesh, |k| *k == FaceKind::FreeSurface),
+            [[4, 5, 6, 7]]
+        );
+        assert_eq!(face_quads(&mesh, |_| true).len(), 6);
     }
 
     #[test]
