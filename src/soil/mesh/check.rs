@@ -55,6 +55,7 @@ pub struct Finding {
     pub message: String,
 }
 
+/// Whether a finding stops a run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Severity {
     Warning,
@@ -93,12 +94,14 @@ fn list(findings: &[Finding]) -> String {
 }
 
 impl MeshReport {
+    /// The findings that stop a run.
     pub fn errors(&self) -> impl Iterator<Item = &Finding> {
         self.findings
             .iter()
             .filter(|f| f.severity == Severity::Error)
     }
 
+    /// The findings to print and go on.
     pub fn warnings(&self) -> impl Iterator<Item = &Finding> {
         self.findings
             .iter()
