@@ -5,4 +5,5 @@
 //! soil stage (`soil` model, `solver` backends) -> receiver velocities and fields ->
 //! indicators (`metrics`) -> report (`report`).
 
+pub mod metrics;
 pub mod soil;

@@ -1,0 +1,106 @@
+//! Peak particle velocity: per component (DIN 4150-3: the largest of the three components,
+//! with the frequency at that peak) and in vector form max |v| (Swiss SN 640312a); the
+//! DIN 4150-3 (2016) Table 1 short-term guideline values at the foundation and the verdict.
+
+use serde::{Deserialize, Serialize};
+
+/// Peak of one series.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Peak {
+    /// max |v| (m/s).
+    pub value: f64,
+    /// Time of the peak from the start of the record (s).
+    pub time_s: f64,
+    /// Frequency at the peak from the zero crossings around it, 1 / (2 half-period) (Hz);
+    /// `None` when the record has no crossing on one side of the peak.
+    pub frequency_hz: Option<f64>,
+}
+
+/// Peak |v| of a component and its frequency from the neighbouring zero crossings
+/// (linearly interpolated), as DIN 4150-3 allows for the frequency at the peak.
+pub fn component_peak(v: &[f64], dt: f64) -> Peak {
+    let (i, value) = v
+        .iter()
+        .enumerate()
+        .fold((0, 0.0), |best, (i, &x)| if x.abs() > best.1 { (i, x.abs()) } else { best });
+    let crossing = |j: usize| {
+        // Crossing between samples j and j + 1, as a fractional sample position.
+        let (a, b) = (v[j], v[j + 1]);
+        j as f64 + a / (a - b)
+    };
+    let sign = v.get(i).map_or(0.0, |x| x.signum());
+    let before = (0..i).rev().find(|&j| v[j] * sign <= 0.0).map(crossing);
+    let after = (i..v.len().saturating_sub(1)).find(|&j| v[j + 1] * sign <= 0.0).map(crossing);
+    let frequency_hz = match (before, after) {
+        _ if value == 0.0 => None,
+        (Some(a), Some(b)) if b > a => Some(1.0 / (2.0 * (b - a) * dt)),
+        _ => None,
+    };
+    Peak { value, time_s: i as f64 * dt, frequency_hz }
+}
+
+/// Peak of the vector magnitude sqrt(sum of squares) over the given components.
+pub fn vector_peak(components: &[&[f64]], dt: f64) -> Peak {
+    let n = components.iter().map(|c| c.len()).min().unwrap_or(0);
+    let (i, value) = (0..n)
+        .map(|k| components.iter().map(|c| c[k] * c[k]).sum::<f64>().sqrt())
+        .enumerate()
+        .fold((0, 0.0), |best, (i, x)| if x > best.1 { (i, x) } else { best });
+    Peak { value, time_s: i as f64 * dt, frequency_hz: None }
+}
+
+/// Building classes of DIN 4150-3 Table 1.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum BuildingClass {
+    /// Line 1: commercial and industrial buildings.
+    Commercial,
+    /// Line 2: dwellings and buildings of similar design.
+    #[default]
+    Dwelling,
+    /// Line 3: buildings particularly sensitive to vibration (e.g. listed).
+    Sensitive,
+}
+
+impl BuildingClass {
+    /// Foundation guideline value (m/s) at frequency `f` (Hz): constant below 10 Hz, linear
+    /// between the values at 10, 50 and 100 Hz (Figure 1), constant above 100 Hz.
+    pub fn foundation_limit(self, f: f64) -> f64 {
+        let (at10, at50, at100) = match self {
+            BuildingClass::Commercial => (20.0, 40.0, 50.0),
+            BuildingClass::Dwelling => (5.0, 15.0, 20.0),
+            BuildingClass::Sensitive => (3.0, 8.0, 10.0),
+        };
+        let mm_s = if f <= 10.0 {
+            at10
+        } else if f <= 50.0 {
+            at10 + (at50 - at10) * (f - 10.0) / 40.0
+        } else if f <= 100.0 {
+            at50 + (at100 - at50) * (f - 50.0) / 50.0
+        } else {
+            at100
+        };
+        mm_s * 1e-3
+    }
+}
+
+/// DIN 4150-3 check of the largest component peak.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Din4150_3Check {
+    pub building: BuildingClass,
+    /// Frequency used for the limit (Hz): the peak's; below 10 Hz (the most severe) if unknown.
+    pub frequency_hz: f64,
+    /// Guideline value (m/s).
+    pub limit_m_s: f64,
+    /// PPV / limit.
+    pub ratio: f64,
+    pub complies: bool,
+}
+
+/// Compares a component peak with the building class's foundation guideline value.
+pub fn din4150_3(peak: &Peak, building: BuildingClass) -> Din4150_3Check {
+    let frequency_hz = peak.frequency_hz.unwrap_or(0.0);
+    let limit_m_s = building.foundation_limit(frequency_hz);
+    let ratio = peak.value / limit_m_s;
+    Din4150_3Check { building, frequency_hz, limit_m_s, ratio, complies: ratio <= 1.0 }
+}

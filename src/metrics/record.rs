@@ -1,0 +1,277 @@
+//! Velocity records: uniformly sampled, named channels, read from CSV (a time column plus
+//! any channels; the soil solver's `receivers.csv` names them `<receiver>.vx/.vy/.vz`).
+
+use std::path::Path;
+use thiserror::Error;
+
+/// A named channel of velocity samples (m/s).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Channel {
+    pub name: String,
+    pub samples: Vec<f64>,
+}
+
+/// Channels sharing one uniform time base t_n = t0 + n dt.
+#[derive(Clone, Debug, PartialEq)]
+pub struct VelocityRecord {
+    pub t0: f64,
+    pub dt: f64,
+    pub channels: Vec<Channel>,
+}
+
+/// Direction of a component.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Axis {
+    X,
+    Y,
+    Z,
+}
+
+/// One velocity component of a receiver, borrowed from a record or any slice.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Component<'a> {
+    /// Column name (e.g. `r10.vz`) or any label.
+    pub label: String,
+    /// Direction, when known (`.vx/.vy/.vz` columns).
+    pub axis: Option<Axis>,
+    pub velocity: &'a [f64],
+}
+
+/// A receiver: one to three components at one point.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ReceiverTrace<'a> {
+    pub name: String,
+    pub components: Vec<Component<'a>>,
+}
+
+/// How to read a CSV.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ReadOptions {
+    /// Interpolate non-uniform time stamps linearly onto a uniform grid (same first and last
+    /// time, same sample count) instead of refusing them.
+    pub resample: bool,
+    /// Factor taking the file's velocities to m/s (1e-3 for mm/s).
+    pub scale: f64,
+}
+
+impl Default for ReadOptions {
+    fn default() -> Self {
+        Self { resample: false, scale: 1.0 }
+    }
+}
+
+/// Time stamps may deviate from t0 + n dt by this fraction of dt (printing round-off).
+const UNIFORM_TOLERANCE: f64 = 0.01;
+
+/// What is wrong with a record.
+#[derive(Debug, Error)]
+pub enum RecordError {
+    #[error("cannot read {path}: {source}")]
+    Io { path: String, source: std::io::Error },
+    #[error("the CSV is empty: expected a header line such as `time_s,r10.vx,r10.vy,r10.vz`")]
+    Empty,
+    #[error(
+        "no time column in header `{header}`: name one `time`, `time_s`, `t` or `t_s` \
+         (the time in seconds)"
+    )]
+    NoTimeColumn { header: String },
+    #[error("header `{header}` has a time column but no velocity channel")]
+    NoChannels { header: String },
+    #[error("column `{name}` appears twice in the header")]
+    DuplicateColumn { name: String },
+    #[error("line {line}: {found} fields, the header has {expected}")]
+    RaggedRow { line: usize, expected: usize, found: usize },
+    #[error("line {line}, column `{column}`: `{text}` is not a number")]
+    Parse { line: usize, column: String, text: String },
+    #[error("line {line}, column `{column}`: value {value} is not finite (NaN or infinite entries are not allowed)")]
+    NonFinite { line: usize, column: String, value: f64 },
+    #[error("channel `{column}`, sample {index}: value {value} is not finite")]
+    NonFiniteSample { column: String, index: usize, value: f64 },
+    #[error("line {line}: time {current} s does not increase (previous {previous} s); time must be strictly increasing")]
+    NonIncreasingTime { line: usize, previous: f64, current: f64 },
+    #[error(
+        "line {line}: time {time} s is off the uniform grid (expected {expected} s, mean step {dt} s, \
+         tolerance 1 % of a step); pass --resample (ReadOptions::resample) to interpolate onto a uniform grid"
+    )]
+    NonUniformTime { line: usize, time: f64, expected: f64, dt: f64 },
+    #[error("only {0} samples: a record needs at least 2")]
+    TooFewSamples(usize),
+    #[error("time step {0} s must be positive and finite")]
+    BadStep(f64),
+    #[error("channel `{name}` has {found} samples, the first channel {expected}")]
+    LengthMismatch { name: String, expected: usize, found: usize },
+}
+
+impl VelocityRecord {
+    /// A record from channels of equal length with finite samples.
+    pub fn new(t0: f64, dt: f64, channels: Vec<Channel>) -> Result<Self, RecordError> {
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(RecordError::BadStep(dt));
+        }
+        let expected = channels.first().map_or(0, |c| c.samples.len());
+        if expected < 2 {
+            return Err(RecordError::TooFewSamples(expected));
+        }
+        for c in &channels {
+            if c.samples.len() != expected {
+                return Err(RecordError::LengthMismatch { name: c.name.clone(), expected, found: c.samples.len() });
+            }
+            if let Some((index, &value)) = c.samples.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+                return Err(RecordError::NonFiniteSample { column: c.name.clone(), index, value });
+            }
+        }
+        Ok(Self { t0, dt, channels })
+    }
+
+    /// Number of samples per channel.
+    pub fn len(&self) -> usize {
+        self.channels.first().map_or(0, |c| c.samples.len())
+    }
+
+    /// Whether the record has no samples.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Duration N dt (s).
+    pub fn duration_s(&self) -> f64 {
+        self.len() as f64 * self.dt
+    }
+
+    /// Reads a CSV file (see [`VelocityRecord::from_csv_str`]).
+    pub fn read_csv(path: &Path, options: &ReadOptions) -> Result<Self, RecordError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|source| RecordError::Io { path: path.display().to_string(), source })?;
+        Self::from_csv_str(&text, options)
+    }
+
+    /// Parses CSV text: a header, then one row per time step. Fields are separated by commas
+    /// (or semicolons or tabs when the header has no comma); lines starting with `#` and blank
+    /// lines are skipped. The time column is the one named `time*`, `t`, `t_s` (seconds).
+    pub fn from_csv_str(text: &str, options: &ReadOptions) -> Result<Self, RecordError> {
+        let mut lines = text
+            .lines()
+            .enumerate()
+            .map(|(i, l)| (i + 1, l.trim()))
+            .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
+        let (_, header) = lines.next().ok_or(RecordError::Empty)?;
+        let sep = [',', ';', '\t'].into_iter().find(|&c| header.contains(c)).unwrap_or(',');
+        let names: Vec<String> = header.split(sep).map(|s| s.trim().trim_matches('"').to_string()).collect();
+        for (i, n) in names.iter().enumerate() {
+            if names[..i].contains(n) {
+                return Err(RecordError::DuplicateColumn { name: n.clone() });
+            }
+        }
+        let time_col = names
+            .iter()
+            .position(|n| is_time_name(n))
+            .ok_or_else(|| RecordError::NoTimeColumn { header: header.to_string() })?;
+        if names.len() < 2 {
+            return Err(RecordError::NoChannels { header: header.to_string() });
+        }
+        let mut time = Vec::new();
+        let mut columns = vec![Vec::new(); names.len()];
+        for (line, row) in lines {
+            let fields: Vec<&str> = row.split(sep).collect();
+            if fields.len() != names.len() {
+                return Err(RecordError::RaggedRow { line, expected: names.len(), found: fields.len() });
+            }
+            for (c, field) in fields.iter().enumerate() {
+                let text = field.trim().trim_matches('"');
+                let value: f64 = text.parse().map_err(|_| RecordError::Parse {
+                    line,
+                    column: names[c].clone(),
+                    text: text.to_string(),
+                })?;
+                if !value.is_finite() {
+                    return Err(RecordError::NonFinite { line, column: names[c].clone(), value });
+                }
+                if c == time_col {
+                    if let Some(&(_, previous)) = time.last()
+                        && value <= previous
+                    {
+                        return Err(RecordError::NonIncreasingTime { line, previous, current: value });
+                    }
+                    time.push((line, value));
+                } else {
+                    columns[c].push(value * options.scale);
+                }
+            }
+        }
+        let n = time.len();
+        if n < 2 {
+            return Err(RecordError::TooFewSamples(n));
+        }
+        let (t0, t_end) = (time[0].1, time[n - 1].1);
+        let dt = (t_end - t0) / (n - 1) as f64;
+        let off_grid = time
+            .iter()
+            .enumerate()
+            .find(|(i, (_, t))| (t - (t0 + *i as f64 * dt)).abs() > UNIFORM_TOLERANCE * dt);
+        let mut channels: Vec<Channel> = names
+            .into_iter()
+            .zip(columns)
+            .enumerate()
+            .filter(|(c, _)| *c != time_col)
+            .map(|(_, (name, samples))| Channel { name, samples })
+            .collect();
+        if let Some((i, &(line, t))) = off_grid {
+            if !options.resample {
+                return Err(RecordError::NonUniformTime { line, time: t, expected: t0 + i as f64 * dt, dt });
+            }
+            let stamps: Vec<f64> = time.iter().map(|p| p.1).collect();
+            for c in &mut channels {
+                c.samples = resample_linear(&stamps, &c.samples, t0, dt);
+            }
+        }
+        Self::new(t0, dt, channels)
+    }
+
+    /// Channels grouped into receivers: `<name>.vx/.vy/.vz` form one receiver `<name>` (in
+    /// order of first appearance); any other channel is a receiver of its own.
+    pub fn receivers(&self) -> Vec<ReceiverTrace<'_>> {
+        let mut out: Vec<ReceiverTrace<'_>> = Vec::new();
+        for c in &self.channels {
+            let (name, axis) = split_axis(&c.name);
+            let component = Component { label: c.name.clone(), axis, velocity: &c.samples };
+            match out.iter_mut().find(|r| axis.is_some() && r.name == name) {
+                Some(r) => r.components.push(component),
+                None => out.push(ReceiverTrace { name: name.to_string(), components: vec![component] }),
+            }
+        }
+        out
+    }
+}
+
+fn is_time_name(name: &str) -> bool {
+    let n = name.to_ascii_lowercase();
+    n == "t" || n.starts_with("time") || ["t_", "t ", "t[", "t("].iter().any(|p| n.starts_with(p))
+}
+
+/// `r10.vz` -> (`r10`, Some(Z)); anything else -> (name, None).
+fn split_axis(name: &str) -> (&str, Option<Axis>) {
+    for (suffix, axis) in [(".vx", Axis::X), (".vy", Axis::Y), (".vz", Axis::Z)] {
+        if let Some(stem) = name.strip_suffix(suffix)
+            && !stem.is_empty()
+        {
+            return (stem, Some(axis));
+        }
+    }
+    (name, None)
+}
+
+/// Linear interpolation of (t, v) at t0 + n dt, n = 0..t.len(); `t` strictly increasing.
+fn resample_linear(t: &[f64], v: &[f64], t0: f64, dt: f64) -> Vec<f64> {
+    let mut j = 0;
+    (0..t.len())
+        .map(|n| {
+            let tn = (t0 + n as f64 * dt).min(t[t.len() - 1]);
+            while j + 2 < t.len() && t[j + 1] < tn {
+                j += 1;
+            }
+            let w = ((tn - t[j]) / (t[j + 1] - t[j])).clamp(0.0, 1.0);
+            v[j] + w * (v[j + 1] - v[j])
+        })
+        .collect()
+}

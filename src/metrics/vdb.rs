@@ -1,0 +1,118 @@
+//! Velocity levels in decibels (US FTA "VdB") and the FTA ground-borne vibration criteria
+//! (FTA Transit Noise and Vibration Impact Assessment Manual, 2018, Table 6-3).
+
+use super::time_weighting::{argmax, rms, sliding_rms};
+use serde::{Deserialize, Serialize};
+
+/// Reference velocity of the paper (Kouroussis et al. 2015), m/s.
+pub const V_REF_PAPER: f64 = 5e-8;
+/// FTA reference velocity, 1 micro-inch/s in m/s.
+pub const V_REF_FTA: f64 = 2.54e-8;
+/// FTA averaging window of the running rms (s).
+pub const FTA_WINDOW_S: f64 = 1.0;
+
+/// 20 log10(v_rms / v_ref).
+pub fn vdb(v_rms: f64, v_ref: f64) -> f64 {
+    20.0 * (v_rms / v_ref).log10()
+}
+
+/// Velocity levels of one component, each with both references.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct VelocityLevels {
+    /// Overall rms of the record (m/s).
+    pub v_rms: f64,
+    /// Maximum of the 1 s running rms (m/s).
+    pub v_rms_max_1s: f64,
+    /// Time at the end of the loudest 1 s window (s).
+    pub v_rms_max_1s_time_s: f64,
+    /// Overall level re 5e-8 m/s (paper), dB.
+    pub overall_vdb_re_5e8_m_s: f64,
+    /// Maximum 1 s level re 5e-8 m/s (paper), dB.
+    pub max_1s_vdb_re_5e8_m_s: f64,
+    /// Overall level re 1 micro-inch/s (FTA), VdB.
+    pub overall_vdb_re_1uin_s: f64,
+    /// Maximum 1 s level re 1 micro-inch/s (FTA), VdB: the value the FTA criteria use.
+    pub max_1s_vdb_re_1uin_s: f64,
+}
+
+/// Levels of a velocity record (m/s) sampled at `dt`.
+pub fn velocity_levels(v: &[f64], dt: f64) -> VelocityLevels {
+    let v_rms = rms(v);
+    let (i, v_rms_max_1s) = argmax(&sliding_rms(v, dt, FTA_WINDOW_S));
+    VelocityLevels {
+        v_rms,
+        v_rms_max_1s,
+        v_rms_max_1s_time_s: i as f64 * dt,
+        overall_vdb_re_5e8_m_s: vdb(v_rms, V_REF_PAPER),
+        max_1s_vdb_re_5e8_m_s: vdb(v_rms_max_1s, V_REF_PAPER),
+        overall_vdb_re_1uin_s: vdb(v_rms, V_REF_FTA),
+        max_1s_vdb_re_1uin_s: vdb(v_rms_max_1s, V_REF_FTA),
+    }
+}
+
+/// FTA land-use categories.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum FtaCategory {
+    /// Category 1: buildings where vibration would interfere with interior operations.
+    HighSensitivity,
+    /// Category 2: residences and buildings where people normally sleep.
+    Residential,
+    /// Category 3: institutional land uses with primarily daytime use.
+    Institutional,
+}
+
+/// FTA event frequency classes.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum EventFrequency {
+    /// More than 70 events per day.
+    #[default]
+    Frequent,
+    /// 30 to 70 events per day.
+    Occasional,
+    /// Fewer than 30 events per day.
+    Infrequent,
+}
+
+impl FtaCategory {
+    pub const ALL: [FtaCategory; 3] =
+        [FtaCategory::HighSensitivity, FtaCategory::Residential, FtaCategory::Institutional];
+
+    /// Criterion in VdB re 1 micro-inch/s.
+    pub fn limit_vdb(self, events: EventFrequency) -> f64 {
+        use EventFrequency::*;
+        match (self, events) {
+            (FtaCategory::HighSensitivity, _) => 65.0,
+            (FtaCategory::Residential, Frequent) => 72.0,
+            (FtaCategory::Residential, Occasional) => 75.0,
+            (FtaCategory::Residential, Infrequent) => 80.0,
+            (FtaCategory::Institutional, Frequent) => 75.0,
+            (FtaCategory::Institutional, Occasional) => 78.0,
+            (FtaCategory::Institutional, Infrequent) => 83.0,
+        }
+    }
+}
+
+/// One FTA criterion checked.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FtaVerdict {
+    pub category: FtaCategory,
+    pub events: EventFrequency,
+    /// Criterion, VdB re 1 micro-inch/s.
+    pub limit_vdb: f64,
+    /// Maximum 1 s level, VdB re 1 micro-inch/s.
+    pub level_vdb: f64,
+    pub complies: bool,
+}
+
+/// All three categories checked against the maximum 1 s level (VdB re 1 micro-inch/s).
+pub fn fta_verdicts(level_vdb: f64, events: EventFrequency) -> Vec<FtaVerdict> {
+    FtaCategory::ALL
+        .iter()
+        .map(|&category| {
+            let limit_vdb = category.limit_vdb(events);
+            FtaVerdict { category, events, limit_vdb, level_vdb, complies: level_vdb <= limit_vdb }
+        })
+        .collect()
+}
