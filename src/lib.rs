@@ -5,5 +5,6 @@
 //! soil stage (`soil` model, `solver` backends) -> receiver velocities and fields ->
 //! indicators (`metrics`) -> report (`report`).
 
+pub mod cli;
 pub mod metrics;
 pub mod soil;

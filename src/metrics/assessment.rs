@@ -316,6 +316,11 @@ fn opt(x: Option<f64>) -> String {
     x.map_or(String::new(), |v| format!("{v:e}"))
 }
 
+/// A level in dB with 2 decimals; empty for a zero signal (-inf dB).
+fn db(x: f64) -> String {
+    if x.is_finite() { format!("{x:.2}") } else { String::new() }
+}
+
 fn kebab<T: Serialize>(x: &T) -> String {
     serde_json::to_value(x).ok().and_then(|v| v.as_str().map(str::to_string)).unwrap_or_default()
 }
@@ -350,10 +355,10 @@ pub fn csv_row(r: &ReceiverIndicators) -> String {
         kebab(&d2.verdict),
         r.fta.component.clone(),
         format!("{:e}", r.fta.levels.v_rms_max_1s),
-        format!("{:.2}", r.fta.levels.max_1s_vdb_re_5e8_m_s),
-        format!("{:.2}", r.fta.levels.max_1s_vdb_re_1uin_s),
-        format!("{:.2}", r.fta.levels.overall_vdb_re_5e8_m_s),
-        format!("{:.2}", r.fta.levels.overall_vdb_re_1uin_s),
+        db(r.fta.levels.max_1s_vdb_re_5e8_m_s),
+        db(r.fta.levels.max_1s_vdb_re_1uin_s),
+        db(r.fta.levels.overall_vdb_re_5e8_m_s),
+        db(r.fta.levels.overall_vdb_re_1uin_s),
         r.fta.verdicts.first().map_or(String::new(), |v| kebab(&v.events)),
         fta(0),
         fta(1),
@@ -380,7 +385,7 @@ pub fn write_bands_csv(path: &Path, results: &[ReceiverIndicators]) -> std::io::
     for r in results {
         for c in &r.components {
             for b in &c.bands {
-                let level = if b.rms > 0.0 { format!("{:.2}", b.level_db_re_5e8_m_s) } else { String::new() };
+                let level = db(b.level_db_re_5e8_m_s);
                 writeln!(f, "{},{},{},{},{:e},{level}", r.receiver, c.label, b.nominal_hz, b.centre_hz, b.rms)?;
             }
         }
@@ -388,7 +393,22 @@ pub fn write_bands_csv(path: &Path, results: &[ReceiverIndicators]) -> std::io::
     f.flush()
 }
 
-/// Writes everything (spectra included) as pretty JSON.
+/// Writes the amplitude spectra, one row per component and frequency bin.
+pub fn write_spectra_csv(path: &Path, results: &[ReceiverIndicators]) -> std::io::Result<()> {
+    let mut f = std::io::BufWriter::new(std::fs::File::create(path)?);
+    writeln!(f, "receiver,component,frequency_hz,amplitude_m_s,normalised")?;
+    for r in results {
+        for c in &r.components {
+            let s = &c.spectrum;
+            for k in 0..s.frequency_hz.len() {
+                writeln!(f, "{},{},{},{:e},{:e}", r.receiver, c.label, s.frequency_hz[k], s.amplitude[k], s.normalised[k])?;
+            }
+        }
+    }
+    f.flush()
+}
+
+/// Writes everything (spectra included) as pretty JSON (a zero signal's -inf dB as null).
 pub fn write_json(path: &Path, results: &[ReceiverIndicators]) -> std::io::Result<()> {
     let f = std::io::BufWriter::new(std::fs::File::create(path)?);
     serde_json::to_writer_pretty(f, results).map_err(std::io::Error::other)

@@ -6,7 +6,7 @@ use super::time_weighting::{argmax, exponential_rms, rms};
 use serde::{Deserialize, Serialize};
 
 /// How acceleration is obtained from a velocity record.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "kebab-case")]
 pub enum AccelerationMethod {
     /// The derivative s is folded into the Wm transfer function (the 100 Hz band-limiting

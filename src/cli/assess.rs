@@ -1,0 +1,191 @@
+//! `railvib assess <velocities.csv>`: every indicator for every receiver of a CSV of velocity
+//! time histories, as a table on screen and CSV / JSON files in a fresh output folder.
+
+use crate::metrics::assessment::{self, AssessmentConfig, ReceiverIndicators};
+use crate::metrics::din4150::{AreaType, Period};
+use crate::metrics::iso2631::AccelerationMethod;
+use crate::metrics::ppv::BuildingClass;
+use crate::metrics::record::{ReadOptions, VelocityRecord};
+use crate::metrics::spectrum::TrainPassage;
+use crate::metrics::vdb::EventFrequency;
+use anyhow::{Context, bail};
+use std::path::{Path, PathBuf};
+
+/// Unit of the velocity columns of the input.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum VelocityUnit {
+    /// Metres per second (the soil solver's `receivers.csv`).
+    #[default]
+    #[value(name = "m/s")]
+    MetrePerSecond,
+    /// Millimetres per second (common for measured data).
+    #[value(name = "mm/s")]
+    MillimetrePerSecond,
+}
+
+/// Options of `railvib assess`.
+#[derive(Debug, clap::Args)]
+pub struct AssessArgs {
+    /// CSV with a time column in seconds (`time_s`, `time`, `t`) and velocity channels;
+    /// columns `<name>.vx/.vy/.vz` form the 3-component receiver `<name>`.
+    pub input: PathBuf,
+    /// Output folder [default: `<input stem>_indicators` beside the input]; must not exist yet
+    /// (or be empty): results are never overwritten.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Unit of the velocity columns.
+    #[arg(long, value_enum, default_value_t)]
+    pub unit: VelocityUnit,
+    /// Interpolate non-uniform time stamps linearly onto a uniform grid (otherwise refused).
+    #[arg(long)]
+    pub resample: bool,
+    /// DIN 4150-2 area type (Table 1 row).
+    #[arg(long, value_enum, default_value_t)]
+    pub area: AreaType,
+    /// DIN 4150-2 assessment period (day 06-22 h, night 22-06 h).
+    #[arg(long, value_enum, default_value_t)]
+    pub period: Period,
+    /// Passages in the period, for the DIN 4150-2 rating value KB_FTr.
+    #[arg(long)]
+    pub passages: Option<u32>,
+    /// Exposure time of one passage (s) for KB_FTr [default: the record's duration].
+    #[arg(long)]
+    pub passage_duration: Option<f64>,
+    /// DIN 4150-3 building class for the PPV guideline value.
+    #[arg(long, value_enum, default_value_t)]
+    pub building: BuildingClass,
+    /// Acceleration from velocity for ISO 2631-2: `in-filter` folds d/dt into the Wm filter
+    /// (exact), `central-difference` differentiates numerically first.
+    #[arg(long, value_enum, default_value_t)]
+    pub acceleration: AccelerationMethod,
+    /// FTA event frequency class (frequent > 70/day, occasional 30-70, infrequent < 30).
+    #[arg(long, value_enum, default_value_t)]
+    pub fta_events: EventFrequency,
+    /// Train speed (km/h), to mark its passage frequencies; needs the three lengths below.
+    #[arg(long, requires_all = ["carriage_length", "bogie_spacing", "axle_spacing"])]
+    pub speed_kmh: Option<f64>,
+    /// Car length Lc (m).
+    #[arg(long, requires = "speed_kmh")]
+    pub carriage_length: Option<f64>,
+    /// Bogie centre distance Lb (m).
+    #[arg(long, requires = "speed_kmh")]
+    pub bogie_spacing: Option<f64>,
+    /// Bogie wheelbase La (m).
+    #[arg(long, requires = "speed_kmh")]
+    pub axle_spacing: Option<f64>,
+}
+
+impl AssessArgs {
+    /// The assessment settings these options describe.
+    pub fn config(&self) -> AssessmentConfig {
+        let train = match (self.speed_kmh, self.carriage_length, self.bogie_spacing, self.axle_spacing) {
+            (Some(v), Some(lc), Some(lb), Some(la)) => Some(TrainPassage {
+                speed_m_s: v / 3.6,
+                carriage_length_m: lc,
+                bogie_spacing_m: lb,
+                axle_spacing_m: la,
+            }),
+            _ => None,
+        };
+        AssessmentConfig {
+            area: self.area,
+            period: self.period,
+            passages: self.passages,
+            passage_duration_s: self.passage_duration,
+            building: self.building,
+            acceleration: self.acceleration,
+            fta_events: self.fta_events,
+            train,
+            ..AssessmentConfig::default()
+        }
+    }
+
+    fn out_dir(&self) -> PathBuf {
+        self.out.clone().unwrap_or_else(|| {
+            let stem = self.input.file_stem().map_or("velocities".into(), |s| s.to_string_lossy());
+            self.input.with_file_name(format!("{stem}_indicators"))
+        })
+    }
+}
+
+/// Runs `railvib assess`.
+pub fn run(args: &AssessArgs) -> anyhow::Result<()> {
+    let cfg = args.config();
+    cfg.validate()?;
+    let out = args.out_dir();
+    refuse_existing(&out)?;
+    let scale = match args.unit {
+        VelocityUnit::MetrePerSecond => 1.0,
+        VelocityUnit::MillimetrePerSecond => 1e-3,
+    };
+    let record = VelocityRecord::read_csv(&args.input, &ReadOptions { resample: args.resample, scale })?;
+    let results = assessment::assess_record(&record, &cfg)
+        .with_context(|| format!("assessing {}", args.input.display()))?;
+    print!("{}", table(&results));
+    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+    let files = [
+        ("indicators.csv", assessment::write_csv as fn(&Path, &[ReceiverIndicators]) -> std::io::Result<()>),
+        ("bands.csv", assessment::write_bands_csv),
+        ("spectra.csv", assessment::write_spectra_csv),
+        ("indicators.json", assessment::write_json),
+    ];
+    for (name, write) in files {
+        let path = out.join(name);
+        write(&path, &results).with_context(|| format!("writing {}", path.display()))?;
+    }
+    println!("wrote indicators.csv, bands.csv, spectra.csv, indicators.json to {}", out.display());
+    Ok(())
+}
+
+fn refuse_existing(out: &Path) -> anyhow::Result<()> {
+    if out.exists() {
+        let empty = out.is_dir() && std::fs::read_dir(out)?.next().is_none();
+        if !empty {
+            bail!(
+                "output folder {} already exists and is not empty; results are never overwritten: \
+                 pass another --out or move it away",
+                out.display()
+            );
+        }
+    }
+    Ok(())
+}
+
+/// The on-screen summary, one line per receiver.
+pub fn table(results: &[ReceiverIndicators]) -> String {
+    let mut s = format!(
+        "{:<14} {:>10} {:>7} {:>10} {:>9} {:>10} {:>10} {:>8} {:<17} {:>8} {:>8} {:<6}\n",
+        "receiver",
+        "PPV mm/s",
+        "f Hz",
+        "PPVvec",
+        "4150-3",
+        "a_w mm/s2",
+        "MTVV",
+        "KB_Fmax",
+        "4150-2",
+        "VdB(5e-8)",
+        "VdB(FTA)",
+        "FTA-2",
+    );
+    for r in results {
+        let p = &r.ppv;
+        let fta2 = r.fta.verdicts.get(1).map_or("", |v| if v.complies { "ok" } else { "exceeds" });
+        s += &format!(
+            "{:<14} {:>10.4} {:>7} {:>10} {:>9} {:>10.4} {:>10.4} {:>8.4} {:<17} {:>8.1} {:>8.1} {:<6}\n",
+            r.receiver,
+            p.max_component.value * 1e3,
+            p.max_component.frequency_hz.map_or("-".into(), |f| format!("{f:.1}")),
+            p.vector.map_or("-".into(), |v| format!("{:.4}", v.value * 1e3)),
+            if p.din4150_3.complies { "ok" } else { "exceeds" },
+            r.iso2631.a_w_rms * 1e3,
+            r.iso2631.mtvv * 1e3,
+            r.din4150_2.kb_f_max,
+            serde_json::to_value(r.din4150_2.verdict).ok().and_then(|v| v.as_str().map(String::from)).unwrap_or_default(),
+            r.fta.levels.max_1s_vdb_re_5e8_m_s,
+            r.fta.levels.max_1s_vdb_re_1uin_s,
+            fta2,
+        );
+    }
+    s
+}
