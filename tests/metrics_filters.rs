@@ -9,7 +9,9 @@ const WM_REFERENCE: [(f64, f64); 4] = [(1.0, 0.833), (5.684, 0.707), (16.0, 0.33
 
 fn sine(f: f64, amplitude: f64, dt: f64, duration: f64) -> Vec<f64> {
     let n = (duration / dt).round() as usize;
-    (0..n).map(|i| amplitude * (2.0 * PI * f * i as f64 * dt).sin()).collect()
+    (0..n)
+        .map(|i| amplitude * (2.0 * PI * f * i as f64 * dt).sin())
+        .collect()
 }
 
 /// Amplitude of the f-Hz sinusoid in y[from..to] by least squares on sin and cos (the
@@ -40,7 +42,11 @@ fn wm_analog_gain_matches_iso_reference_values() {
     // The standard quotes 3 significant figures; 1 % covers the rounding of 0.060 (0.0597).
     let wm = Weighting::wm();
     for (f, g) in WM_REFERENCE {
-        assert!(rel(wm.gain(f), g) < 0.01, "|Wm({f})| = {} vs {g}", wm.gain(f));
+        assert!(
+            rel(wm.gain(f), g) < 0.01,
+            "|Wm({f})| = {} vs {g}",
+            wm.gain(f)
+        );
     }
 }
 
@@ -104,9 +110,19 @@ fn measured_wm_gain_of_sines_sampled_at_1_khz_within_1_percent() {
     for (f, g) in WM_REFERENCE {
         let y = wm.apply(&sine(f, 1.0, dt, 20.0), dt);
         let measured = amplitude_at(&y, f, dt, 10.0, 18.0);
-        eprintln!("Wm {f} Hz: analog {:.5}, digital@1kHz {measured:.5}, standard {g}", wm.gain(f));
-        assert!(rel(measured, g) < 0.01, "{f} Hz: measured {measured} vs {g}");
-        assert!(rel(measured, wm.gain(f)) < 3e-3, "{f} Hz: measured {measured} vs {}", wm.gain(f));
+        eprintln!(
+            "Wm {f} Hz: analog {:.5}, digital@1kHz {measured:.5}, standard {g}",
+            wm.gain(f)
+        );
+        assert!(
+            rel(measured, g) < 0.01,
+            "{f} Hz: measured {measured} vs {g}"
+        );
+        assert!(
+            rel(measured, wm.gain(f)) < 3e-3,
+            "{f} Hz: measured {measured} vs {}",
+            wm.gain(f)
+        );
     }
 }
 
@@ -116,7 +132,11 @@ fn measured_kb_gain_of_sines_sampled_at_1_khz_within_1_percent() {
     for f in [2.0, 5.6, 16.0, 40.0, 80.0] {
         let y = kb.apply(&sine(f, 1.0, dt, 20.0), dt);
         let measured = amplitude_at(&y, f, dt, 10.0, 18.0);
-        assert!(rel(measured, kb.gain(f)) < 0.01, "{f} Hz: {measured} vs {}", kb.gain(f));
+        assert!(
+            rel(measured, kb.gain(f)) < 0.01,
+            "{f} Hz: {measured} vs {}",
+            kb.gain(f)
+        );
     }
 }
 
@@ -130,10 +150,28 @@ fn weighted_acceleration_from_velocity_both_methods() {
         let v = sine(f, a, dt, 20.0);
         let w = 2.0 * PI * f;
         let exact = a * w * wm.gain(f);
-        let in_filter = amplitude_at(&weighted_acceleration(&v, dt, AccelerationMethod::InFilter), f, dt, 10.0, 18.0);
-        assert!(rel(in_filter, exact) < 3e-3, "{f} Hz in-filter {in_filter} vs {exact}");
-        let cd = amplitude_at(&weighted_acceleration(&v, dt, AccelerationMethod::CentralDifference), f, dt, 10.0, 18.0);
+        let in_filter = amplitude_at(
+            &weighted_acceleration(&v, dt, AccelerationMethod::InFilter),
+            f,
+            dt,
+            10.0,
+            18.0,
+        );
+        assert!(
+            rel(in_filter, exact) < 3e-3,
+            "{f} Hz in-filter {in_filter} vs {exact}"
+        );
+        let cd = amplitude_at(
+            &weighted_acceleration(&v, dt, AccelerationMethod::CentralDifference),
+            f,
+            dt,
+            10.0,
+            18.0,
+        );
         let expected_cd = exact * (w * dt).sin() / (w * dt);
-        assert!(rel(cd, expected_cd) < 3e-3, "{f} Hz central difference {cd} vs {expected_cd}");
+        assert!(
+            rel(cd, expected_cd) < 3e-3,
+            "{f} Hz central difference {cd} vs {expected_cd}"
+        );
     }
 }

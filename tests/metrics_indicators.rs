@@ -2,7 +2,9 @@
 //! PPV and its frequency, DIN 4150-2/-3 and FTA verdicts, spectra and bands, decay fit.
 
 use railvib::metrics::decay::{DecayError, fit_decay};
-use railvib::metrics::din4150::{self, AreaType, Din4150_2Verdict, GuidelineValues, KB_TAU_S, Period};
+use railvib::metrics::din4150::{
+    self, AreaType, Din4150_2Verdict, GuidelineValues, KB_TAU_S, Period,
+};
 use railvib::metrics::filters::Weighting;
 use railvib::metrics::iso2631::{self, AccelerationMethod};
 use railvib::metrics::ppv::{self, BuildingClass};
@@ -13,7 +15,9 @@ use std::f64::consts::{PI, SQRT_2};
 
 fn sine(f: f64, amplitude: f64, dt: f64, duration: f64) -> Vec<f64> {
     let n = (duration / dt).round() as usize;
-    (0..n).map(|i| amplitude * (2.0 * PI * f * i as f64 * dt).sin()).collect()
+    (0..n)
+        .map(|i| amplitude * (2.0 * PI * f * i as f64 * dt).sin())
+        .collect()
 }
 
 fn rel(a: f64, b: f64) -> f64 {
@@ -86,10 +90,17 @@ fn kb_f_of_long_sines_is_amplitude_over_root_two_times_the_weighting_gain() {
         let expected = a * 1e3 * g / SQRT_2;
         let steady = &kb[10_000..20_000];
         let rms_of_kb = (steady.iter().map(|k| k * k).sum::<f64>() / steady.len() as f64).sqrt();
-        assert!(rel(rms_of_kb, expected) < 0.01, "{f} Hz: {rms_of_kb} vs {expected}");
+        assert!(
+            rel(rms_of_kb, expected) < 0.01,
+            "{f} Hz: {rms_of_kb} vs {expected}"
+        );
         let summary = din4150::summarise(&kb, dt);
         let max_expected = kb_f_sine_max(a * 1e3 * g, f);
-        assert!(rel(summary.kb_f_max, max_expected) < 0.01, "{f} Hz: {} vs {max_expected}", summary.kb_f_max);
+        assert!(
+            rel(summary.kb_f_max, max_expected) < 0.01,
+            "{f} Hz: {} vs {max_expected}",
+            summary.kb_f_max
+        );
     }
 }
 
@@ -101,12 +112,29 @@ fn din4150_2_guideline_values_and_verdicts() {
     assert_eq!((n.a_u, n.a_o, n.a_r), (0.1, 0.2, 0.05));
     assert_eq!(din4150::verdict(0.1, None, g), Din4150_2Verdict::Complies);
     assert_eq!(din4150::verdict(3.5, None, g), Din4150_2Verdict::Exceeds);
-    assert_eq!(din4150::verdict(0.5, None, g), Din4150_2Verdict::RatingNeeded);
-    assert_eq!(din4150::verdict(0.5, Some(0.05), g), Din4150_2Verdict::CompliesByRating);
-    assert_eq!(din4150::verdict(0.5, Some(0.08), g), Din4150_2Verdict::ExceedsRating);
+    assert_eq!(
+        din4150::verdict(0.5, None, g),
+        Din4150_2Verdict::RatingNeeded
+    );
+    assert_eq!(
+        din4150::verdict(0.5, Some(0.05), g),
+        Din4150_2Verdict::CompliesByRating
+    );
+    assert_eq!(
+        din4150::verdict(0.5, Some(0.08), g),
+        Din4150_2Verdict::ExceedsRating
+    );
     // KB_FTr = KB_FTm sqrt(T_e/T_r): 96 passages of 15 s in 16 h -> factor sqrt(1440/57600).
-    let exposure = din4150::Exposure { passages: 96, passage_duration_s: 15.0 };
-    assert!(rel(din4150::rating(0.4, exposure, Period::Day), 0.4 * (0.025f64).sqrt()) < 1e-12);
+    let exposure = din4150::Exposure {
+        passages: 96,
+        passage_duration_s: 15.0,
+    };
+    assert!(
+        rel(
+            din4150::rating(0.4, exposure, Period::Day),
+            0.4 * (0.025f64).sqrt()
+        ) < 1e-12
+    );
 }
 
 #[test]
@@ -137,9 +165,21 @@ fn weighted_acceleration_rms_and_mtvv_of_a_sine_burst() {
     let b = a * 2.0 * PI * f * Weighting::wm().gain(f);
     let aw = iso2631::weighted_acceleration(&v, dt, AccelerationMethod::InFilter);
     let s = iso2631::summarise(&aw, dt, 1.0);
-    assert!(rel(s.a_w_rms, b / SQRT_2 * 0.2f64.sqrt()) < 0.02, "a_w {}", s.a_w_rms);
-    assert!(rel(s.mtvv, b / SQRT_2 * (1.0 - (-2.0f64).exp()).sqrt()) < 0.02, "mtvv {}", s.mtvv);
-    assert!((s.mtvv_time_s - 3.0).abs() < 0.05, "mtvv at {}", s.mtvv_time_s);
+    assert!(
+        rel(s.a_w_rms, b / SQRT_2 * 0.2f64.sqrt()) < 0.02,
+        "a_w {}",
+        s.a_w_rms
+    );
+    assert!(
+        rel(s.mtvv, b / SQRT_2 * (1.0 - (-2.0f64).exp()).sqrt()) < 0.02,
+        "mtvv {}",
+        s.mtvv
+    );
+    assert!(
+        (s.mtvv_time_s - 3.0).abs() < 0.05,
+        "mtvv at {}",
+        s.mtvv_time_s
+    );
 }
 
 #[test]
@@ -154,7 +194,10 @@ fn vdb_of_a_known_rms_with_both_references() {
     assert!((l.overall_vdb_re_5e8_m_s - 20.0 * (v_rms / 5e-8).log10()).abs() < 1e-6);
     assert!((l.overall_vdb_re_5e8_m_s - 83.0103).abs() < 1e-3); // 20 log10(7.0711e-4 / 5e-8)
     let shift = l.overall_vdb_re_1uin_s - l.overall_vdb_re_5e8_m_s;
-    assert!((shift - 20.0 * (V_REF_PAPER / V_REF_FTA).log10()).abs() < 1e-9 && (shift - 5.883).abs() < 1e-3);
+    assert!(
+        (shift - 20.0 * (V_REF_PAPER / V_REF_FTA).log10()).abs() < 1e-9
+            && (shift - 5.883).abs() < 1e-3
+    );
     assert!((vdb::vdb(V_REF_FTA, V_REF_FTA)).abs() < 1e-12);
 }
 
@@ -163,9 +206,15 @@ fn fta_criteria() {
     let v = vdb::fta_verdicts(73.0, EventFrequency::Frequent);
     let limits: Vec<f64> = v.iter().map(|x| x.limit_vdb).collect();
     assert_eq!(limits, vec![65.0, 72.0, 75.0]);
-    assert_eq!(v.iter().map(|x| x.complies).collect::<Vec<_>>(), vec![false, false, true]);
+    assert_eq!(
+        v.iter().map(|x| x.complies).collect::<Vec<_>>(),
+        vec![false, false, true]
+    );
     let v = vdb::fta_verdicts(79.0, EventFrequency::Infrequent);
-    assert_eq!(v.iter().map(|x| x.limit_vdb).collect::<Vec<_>>(), vec![65.0, 80.0, 83.0]);
+    assert_eq!(
+        v.iter().map(|x| x.limit_vdb).collect::<Vec<_>>(),
+        vec![65.0, 80.0, 83.0]
+    );
 }
 
 #[test]
@@ -174,14 +223,26 @@ fn ppv_per_component_with_zero_crossing_frequency_and_vector_form() {
     // A slower vz halves its amplitude. Frequencies from zero crossings within 0.1 %.
     let (dt, a, f) = (1e-3, 2e-3, 12.5);
     let n = 2000;
-    let vx: Vec<f64> = (0..n).map(|i| a * (2.0 * PI * f * i as f64 * dt).cos()).collect();
-    let vy: Vec<f64> = (0..n).map(|i| a * (2.0 * PI * f * i as f64 * dt).sin()).collect();
+    let vx: Vec<f64> = (0..n)
+        .map(|i| a * (2.0 * PI * f * i as f64 * dt).cos())
+        .collect();
+    let vy: Vec<f64> = (0..n)
+        .map(|i| a * (2.0 * PI * f * i as f64 * dt).sin())
+        .collect();
     let vz = sine(3.7, 0.5 * a, dt, 2.0);
     let px = ppv::component_peak(&vy, dt);
     assert!(rel(px.value, a) < 1e-12);
-    assert!(rel(px.frequency_hz.unwrap(), f) < 1e-3, "{:?}", px.frequency_hz);
+    assert!(
+        rel(px.frequency_hz.unwrap(), f) < 1e-3,
+        "{:?}",
+        px.frequency_hz
+    );
     let pz = ppv::component_peak(&vz, dt);
-    assert!(rel(pz.frequency_hz.unwrap(), 3.7) < 1e-3, "{:?}", pz.frequency_hz);
+    assert!(
+        rel(pz.frequency_hz.unwrap(), 3.7) < 1e-3,
+        "{:?}",
+        pz.frequency_hz
+    );
     let vec = ppv::vector_peak(&[&vx, &vy], dt);
     assert!(rel(vec.value, a) < 1e-12);
     let vec3 = ppv::vector_peak(&[&vx, &vy, &vz], dt);
@@ -192,16 +253,34 @@ fn ppv_per_component_with_zero_crossing_frequency_and_vector_form() {
 fn din4150_3_limits_and_verdict() {
     let mm = |b: BuildingClass, f: f64| b.foundation_limit(f) * 1e3;
     let d = BuildingClass::Dwelling;
-    for (f, l) in [(5.0, 5.0), (10.0, 5.0), (30.0, 10.0), (50.0, 15.0), (75.0, 17.5), (100.0, 20.0), (150.0, 20.0)] {
+    for (f, l) in [
+        (5.0, 5.0),
+        (10.0, 5.0),
+        (30.0, 10.0),
+        (50.0, 15.0),
+        (75.0, 17.5),
+        (100.0, 20.0),
+        (150.0, 20.0),
+    ] {
         assert!((mm(d, f) - l).abs() < 1e-9, "{f} Hz");
     }
     assert!((mm(BuildingClass::Commercial, 30.0) - 30.0).abs() < 1e-9);
     assert!((mm(BuildingClass::Sensitive, 75.0) - 9.0).abs() < 1e-9);
-    let peak = ppv::Peak { value: 9e-3, time_s: 0.0, frequency_hz: Some(30.0) };
+    let peak = ppv::Peak {
+        value: 9e-3,
+        time_s: 0.0,
+        frequency_hz: Some(30.0),
+    };
     let check = ppv::din4150_3(&peak, d);
     assert!(check.complies && rel(check.ratio, 0.9) < 1e-12);
     // Unknown frequency: the most severe (below 10 Hz) value is used.
-    let check = ppv::din4150_3(&ppv::Peak { frequency_hz: None, ..peak }, d);
+    let check = ppv::din4150_3(
+        &ppv::Peak {
+            frequency_hz: None,
+            ..peak
+        },
+        d,
+    );
     assert!(!check.complies && (check.limit_m_s - 5e-3).abs() < 1e-15);
 }
 
@@ -210,7 +289,11 @@ fn amplitude_spectrum_and_third_octave_bands_of_sines() {
     // Sines on bin frequencies (T = 4 s): exact amplitudes, all power in their bands.
     let (dt, t) = (1e-3, 4.0);
     let (a1, a2) = (1e-3, 0.4e-3);
-    let v: Vec<f64> = sine(10.0, a1, dt, t).iter().zip(sine(31.5, a2, dt, t)).map(|(x, y)| x + y).collect();
+    let v: Vec<f64> = sine(10.0, a1, dt, t)
+        .iter()
+        .zip(sine(31.5, a2, dt, t))
+        .map(|(x, y)| x + y)
+        .collect();
     let s = amplitude_spectrum(&v, dt, 100.0);
     assert_eq!(s.frequency_hz.len(), 401);
     assert!((s.dominant_frequency_hz - 10.0).abs() < 1e-12);
@@ -220,7 +303,10 @@ fn amplitude_spectrum_and_third_octave_bands_of_sines() {
     let nominal: Vec<f64> = bands.iter().map(|b| b.nominal_hz).collect();
     assert_eq!(
         nominal,
-        vec![1.0, 1.25, 1.6, 2.0, 2.5, 3.15, 4.0, 5.0, 6.3, 8.0, 10.0, 12.5, 16.0, 20.0, 25.0, 31.5, 40.0, 50.0, 63.0, 80.0]
+        vec![
+            1.0, 1.25, 1.6, 2.0, 2.5, 3.15, 4.0, 5.0, 6.3, 8.0, 10.0, 12.5, 16.0, 20.0, 25.0, 31.5,
+            40.0, 50.0, 63.0, 80.0
+        ]
     );
     let band = |hz: f64| bands.iter().find(|b| b.nominal_hz == hz).unwrap();
     assert!(rel(band(10.0).rms, a1 / SQRT_2) < 1e-9 && rel(band(31.5).rms, a2 / SQRT_2) < 1e-9);
@@ -234,21 +320,40 @@ fn amplitude_spectrum_and_third_octave_bands_of_sines() {
 #[test]
 fn decay_fit_recovers_a_power_law() {
     // Exact power law: A and q to 1e-10.
-    let pts: Vec<(f64, f64)> = [5.0f64, 8.0, 10.0, 14.0, 20.0, 25.0].iter().map(|&d| (d, 3e-3 * d.powf(-1.3))).collect();
+    let pts: Vec<(f64, f64)> = [5.0f64, 8.0, 10.0, 14.0, 20.0, 25.0]
+        .iter()
+        .map(|&d| (d, 3e-3 * d.powf(-1.3)))
+        .collect();
     let fit = fit_decay(&pts).unwrap();
-    assert!((fit.q - 1.3).abs() < 1e-10 && rel(fit.a, 3e-3) < 1e-10 && (fit.r_squared - 1.0).abs() < 1e-12);
+    assert!(
+        (fit.q - 1.3).abs() < 1e-10
+            && rel(fit.a, 3e-3) < 1e-10
+            && (fit.r_squared - 1.0).abs() < 1e-12
+    );
     assert!(rel(fit.predict(12.0), 3e-3 * 12f64.powf(-1.3)) < 1e-10);
     // A symmetric +-5 % scatter (factors 1.05, 1/1.05 alternating on a geometric distance grid)
     // leaves q within 0.05 and lowers r^2 below 1.
     let noisy: Vec<(f64, f64)> = (0..8)
         .map(|i| {
             let d = 5.0 * 1.25f64.powi(i);
-            (d, 3e-3 * d.powf(-1.3) * if i % 2 == 0 { 1.05 } else { 1.0 / 1.05 })
+            (
+                d,
+                3e-3 * d.powf(-1.3) * if i % 2 == 0 { 1.05 } else { 1.0 / 1.05 },
+            )
         })
         .collect();
     let fit = fit_decay(&noisy).unwrap();
-    assert!((fit.q - 1.3).abs() < 0.05 && fit.r_squared < 1.0 && fit.r_squared > 0.9, "{fit:?}");
+    assert!(
+        (fit.q - 1.3).abs() < 0.05 && fit.r_squared < 1.0 && fit.r_squared > 0.9,
+        "{fit:?}"
+    );
     assert_eq!(fit_decay(&[(5.0, 1.0)]), Err(DecayError::TooFewPoints(1)));
-    assert!(matches!(fit_decay(&[(5.0, 1.0), (0.0, 1.0)]), Err(DecayError::NonPositive { index: 1, .. })));
-    assert_eq!(fit_decay(&[(5.0, 1.0), (5.0, 2.0)]), Err(DecayError::SingleDistance));
+    assert!(matches!(
+        fit_decay(&[(5.0, 1.0), (0.0, 1.0)]),
+        Err(DecayError::NonPositive { index: 1, .. })
+    ));
+    assert_eq!(
+        fit_decay(&[(5.0, 1.0), (5.0, 2.0)]),
+        Err(DecayError::SingleDistance)
+    );
 }

@@ -15,7 +15,17 @@ fn receivers_csv(dt: f64, n: usize) -> String {
     for i in 0..n {
         let t = i as f64 * dt;
         let v = 1e-3 * (2.0 * PI * 10.0 * t).sin();
-        writeln!(s, "{t:.9},{},{},{},{},{},{}", v, 2.0 * v, 4.0 * v, 0.5 * v, v, 2.0 * v).unwrap();
+        writeln!(
+            s,
+            "{t:.9},{},{},{},{},{},{}",
+            v,
+            2.0 * v,
+            4.0 * v,
+            0.5 * v,
+            v,
+            2.0 * v
+        )
+        .unwrap();
     }
     s
 }
@@ -29,7 +39,13 @@ fn receivers_layout_groups_components() {
     let rec = read(&receivers_csv(1e-3, 50)).unwrap();
     assert!((rec.dt - 1e-3).abs() < 1e-12 && rec.len() == 50);
     let receivers = rec.receivers();
-    assert_eq!(receivers.iter().map(|r| r.name.as_str()).collect::<Vec<_>>(), vec!["r5", "r10"]);
+    assert_eq!(
+        receivers
+            .iter()
+            .map(|r| r.name.as_str())
+            .collect::<Vec<_>>(),
+        vec!["r5", "r10"]
+    );
     let axes: Vec<_> = receivers[1].components.iter().map(|c| c.axis).collect();
     assert_eq!(axes, vec![Some(Axis::X), Some(Axis::Y), Some(Axis::Z)]);
     assert_eq!(receivers[1].components[2].label, "r10.vz");
@@ -38,11 +54,21 @@ fn receivers_layout_groups_components() {
 #[test]
 fn measured_layout_with_any_channels_and_a_unit_scale() {
     let text = "# site A\nTime [s];geophone 1;geophone 2\n0;1;2\n0.002;3;4\n0.004;5;6\n";
-    let rec = VelocityRecord::from_csv_str(text, &ReadOptions { resample: false, scale: 1e-3 }).unwrap();
+    let rec = VelocityRecord::from_csv_str(
+        text,
+        &ReadOptions {
+            resample: false,
+            scale: 1e-3,
+        },
+    )
+    .unwrap();
     assert!((rec.dt - 0.002).abs() < 1e-15 && rec.t0 == 0.0);
     let r = rec.receivers();
     assert_eq!(r.len(), 2);
-    assert_eq!((r[0].name.as_str(), r[0].components[0].axis), ("geophone 1", None));
+    assert_eq!(
+        (r[0].name.as_str(), r[0].components[0].axis),
+        ("geophone 1", None)
+    );
     assert_eq!(r[1].components[0].velocity, &[2e-3, 4e-3, 6e-3]);
 }
 
@@ -50,18 +76,35 @@ fn measured_layout_with_any_channels_and_a_unit_scale() {
 fn bad_inputs_give_precise_messages() {
     let cases: [(&str, &str); 7] = [
         ("x,a\n1,2\n2,3\n", "no time column in header `x,a`"),
-        ("time_s,a\n0,1\n0.1,2\n0.1,3\n", "line 4: time 0.1 s does not increase"),
-        ("time_s,a\n0,1\n0.1,2\n0.25,3\n0.3,4\n", "is off the uniform grid"),
-        ("time_s,a\n0,1\n0.1,NaN\n0.2,3\n", "line 3, column `a`: value NaN is not finite"),
-        ("time_s,a\n0,1\n0.1,\n", "line 3, column `a`: `` is not a number"),
-        ("time_s,a\n0,1\n0.1,2,3\n", "line 3: 3 fields, the header has 2"),
+        (
+            "time_s,a\n0,1\n0.1,2\n0.1,3\n",
+            "line 4: time 0.1 s does not increase",
+        ),
+        (
+            "time_s,a\n0,1\n0.1,2\n0.25,3\n0.3,4\n",
+            "is off the uniform grid",
+        ),
+        (
+            "time_s,a\n0,1\n0.1,NaN\n0.2,3\n",
+            "line 3, column `a`: value NaN is not finite",
+        ),
+        (
+            "time_s,a\n0,1\n0.1,\n",
+            "line 3, column `a`: `` is not a number",
+        ),
+        (
+            "time_s,a\n0,1\n0.1,2,3\n",
+            "line 3: 3 fields, the header has 2",
+        ),
         ("time_s,a\n0,1\n", "only 1 samples"),
     ];
     for (text, message) in cases {
         let err = read(text).unwrap_err().to_string();
         assert!(err.contains(message), "`{err}` lacks `{message}`");
     }
-    let err = read("time_s,a\n0,1\n0.1,2\n0.25,3\n0.3,4\n").unwrap_err().to_string();
+    let err = read("time_s,a\n0,1\n0.1,2\n0.25,3\n0.3,4\n")
+        .unwrap_err()
+        .to_string();
     assert!(err.contains("--resample"), "{err}");
 }
 
@@ -71,7 +114,14 @@ fn resampling_only_when_asked_interpolates_linearly() {
     // interpolated samples are exact.
     let text = "t,a\n0,0\n0.1,1\n0.25,2.5\n0.3,3\n";
     assert!(read(text).is_err());
-    let rec = VelocityRecord::from_csv_str(text, &ReadOptions { resample: true, scale: 1.0 }).unwrap();
+    let rec = VelocityRecord::from_csv_str(
+        text,
+        &ReadOptions {
+            resample: true,
+            scale: 1.0,
+        },
+    )
+    .unwrap();
     assert!((rec.dt - 0.1).abs() < 1e-15);
     for (got, want) in rec.channels[0].samples.iter().zip([0.0, 1.0, 2.0, 3.0]) {
         assert!((got - want).abs() < 1e-12, "{got} vs {want}");
@@ -83,9 +133,15 @@ fn too_short_or_too_coarse_records_are_refused_by_the_assessment() {
     let rec = read(&receivers_csv(1e-3, 500)).unwrap();
     let err = assess_record(&rec, &AssessmentConfig::default()).unwrap_err();
     assert!(matches!(err, MetricsError::TooShort { .. }));
-    assert!(err.to_string().contains("0.5 s is too short for the filters"), "{err}");
+    assert!(
+        err.to_string()
+            .contains("0.5 s is too short for the filters"),
+        "{err}"
+    );
     let rec = read(&receivers_csv(1e-2, 500)).unwrap();
-    let err = assess_record(&rec, &AssessmentConfig::default()).unwrap_err().to_string();
+    let err = assess_record(&rec, &AssessmentConfig::default())
+        .unwrap_err()
+        .to_string();
     assert!(err.contains("must exceed 160 Hz"), "{err}");
 }
 
@@ -106,14 +162,25 @@ fn assessment_of_a_receivers_record() {
     assert!(r5.ppv.din4150_3.complies && (r5.ppv.din4150_3.limit_m_s - 5e-3).abs() < 1e-6);
     assert_eq!(r5.din4150_2.component, "r5.vz");
     assert!((out[1].ppv.max_component.value - 2e-3).abs() < 1e-9);
-    assert!(r5.components.iter().all(|c| (c.spectrum.dominant_frequency_hz - 10.0).abs() < 0.34));
+    assert!(
+        r5.components
+            .iter()
+            .all(|c| (c.spectrum.dominant_frequency_hz - 10.0).abs() < 0.34)
+    );
     assert!(r5.passage_frequencies.is_none());
     let b = 4.0 * railvib::metrics::filters::Weighting::kb().gain(10.0);
     let ripple = 1.0 / (1.0 + (4.0 * PI * 10.0 * 0.125f64).powi(2)).sqrt();
     let expected = b / 2f64.sqrt() * (1.0 + ripple).sqrt();
-    assert!((r5.din4150_2.kb_f_max / expected - 1.0).abs() < 0.01, "{} vs {expected}", r5.din4150_2.kb_f_max);
+    assert!(
+        (r5.din4150_2.kb_f_max / expected - 1.0).abs() < 0.01,
+        "{} vs {expected}",
+        r5.din4150_2.kb_f_max
+    );
     // A_u = 0.15 < KB_F,max = 2.5 <= A_o = 3 (residential, day) and no passage count: rating.
-    assert_eq!(r5.din4150_2.verdict, railvib::metrics::din4150::Din4150_2Verdict::RatingNeeded);
+    assert_eq!(
+        r5.din4150_2.verdict,
+        railvib::metrics::din4150::Din4150_2Verdict::RatingNeeded
+    );
 }
 
 #[test]
@@ -122,8 +189,16 @@ fn assessment_config_defaults_and_unknown_fields() {
     assert_eq!(cfg.mtvv_tau_s, 1.0);
     assert_eq!(cfg.band_max_hz, 80.0);
     assert!(toml::from_str::<AssessmentConfig>("aera = \"mixed\"").is_err());
-    let bad = AssessmentConfig { mtvv_tau_s: -1.0, ..AssessmentConfig::default() };
-    assert!(bad.validate().unwrap_err().to_string().contains("assessment.mtvv_tau_s = -1"));
+    let bad = AssessmentConfig {
+        mtvv_tau_s: -1.0,
+        ..AssessmentConfig::default()
+    };
+    assert!(
+        bad.validate()
+            .unwrap_err()
+            .to_string()
+            .contains("assessment.mtvv_tau_s = -1")
+    );
 }
 
 fn args(input: PathBuf, out: PathBuf) -> AssessArgs {
@@ -155,15 +230,24 @@ fn assess_command_writes_files_and_never_overwrites() {
     std::fs::write(&input, receivers_csv(1e-3, 2000)).unwrap();
     let out = dir.join("indicators");
     assess::run(&args(input.clone(), out.clone())).unwrap();
-    for f in ["indicators.csv", "bands.csv", "spectra.csv", "indicators.json"] {
+    for f in [
+        "indicators.csv",
+        "bands.csv",
+        "spectra.csv",
+        "indicators.json",
+    ] {
         assert!(out.join(f).is_file(), "{f} missing");
     }
     let csv = std::fs::read_to_string(out.join("indicators.csv")).unwrap();
     assert_eq!(csv.lines().count(), 3);
     let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
     assert!(csv.lines().all(|l| l.split(',').count() == header.len()));
-    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("indicators.json")).unwrap()).unwrap();
-    let fc = json[0]["passage_frequencies"]["carriage_hz"].as_f64().unwrap();
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("indicators.json")).unwrap())
+            .unwrap();
+    let fc = json[0]["passage_frequencies"]["carriage_hz"]
+        .as_f64()
+        .unwrap();
     assert!((fc - 120.0 / 3.6 / 26.4).abs() < 1e-12);
     assert!(json[0]["din4150_2"]["kb_ftr"].as_f64().is_some());
     let err = assess::run(&args(input, out)).unwrap_err().to_string();

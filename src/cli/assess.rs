@@ -78,7 +78,12 @@ pub struct AssessArgs {
 impl AssessArgs {
     /// The assessment settings these options describe.
     pub fn config(&self) -> AssessmentConfig {
-        let train = match (self.speed_kmh, self.carriage_length, self.bogie_spacing, self.axle_spacing) {
+        let train = match (
+            self.speed_kmh,
+            self.carriage_length,
+            self.bogie_spacing,
+            self.axle_spacing,
+        ) {
             (Some(v), Some(lc), Some(lb), Some(la)) => Some(TrainPassage {
                 speed_m_s: v / 3.6,
                 carriage_length_m: lc,
@@ -102,7 +107,10 @@ impl AssessArgs {
 
     fn out_dir(&self) -> PathBuf {
         self.out.clone().unwrap_or_else(|| {
-            let stem = self.input.file_stem().map_or("velocities".into(), |s| s.to_string_lossy());
+            let stem = self
+                .input
+                .file_stem()
+                .map_or("velocities".into(), |s| s.to_string_lossy());
             self.input.with_file_name(format!("{stem}_indicators"))
         })
     }
@@ -118,13 +126,22 @@ pub fn run(args: &AssessArgs) -> anyhow::Result<()> {
         VelocityUnit::MetrePerSecond => 1.0,
         VelocityUnit::MillimetrePerSecond => 1e-3,
     };
-    let record = VelocityRecord::read_csv(&args.input, &ReadOptions { resample: args.resample, scale })?;
+    let record = VelocityRecord::read_csv(
+        &args.input,
+        &ReadOptions {
+            resample: args.resample,
+            scale,
+        },
+    )?;
     let results = assessment::assess_record(&record, &cfg)
         .with_context(|| format!("assessing {}", args.input.display()))?;
     print!("{}", table(&results));
     std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
     let files = [
-        ("indicators.csv", assessment::write_csv as fn(&Path, &[ReceiverIndicators]) -> std::io::Result<()>),
+        (
+            "indicators.csv",
+            assessment::write_csv as fn(&Path, &[ReceiverIndicators]) -> std::io::Result<()>,
+        ),
         ("bands.csv", assessment::write_bands_csv),
         ("spectra.csv", assessment::write_spectra_csv),
         ("indicators.json", assessment::write_json),
@@ -133,7 +150,10 @@ pub fn run(args: &AssessArgs) -> anyhow::Result<()> {
         let path = out.join(name);
         write(&path, &results).with_context(|| format!("writing {}", path.display()))?;
     }
-    println!("wrote indicators.csv, bands.csv, spectra.csv, indicators.json to {}", out.display());
+    println!(
+        "wrote indicators.csv, bands.csv, spectra.csv, indicators.json to {}",
+        out.display()
+    );
     Ok(())
 }
 
@@ -170,18 +190,32 @@ pub fn table(results: &[ReceiverIndicators]) -> String {
     );
     for r in results {
         let p = &r.ppv;
-        let fta2 = r.fta.verdicts.get(1).map_or("", |v| if v.complies { "ok" } else { "exceeds" });
+        let fta2 = r
+            .fta
+            .verdicts
+            .get(1)
+            .map_or("", |v| if v.complies { "ok" } else { "exceeds" });
         s += &format!(
             "{:<14} {:>10.4} {:>7} {:>10} {:>9} {:>10.4} {:>10.4} {:>8.4} {:<17} {:>8.1} {:>8.1} {:<6}\n",
             r.receiver,
             p.max_component.value * 1e3,
-            p.max_component.frequency_hz.map_or("-".into(), |f| format!("{f:.1}")),
-            p.vector.map_or("-".into(), |v| format!("{:.4}", v.value * 1e3)),
-            if p.din4150_3.complies { "ok" } else { "exceeds" },
+            p.max_component
+                .frequency_hz
+                .map_or("-".into(), |f| format!("{f:.1}")),
+            p.vector
+                .map_or("-".into(), |v| format!("{:.4}", v.value * 1e3)),
+            if p.din4150_3.complies {
+                "ok"
+            } else {
+                "exceeds"
+            },
             r.iso2631.a_w_rms * 1e3,
             r.iso2631.mtvv * 1e3,
             r.din4150_2.kb_f_max,
-            serde_json::to_value(r.din4150_2.verdict).ok().and_then(|v| v.as_str().map(String::from)).unwrap_or_default(),
+            serde_json::to_value(r.din4150_2.verdict)
+                .ok()
+                .and_then(|v| v.as_str().map(String::from))
+                .unwrap_or_default(),
             r.fta.levels.max_1s_vdb_re_5e8_m_s,
             r.fta.levels.max_1s_vdb_re_1uin_s,
             fta2,

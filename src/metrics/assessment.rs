@@ -2,7 +2,9 @@
 //! embeds as `[assessment]`, and the CSV / JSON writers.
 
 use super::MetricsError;
-use super::din4150::{self, AreaType, Din4150_2Verdict, Exposure, GuidelineValues, KbIndicators, Period};
+use super::din4150::{
+    self, AreaType, Din4150_2Verdict, Exposure, GuidelineValues, KbIndicators, Period,
+};
 use super::iso2631::{self, AccelerationMethod, WeightedAcceleration};
 use super::ppv::{self, BuildingClass, Din4150_3Check, Peak};
 use super::record::{Axis, Component, ReceiverTrace, VelocityRecord};
@@ -67,10 +69,17 @@ impl AssessmentConfig {
     pub fn validate(&self) -> Result<(), MetricsError> {
         let bad = |msg: String| Err(MetricsError::Config(msg));
         if !(self.mtvv_tau_s.is_finite() && self.mtvv_tau_s > 0.0) {
-            return bad(format!("assessment.mtvv_tau_s = {}: must be a positive number of seconds", self.mtvv_tau_s));
+            return bad(format!(
+                "assessment.mtvv_tau_s = {}: must be a positive number of seconds",
+                self.mtvv_tau_s
+            ));
         }
-        if !(self.band_min_hz.is_finite() && self.band_min_hz > 0.0 && self.band_max_hz.is_finite()) {
-            return bad(format!("assessment.band_min_hz = {}: must be a positive frequency", self.band_min_hz));
+        if !(self.band_min_hz.is_finite() && self.band_min_hz > 0.0 && self.band_max_hz.is_finite())
+        {
+            return bad(format!(
+                "assessment.band_min_hz = {}: must be a positive frequency",
+                self.band_min_hz
+            ));
         }
         if self.band_max_hz < self.band_min_hz {
             return bad(format!(
@@ -79,12 +88,17 @@ impl AssessmentConfig {
             ));
         }
         if !(self.spectrum_max_hz.is_finite() && self.spectrum_max_hz > 0.0) {
-            return bad(format!("assessment.spectrum_max_hz = {}: must be a positive frequency", self.spectrum_max_hz));
+            return bad(format!(
+                "assessment.spectrum_max_hz = {}: must be a positive frequency",
+                self.spectrum_max_hz
+            ));
         }
         if let Some(d) = self.passage_duration_s
             && !(d.is_finite() && d > 0.0)
         {
-            return bad(format!("assessment.passage_duration_s = {d}: must be a positive number of seconds"));
+            return bad(format!(
+                "assessment.passage_duration_s = {d}: must be a positive number of seconds"
+            ));
         }
         if let Some(t) = &self.train {
             t.validate().map_err(MetricsError::Config)?;
@@ -174,12 +188,20 @@ pub fn assess_record(
     record: &VelocityRecord,
     cfg: &AssessmentConfig,
 ) -> Result<Vec<ReceiverIndicators>, MetricsError> {
-    record.receivers().iter().map(|r| assess_receiver(r, record.dt, cfg)).collect()
+    record
+        .receivers()
+        .iter()
+        .map(|r| assess_receiver(r, record.dt, cfg))
+        .collect()
 }
 
 /// Label and value of the component maximising `key`.
-fn loudest<'a>(c: &'a [ComponentIndicators], key: impl Fn(&ComponentIndicators) -> f64) -> &'a ComponentIndicators {
-    c.iter().fold(&c[0], |best, x| if key(x) > key(best) { x } else { best })
+fn loudest(
+    c: &[ComponentIndicators],
+    key: impl Fn(&ComponentIndicators) -> f64,
+) -> &ComponentIndicators {
+    c.iter()
+        .fold(&c[0], |best, x| if key(x) > key(best) { x } else { best })
 }
 
 /// Every indicator of one receiver whose components are sampled at step `dt` (m/s).
@@ -190,14 +212,21 @@ pub fn assess_receiver(
 ) -> Result<ReceiverIndicators, MetricsError> {
     cfg.validate()?;
     check_input(receiver, dt, cfg)?;
-    let components: Vec<ComponentIndicators> =
-        receiver.components.iter().map(|c| assess_component(c, dt, cfg)).collect();
+    let components: Vec<ComponentIndicators> = receiver
+        .components
+        .iter()
+        .map(|c| assess_component(c, dt, cfg))
+        .collect();
     let n = receiver.components[0].velocity.len();
     let duration_s = n as f64 * dt;
 
     let by_peak = loudest(&components, |c| c.peak.value);
-    let directed: Vec<&[f64]> =
-        receiver.components.iter().filter(|c| c.axis.is_some()).map(|c| c.velocity).collect();
+    let directed: Vec<&[f64]> = receiver
+        .components
+        .iter()
+        .filter(|c| c.axis.is_some())
+        .map(|c| c.velocity)
+        .collect();
     let ppv = PpvSummary {
         component: by_peak.label.clone(),
         max_component: by_peak.peak,
@@ -209,13 +238,19 @@ pub fn assess_receiver(
     let iso2631 = Iso2631Summary {
         component: by_aw.label.clone(),
         a_w_rms: by_aw.weighted_acceleration.a_w_rms,
-        mtvv: components.iter().map(|c| c.weighted_acceleration.mtvv).fold(0.0, f64::max),
+        mtvv: components
+            .iter()
+            .map(|c| c.weighted_acceleration.mtvv)
+            .fold(0.0, f64::max),
     };
 
     let by_kb = loudest(&components, |c| c.kb.kb_f_max);
     let guideline = GuidelineValues::of(cfg.area, cfg.period);
     let kb_ftr = cfg.passages.map(|passages| {
-        let exposure = Exposure { passages, passage_duration_s: cfg.passage_duration_s.unwrap_or(duration_s) };
+        let exposure = Exposure {
+            passages,
+            passage_duration_s: cfg.passage_duration_s.unwrap_or(duration_s),
+        };
         din4150::rating(by_kb.kb.kb_ftm, exposure, cfg.period)
     });
     let din4150_2 = Din4150_2Summary {
@@ -249,11 +284,18 @@ pub fn assess_receiver(
     })
 }
 
-fn check_input(receiver: &ReceiverTrace<'_>, dt: f64, cfg: &AssessmentConfig) -> Result<(), MetricsError> {
+fn check_input(
+    receiver: &ReceiverTrace<'_>,
+    dt: f64,
+    cfg: &AssessmentConfig,
+) -> Result<(), MetricsError> {
     if !(dt.is_finite() && dt > 0.0) {
         return Err(MetricsError::BadStep(dt));
     }
-    let first = receiver.components.first().ok_or_else(|| MetricsError::NoComponents(receiver.name.clone()))?;
+    let first = receiver
+        .components
+        .first()
+        .ok_or_else(|| MetricsError::NoComponents(receiver.name.clone()))?;
     let expected = first.velocity.len();
     for c in &receiver.components {
         if c.velocity.len() != expected {
@@ -266,7 +308,11 @@ fn check_input(receiver: &ReceiverTrace<'_>, dt: f64, cfg: &AssessmentConfig) ->
             });
         }
         if let Some((index, &value)) = c.velocity.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-            return Err(MetricsError::NonFinite { label: c.label.clone(), index, value });
+            return Err(MetricsError::NonFinite {
+                label: c.label.clone(),
+                index,
+                value,
+            });
         }
     }
     let duration_s = expected as f64 * dt;
@@ -318,18 +364,34 @@ fn opt(x: Option<f64>) -> String {
 
 /// A level in dB with 2 decimals; empty for a zero signal (-inf dB).
 fn db(x: f64) -> String {
-    if x.is_finite() { format!("{x:.2}") } else { String::new() }
+    if x.is_finite() {
+        format!("{x:.2}")
+    } else {
+        String::new()
+    }
 }
 
 fn kebab<T: Serialize>(x: &T) -> String {
-    serde_json::to_value(x).ok().and_then(|v| v.as_str().map(str::to_string)).unwrap_or_default()
+    serde_json::to_value(x)
+        .ok()
+        .and_then(|v| v.as_str().map(str::to_string))
+        .unwrap_or_default()
 }
 
 /// One CSV row (matching [`CSV_HEADER`]).
 pub fn csv_row(r: &ReceiverIndicators) -> String {
-    let dominant = r.components.iter().find(|c| c.label == r.ppv.component).map(|c| c.spectrum.dominant_frequency_hz);
+    let dominant = r
+        .components
+        .iter()
+        .find(|c| c.label == r.ppv.component)
+        .map(|c| c.spectrum.dominant_frequency_hz);
     let d2 = &r.din4150_2;
-    let fta = |i: usize| r.fta.verdicts.get(i).map_or(String::new(), |v| v.complies.to_string());
+    let fta = |i: usize| {
+        r.fta
+            .verdicts
+            .get(i)
+            .map_or(String::new(), |v| v.complies.to_string())
+    };
     [
         r.receiver.clone(),
         r.ppv.component.clone(),
@@ -359,7 +421,10 @@ pub fn csv_row(r: &ReceiverIndicators) -> String {
         db(r.fta.levels.max_1s_vdb_re_1uin_s),
         db(r.fta.levels.overall_vdb_re_5e8_m_s),
         db(r.fta.levels.overall_vdb_re_1uin_s),
-        r.fta.verdicts.first().map_or(String::new(), |v| kebab(&v.events)),
+        r.fta
+            .verdicts
+            .first()
+            .map_or(String::new(), |v| kebab(&v.events)),
         fta(0),
         fta(1),
         fta(2),
@@ -381,12 +446,19 @@ pub fn write_csv(path: &Path, results: &[ReceiverIndicators]) -> std::io::Result
 /// Writes the one-third-octave band levels, one row per component and band.
 pub fn write_bands_csv(path: &Path, results: &[ReceiverIndicators]) -> std::io::Result<()> {
     let mut f = std::io::BufWriter::new(std::fs::File::create(path)?);
-    writeln!(f, "receiver,component,nominal_hz,centre_hz,rms_m_s,level_db_re_5e-8_m_s")?;
+    writeln!(
+        f,
+        "receiver,component,nominal_hz,centre_hz,rms_m_s,level_db_re_5e-8_m_s"
+    )?;
     for r in results {
         for c in &r.components {
             for b in &c.bands {
                 let level = db(b.level_db_re_5e8_m_s);
-                writeln!(f, "{},{},{},{},{:e},{level}", r.receiver, c.label, b.nominal_hz, b.centre_hz, b.rms)?;
+                writeln!(
+                    f,
+                    "{},{},{},{},{:e},{level}",
+                    r.receiver, c.label, b.nominal_hz, b.centre_hz, b.rms
+                )?;
             }
         }
     }
@@ -396,12 +468,19 @@ pub fn write_bands_csv(path: &Path, results: &[ReceiverIndicators]) -> std::io::
 /// Writes the amplitude spectra, one row per component and frequency bin.
 pub fn write_spectra_csv(path: &Path, results: &[ReceiverIndicators]) -> std::io::Result<()> {
     let mut f = std::io::BufWriter::new(std::fs::File::create(path)?);
-    writeln!(f, "receiver,component,frequency_hz,amplitude_m_s,normalised")?;
+    writeln!(
+        f,
+        "receiver,component,frequency_hz,amplitude_m_s,normalised"
+    )?;
     for r in results {
         for c in &r.components {
             let s = &c.spectrum;
             for k in 0..s.frequency_hz.len() {
-                writeln!(f, "{},{},{},{:e},{:e}", r.receiver, c.label, s.frequency_hz[k], s.amplitude[k], s.normalised[k])?;
+                writeln!(
+                    f,
+                    "{},{},{},{:e},{:e}",
+                    r.receiver, c.label, s.frequency_hz[k], s.amplitude[k], s.normalised[k]
+                )?;
             }
         }
     }

@@ -29,8 +29,14 @@ impl DecayFit {
 pub enum DecayError {
     #[error("decay fit needs at least 2 (distance, PPV) points, got {0}")]
     TooFewPoints(usize),
-    #[error("decay point {index}: distance {distance} m and PPV {ppv} must both be positive and finite")]
-    NonPositive { index: usize, distance: f64, ppv: f64 },
+    #[error(
+        "decay point {index}: distance {distance} m and PPV {ppv} must both be positive and finite"
+    )]
+    NonPositive {
+        index: usize,
+        distance: f64,
+        ppv: f64,
+    },
     #[error("decay fit needs at least two different distances")]
     SingleDistance,
 }
@@ -43,7 +49,11 @@ pub fn fit_decay(points: &[(f64, f64)]) -> Result<DecayFit, DecayError> {
     let mut logs = Vec::with_capacity(points.len());
     for (index, &(distance, ppv)) in points.iter().enumerate() {
         if !(distance > 0.0 && ppv > 0.0 && distance.is_finite() && ppv.is_finite()) {
-            return Err(DecayError::NonPositive { index, distance, ppv });
+            return Err(DecayError::NonPositive {
+                index,
+                distance,
+                ppv,
+            });
         }
         logs.push((distance.ln(), ppv.ln()));
     }
@@ -57,6 +67,15 @@ pub fn fit_decay(points: &[(f64, f64)]) -> Result<DecayFit, DecayError> {
         return Err(DecayError::SingleDistance);
     }
     let slope = sxy / sxx;
-    let r_squared = if syy > 0.0 { sxy * sxy / (sxx * syy) } else { 1.0 };
-    Ok(DecayFit { a: (my - slope * mx).exp(), q: -slope, r_squared, points: logs.len() })
+    let r_squared = if syy > 0.0 {
+        sxy * sxy / (sxx * syy)
+    } else {
+        1.0
+    };
+    Ok(DecayFit {
+        a: (my - slope * mx).exp(),
+        q: -slope,
+        r_squared,
+        points: logs.len(),
+    })
 }

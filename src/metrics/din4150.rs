@@ -112,7 +112,11 @@ pub struct KbIndicators {
 /// KB_F(t), dimensionless (the KB-weighted velocity in mm/s through the "F" time weighting),
 /// from a velocity record in m/s.
 pub fn kb_f(velocity: &[f64], dt: f64) -> Vec<f64> {
-    let kb: Vec<f64> = Weighting::kb().apply(velocity, dt).iter().map(|v| v * 1e3).collect();
+    let kb: Vec<f64> = Weighting::kb()
+        .apply(velocity, dt)
+        .iter()
+        .map(|v| v * 1e3)
+        .collect();
     exponential_rms(&kb, dt, KB_TAU_S)
 }
 
@@ -126,7 +130,11 @@ pub fn summarise(kb_f: &[f64], dt: f64) -> KbIndicators {
         .map(|m| if m <= CYCLE_FLOOR { 0.0 } else { m })
         .collect();
     let kb_ftm = (maxima.iter().map(|m| m * m).sum::<f64>() / maxima.len().max(1) as f64).sqrt();
-    KbIndicators { kb_f_max, kb_f_max_time_s: i as f64 * dt, kb_ftm }
+    KbIndicators {
+        kb_f_max,
+        kb_f_max_time_s: i as f64 * dt,
+        kb_ftm,
+    }
 }
 
 /// KB_FTr = KB_FTm sqrt(T_e / T_r) for `exposure` in `period` (one kind of event).

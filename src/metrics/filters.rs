@@ -38,19 +38,31 @@ impl AnalogSection {
     /// Second-order high-pass s^2 / (s^2 + w s / q + w^2).
     pub fn high_pass(f: f64, q: f64) -> Self {
         let w = 2.0 * PI * f;
-        Self { b: [1.0, 0.0, 0.0], a: [1.0, w / q, w * w], prewarp_hz: f }
+        Self {
+            b: [1.0, 0.0, 0.0],
+            a: [1.0, w / q, w * w],
+            prewarp_hz: f,
+        }
     }
 
     /// Second-order low-pass w^2 / (s^2 + w s / q + w^2).
     pub fn low_pass(f: f64, q: f64) -> Self {
         let w = 2.0 * PI * f;
-        Self { b: [0.0, 0.0, w * w], a: [1.0, w / q, w * w], prewarp_hz: f }
+        Self {
+            b: [0.0, 0.0, w * w],
+            a: [1.0, w / q, w * w],
+            prewarp_hz: f,
+        }
     }
 
     /// The low-pass times s (a band-pass): the low-pass with a differentiation folded in.
     pub fn low_pass_differentiated(f: f64, q: f64) -> Self {
         let w = 2.0 * PI * f;
-        Self { b: [0.0, w * w, 0.0], a: [1.0, w / q, w * w], prewarp_hz: f }
+        Self {
+            b: [0.0, w * w, 0.0],
+            a: [1.0, w / q, w * w],
+            prewarp_hz: f,
+        }
     }
 
     /// ISO 8041 a-v transition (1 + s/w3) / (1 + s/(q4 w4) + s^2/w4^2).
@@ -65,7 +77,11 @@ impl AnalogSection {
 
     /// First-order high-pass s / (s + w).
     pub fn high_pass_first_order(f: f64) -> Self {
-        Self { b: [0.0, 1.0, 0.0], a: [0.0, 1.0, 2.0 * PI * f], prewarp_hz: f }
+        Self {
+            b: [0.0, 1.0, 0.0],
+            a: [0.0, 1.0, 2.0 * PI * f],
+            prewarp_hz: f,
+        }
     }
 
     /// Complex response at frequency `f` (Hz).
@@ -88,7 +104,11 @@ impl AnalogSection {
                 [c1 * k + c2, c2 - c1 * k, 0.0]
             } else {
                 let k2 = k * k;
-                [c0 * k2 + c1 * k + c2, 2.0 * (c2 - c0 * k2), c0 * k2 - c1 * k + c2]
+                [
+                    c0 * k2 + c1 * k + c2,
+                    2.0 * (c2 - c0 * k2),
+                    c0 * k2 - c1 * k + c2,
+                ]
             }
         };
         let num = map(b0, b1, b2);
@@ -172,12 +192,19 @@ impl Weighting {
 
     /// Analog magnitude |H(j 2 pi f)|.
     pub fn gain(&self, f: f64) -> f64 {
-        self.sections.iter().map(|s| s.response(f)).product::<Complex64>().norm()
+        self.sections
+            .iter()
+            .map(|s| s.response(f))
+            .product::<Complex64>()
+            .norm()
     }
 
     /// The cascade discretised at rate `fs`.
     pub fn digital(&self, fs: f64) -> DigitalWeighting {
-        DigitalWeighting { fs, sections: self.sections.iter().map(|s| s.discretise(fs)).collect() }
+        DigitalWeighting {
+            fs,
+            sections: self.sections.iter().map(|s| s.discretise(fs)).collect(),
+        }
     }
 
     /// Filters `x` (sampled at step `dt`) causally from rest; runs at an integer multiple of
@@ -200,7 +227,11 @@ pub struct DigitalWeighting {
 impl DigitalWeighting {
     /// Magnitude of the digital response at frequency `f`.
     pub fn gain(&self, f: f64) -> f64 {
-        self.sections.iter().map(|s| s.response(f, self.fs)).product::<Complex64>().norm()
+        self.sections
+            .iter()
+            .map(|s| s.response(f, self.fs))
+            .product::<Complex64>()
+            .norm()
     }
 
     /// Filters `x` in place from rest.
@@ -225,8 +256,11 @@ fn upsample(x: &[f64], m: usize) -> Vec<f64> {
         return x.iter().flat_map(|&v| std::iter::repeat_n(v, m)).collect();
     }
     let (x0, slope) = (x[0], (x[n - 1] - x[0]) / (n - 1) as f64);
-    let mut spec: Vec<Complex64> =
-        x.iter().enumerate().map(|(i, &v)| Complex64::new(v - x0 - slope * i as f64, 0.0)).collect();
+    let mut spec: Vec<Complex64> = x
+        .iter()
+        .enumerate()
+        .map(|(i, &v)| Complex64::new(v - x0 - slope * i as f64, 0.0))
+        .collect();
     let mut planner = FftPlanner::new();
     planner.plan_fft_forward(n).process(&mut spec);
     let big = n * m;
@@ -234,11 +268,11 @@ fn upsample(x: &[f64], m: usize) -> Vec<f64> {
     let half = n / 2;
     for k in 0..n {
         let value = spec[k];
-        if n % 2 == 0 && k == half {
+        if n.is_multiple_of(2) && k == half {
             // The Nyquist bin is shared equally between +fs/2 and -fs/2.
             up[half] += value * 0.5;
             up[big - half] += value * 0.5;
-        } else if k < half || (n % 2 == 1 && k == half) {
+        } else if k < half || (!n.is_multiple_of(2) && k == half) {
             up[k] = value;
         } else {
             up[big - (n - k)] = value;
@@ -260,14 +294,16 @@ mod tests {
         // 7.3 Hz sine at 200 Hz, not periodic in the record: interpolated values within 1e-3
         // of the sine away from the ends (the detrended extension is only C0 at the wrap).
         let (fs, f, n, m) = (200.0, 7.3, 400, 5);
-        let x: Vec<f64> = (0..n).map(|i| (2.0 * PI * f * i as f64 / fs).sin()).collect();
+        let x: Vec<f64> = (0..n)
+            .map(|i| (2.0 * PI * f * i as f64 / fs).sin())
+            .collect();
         let y = upsample(&x, m);
         for (i, v) in x.iter().enumerate() {
             assert!((y[i * m] - v).abs() < 1e-9);
         }
-        for j in (n * m / 4)..(3 * n * m / 4) {
+        for (j, v) in y.iter().enumerate().take(3 * n * m / 4).skip(n * m / 4) {
             let exact = (2.0 * PI * f * j as f64 / (fs * m as f64)).sin();
-            assert!((y[j] - exact).abs() < 1e-3, "j={j}: {} vs {exact}", y[j]);
+            assert!((v - exact).abs() < 1e-3, "j={j}: {v} vs {exact}");
         }
     }
 

@@ -43,7 +43,11 @@ pub fn weighted_acceleration(velocity: &[f64], dt: f64, method: AccelerationMeth
 /// <a_w> and MTVV of a Wm-weighted acceleration `a_w`; `tau` is the running-rms constant.
 pub fn summarise(a_w: &[f64], dt: f64, tau: f64) -> WeightedAcceleration {
     let (i, mtvv) = argmax(&exponential_rms(a_w, dt, tau));
-    WeightedAcceleration { a_w_rms: rms(a_w), mtvv, mtvv_time_s: i as f64 * dt }
+    WeightedAcceleration {
+        a_w_rms: rms(a_w),
+        mtvv,
+        mtvv_time_s: i as f64 * dt,
+    }
 }
 
 /// Central difference inside, one-sided first differences at the two ends.

@@ -31,18 +31,39 @@ pub enum MetricsError {
         "receiver `{receiver}`: record of {duration_s} s is too short for the filters: at least \
          {min_s} s is needed (one period of the 1 Hz band limit; pad with rest if the motion has ended)"
     )]
-    TooShort { receiver: String, duration_s: f64, min_s: f64 },
+    TooShort {
+        receiver: String,
+        duration_s: f64,
+        min_s: f64,
+    },
     #[error(
         "receiver `{receiver}`: sample rate {rate_hz} Hz cannot resolve the band up to {band_hz} Hz: \
          it must exceed {min_hz} Hz (twice the band's upper limit)"
     )]
-    SampleRateTooLow { receiver: String, rate_hz: f64, band_hz: f64, min_hz: f64 },
+    SampleRateTooLow {
+        receiver: String,
+        rate_hz: f64,
+        band_hz: f64,
+        min_hz: f64,
+    },
     #[error("receiver `{0}` has no velocity component")]
     NoComponents(String),
-    #[error("receiver `{receiver}`: component `{label}` has {found} samples, `{first}` has {expected}")]
-    LengthMismatch { receiver: String, label: String, first: String, expected: usize, found: usize },
+    #[error(
+        "receiver `{receiver}`: component `{label}` has {found} samples, `{first}` has {expected}"
+    )]
+    LengthMismatch {
+        receiver: String,
+        label: String,
+        first: String,
+        expected: usize,
+        found: usize,
+    },
     #[error("component `{label}`, sample {index}: value {value} is not finite")]
-    NonFinite { label: String, index: usize, value: f64 },
+    NonFinite {
+        label: String,
+        index: usize,
+        value: f64,
+    },
     #[error("time step {0} s must be positive and finite")]
     BadStep(f64),
     #[error("{0}")]

@@ -19,10 +19,11 @@ pub struct Peak {
 /// Peak |v| of a component and its frequency from the neighbouring zero crossings
 /// (linearly interpolated), as DIN 4150-3 allows for the frequency at the peak.
 pub fn component_peak(v: &[f64], dt: f64) -> Peak {
-    let (i, value) = v
-        .iter()
-        .enumerate()
-        .fold((0, 0.0), |best, (i, &x)| if x.abs() > best.1 { (i, x.abs()) } else { best });
+    let (i, value) =
+        v.iter().enumerate().fold(
+            (0, 0.0),
+            |best, (i, &x)| if x.abs() > best.1 { (i, x.abs()) } else { best },
+        );
     let crossing = |j: usize| {
         // Crossing between samples j and j + 1, as a fractional sample position.
         let (a, b) = (v[j], v[j + 1]);
@@ -30,13 +31,19 @@ pub fn component_peak(v: &[f64], dt: f64) -> Peak {
     };
     let sign = v.get(i).map_or(0.0, |x| x.signum());
     let before = (0..i).rev().find(|&j| v[j] * sign <= 0.0).map(crossing);
-    let after = (i..v.len().saturating_sub(1)).find(|&j| v[j + 1] * sign <= 0.0).map(crossing);
+    let after = (i..v.len().saturating_sub(1))
+        .find(|&j| v[j + 1] * sign <= 0.0)
+        .map(crossing);
     let frequency_hz = match (before, after) {
         _ if value == 0.0 => None,
         (Some(a), Some(b)) if b > a => Some(1.0 / (2.0 * (b - a) * dt)),
         _ => None,
     };
-    Peak { value, time_s: i as f64 * dt, frequency_hz }
+    Peak {
+        value,
+        time_s: i as f64 * dt,
+        frequency_hz,
+    }
 }
 
 /// Peak of the vector magnitude sqrt(sum of squares) over the given components.
@@ -45,8 +52,15 @@ pub fn vector_peak(components: &[&[f64]], dt: f64) -> Peak {
     let (i, value) = (0..n)
         .map(|k| components.iter().map(|c| c[k] * c[k]).sum::<f64>().sqrt())
         .enumerate()
-        .fold((0, 0.0), |best, (i, x)| if x > best.1 { (i, x) } else { best });
-    Peak { value, time_s: i as f64 * dt, frequency_hz: None }
+        .fold(
+            (0, 0.0),
+            |best, (i, x)| if x > best.1 { (i, x) } else { best },
+        );
+    Peak {
+        value,
+        time_s: i as f64 * dt,
+        frequency_hz: None,
+    }
 }
 
 /// Building classes of DIN 4150-3 Table 1.
@@ -102,5 +116,11 @@ pub fn din4150_3(peak: &Peak, building: BuildingClass) -> Din4150_3Check {
     let frequency_hz = peak.frequency_hz.unwrap_or(0.0);
     let limit_m_s = building.foundation_limit(frequency_hz);
     let ratio = peak.value / limit_m_s;
-    Din4150_3Check { building, frequency_hz, limit_m_s, ratio, complies: ratio <= 1.0 }
+    Din4150_3Check {
+        building,
+        frequency_hz,
+        limit_m_s,
+        ratio,
+        complies: ratio <= 1.0,
+    }
 }

@@ -57,7 +57,10 @@ pub struct ReadOptions {
 
 impl Default for ReadOptions {
     fn default() -> Self {
-        Self { resample: false, scale: 1.0 }
+        Self {
+            resample: false,
+            scale: 1.0,
+        }
     }
 }
 
@@ -68,7 +71,10 @@ const UNIFORM_TOLERANCE: f64 = 0.01;
 #[derive(Debug, Error)]
 pub enum RecordError {
     #[error("cannot read {path}: {source}")]
-    Io { path: String, source: std::io::Error },
+    Io {
+        path: String,
+        source: std::io::Error,
+    },
     #[error("the CSV is empty: expected a header line such as `time_s,r10.vx,r10.vy,r10.vz`")]
     Empty,
     #[error(
@@ -81,26 +87,59 @@ pub enum RecordError {
     #[error("column `{name}` appears twice in the header")]
     DuplicateColumn { name: String },
     #[error("line {line}: {found} fields, the header has {expected}")]
-    RaggedRow { line: usize, expected: usize, found: usize },
+    RaggedRow {
+        line: usize,
+        expected: usize,
+        found: usize,
+    },
     #[error("line {line}, column `{column}`: `{text}` is not a number")]
-    Parse { line: usize, column: String, text: String },
-    #[error("line {line}, column `{column}`: value {value} is not finite (NaN or infinite entries are not allowed)")]
-    NonFinite { line: usize, column: String, value: f64 },
+    Parse {
+        line: usize,
+        column: String,
+        text: String,
+    },
+    #[error(
+        "line {line}, column `{column}`: value {value} is not finite (NaN or infinite entries are not allowed)"
+    )]
+    NonFinite {
+        line: usize,
+        column: String,
+        value: f64,
+    },
     #[error("channel `{column}`, sample {index}: value {value} is not finite")]
-    NonFiniteSample { column: String, index: usize, value: f64 },
-    #[error("line {line}: time {current} s does not increase (previous {previous} s); time must be strictly increasing")]
-    NonIncreasingTime { line: usize, previous: f64, current: f64 },
+    NonFiniteSample {
+        column: String,
+        index: usize,
+        value: f64,
+    },
+    #[error(
+        "line {line}: time {current} s does not increase (previous {previous} s); time must be strictly increasing"
+    )]
+    NonIncreasingTime {
+        line: usize,
+        previous: f64,
+        current: f64,
+    },
     #[error(
         "line {line}: time {time} s is off the uniform grid (expected {expected} s, mean step {dt} s, \
          tolerance 1 % of a step); pass --resample (ReadOptions::resample) to interpolate onto a uniform grid"
     )]
-    NonUniformTime { line: usize, time: f64, expected: f64, dt: f64 },
+    NonUniformTime {
+        line: usize,
+        time: f64,
+        expected: f64,
+        dt: f64,
+    },
     #[error("only {0} samples: a record needs at least 2")]
     TooFewSamples(usize),
     #[error("time step {0} s must be positive and finite")]
     BadStep(f64),
     #[error("channel `{name}` has {found} samples, the first channel {expected}")]
-    LengthMismatch { name: String, expected: usize, found: usize },
+    LengthMismatch {
+        name: String,
+        expected: usize,
+        found: usize,
+    },
 }
 
 impl VelocityRecord {
@@ -115,10 +154,20 @@ impl VelocityRecord {
         }
         for c in &channels {
             if c.samples.len() != expected {
-                return Err(RecordError::LengthMismatch { name: c.name.clone(), expected, found: c.samples.len() });
+                return Err(RecordError::LengthMismatch {
+                    name: c.name.clone(),
+                    expected,
+                    found: c.samples.len(),
+                });
             }
-            if let Some((index, &value)) = c.samples.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-                return Err(RecordError::NonFiniteSample { column: c.name.clone(), index, value });
+            if let Some((index, &value)) =
+                c.samples.iter().enumerate().find(|(_, v)| !v.is_finite())
+            {
+                return Err(RecordError::NonFiniteSample {
+                    column: c.name.clone(),
+                    index,
+                    value,
+                });
             }
         }
         Ok(Self { t0, dt, channels })
@@ -141,8 +190,10 @@ impl VelocityRecord {
 
     /// Reads a CSV file (see [`VelocityRecord::from_csv_str`]).
     pub fn read_csv(path: &Path, options: &ReadOptions) -> Result<Self, RecordError> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|source| RecordError::Io { path: path.display().to_string(), source })?;
+        let text = std::fs::read_to_string(path).map_err(|source| RecordError::Io {
+            path: path.display().to_string(),
+            source,
+        })?;
         Self::from_csv_str(&text, options)
     }
 
@@ -156,26 +207,39 @@ impl VelocityRecord {
             .map(|(i, l)| (i + 1, l.trim()))
             .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
         let (_, header) = lines.next().ok_or(RecordError::Empty)?;
-        let sep = [',', ';', '\t'].into_iter().find(|&c| header.contains(c)).unwrap_or(',');
-        let names: Vec<String> = header.split(sep).map(|s| s.trim().trim_matches('"').to_string()).collect();
+        let sep = [',', ';', '\t']
+            .into_iter()
+            .find(|&c| header.contains(c))
+            .unwrap_or(',');
+        let names: Vec<String> = header
+            .split(sep)
+            .map(|s| s.trim().trim_matches('"').to_string())
+            .collect();
         for (i, n) in names.iter().enumerate() {
             if names[..i].contains(n) {
                 return Err(RecordError::DuplicateColumn { name: n.clone() });
             }
         }
-        let time_col = names
-            .iter()
-            .position(|n| is_time_name(n))
-            .ok_or_else(|| RecordError::NoTimeColumn { header: header.to_string() })?;
+        let time_col = names.iter().position(|n| is_time_name(n)).ok_or_else(|| {
+            RecordError::NoTimeColumn {
+                header: header.to_string(),
+            }
+        })?;
         if names.len() < 2 {
-            return Err(RecordError::NoChannels { header: header.to_string() });
+            return Err(RecordError::NoChannels {
+                header: header.to_string(),
+            });
         }
         let mut time = Vec::new();
         let mut columns = vec![Vec::new(); names.len()];
         for (line, row) in lines {
             let fields: Vec<&str> = row.split(sep).collect();
             if fields.len() != names.len() {
-                return Err(RecordError::RaggedRow { line, expected: names.len(), found: fields.len() });
+                return Err(RecordError::RaggedRow {
+                    line,
+                    expected: names.len(),
+                    found: fields.len(),
+                });
             }
             for (c, field) in fields.iter().enumerate() {
                 let text = field.trim().trim_matches('"');
@@ -185,13 +249,21 @@ impl VelocityRecord {
                     text: text.to_string(),
                 })?;
                 if !value.is_finite() {
-                    return Err(RecordError::NonFinite { line, column: names[c].clone(), value });
+                    return Err(RecordError::NonFinite {
+                        line,
+                        column: names[c].clone(),
+                        value,
+                    });
                 }
                 if c == time_col {
                     if let Some(&(_, previous)) = time.last()
                         && value <= previous
                     {
-                        return Err(RecordError::NonIncreasingTime { line, previous, current: value });
+                        return Err(RecordError::NonIncreasingTime {
+                            line,
+                            previous,
+                            current: value,
+                        });
                     }
                     time.push((line, value));
                 } else {
@@ -218,7 +290,12 @@ impl VelocityRecord {
             .collect();
         if let Some((i, &(line, t))) = off_grid {
             if !options.resample {
-                return Err(RecordError::NonUniformTime { line, time: t, expected: t0 + i as f64 * dt, dt });
+                return Err(RecordError::NonUniformTime {
+                    line,
+                    time: t,
+                    expected: t0 + i as f64 * dt,
+                    dt,
+                });
             }
             let stamps: Vec<f64> = time.iter().map(|p| p.1).collect();
             for c in &mut channels {
@@ -234,10 +311,17 @@ impl VelocityRecord {
         let mut out: Vec<ReceiverTrace<'_>> = Vec::new();
         for c in &self.channels {
             let (name, axis) = split_axis(&c.name);
-            let component = Component { label: c.name.clone(), axis, velocity: &c.samples };
+            let component = Component {
+                label: c.name.clone(),
+                axis,
+                velocity: &c.samples,
+            };
             match out.iter_mut().find(|r| axis.is_some() && r.name == name) {
                 Some(r) => r.components.push(component),
-                None => out.push(ReceiverTrace { name: name.to_string(), components: vec![component] }),
+                None => out.push(ReceiverTrace {
+                    name: name.to_string(),
+                    components: vec![component],
+                }),
             }
         }
         out

@@ -22,7 +22,9 @@ pub struct AmplitudeSpectrum {
 /// Two-sided DFT of a real record.
 fn dft(x: &[f64]) -> Vec<Complex64> {
     let mut buf: Vec<Complex64> = x.iter().map(|&v| Complex64::new(v, 0.0)).collect();
-    FftPlanner::new().plan_fft_forward(x.len()).process(&mut buf);
+    FftPlanner::new()
+        .plan_fft_forward(x.len())
+        .process(&mut buf);
     buf
 }
 
@@ -34,16 +36,19 @@ pub fn amplitude_spectrum(x: &[f64], dt: f64, max_hz: f64) -> AmplitudeSpectrum 
     let last = ((max_hz / df).floor() as usize).min(n / 2);
     let amplitude: Vec<f64> = (0..=last)
         .map(|k| {
-            let one_sided = k != 0 && !(n % 2 == 0 && k == n / 2);
+            let one_sided = k != 0 && !(n.is_multiple_of(2) && k == n / 2);
             spec[k].norm() / n as f64 * if one_sided { 2.0 } else { 1.0 }
         })
         .collect();
-    let (k_max, peak) = amplitude
+    let (k_max, peak) =
+        amplitude.iter().enumerate().skip(1).fold(
+            (0, 0.0),
+            |best, (k, &a)| if a > best.1 { (k, a) } else { best },
+        );
+    let normalised = amplitude
         .iter()
-        .enumerate()
-        .skip(1)
-        .fold((0, 0.0), |best, (k, &a)| if a > best.1 { (k, a) } else { best });
-    let normalised = amplitude.iter().map(|a| if peak > 0.0 { a / peak } else { 0.0 }).collect();
+        .map(|a| if peak > 0.0 { a / peak } else { 0.0 })
+        .collect();
     AmplitudeSpectrum {
         frequency_hz: (0..=last).map(|k| k as f64 * df).collect(),
         amplitude,
@@ -86,7 +91,11 @@ pub fn third_octave_bands(x: &[f64], dt: f64, min_hz: f64, max_hz: f64) -> Vec<B
     // Mean-square contribution of bin k of the one-sided spectrum (Parseval).
     let power = |k: usize| {
         let p = spec[k].norm_sqr() / (n as f64 * n as f64);
-        if k == 0 || (n % 2 == 0 && k == n / 2) { p } else { 2.0 * p }
+        if k == 0 || (n.is_multiple_of(2) && k == n / 2) {
+            p
+        } else {
+            2.0 * p
+        }
     };
     let first = (10.0 * min_hz.log10()).round() as i32;
     let last = (10.0 * max_hz.log10()).round() as i32;
@@ -148,7 +157,9 @@ impl TrainPassage {
             ("axle_spacing_m", self.axle_spacing_m),
         ] {
             if !(v.is_finite() && v > 0.0) {
-                return Err(format!("assessment.train.{name} = {v}: must be a positive number"));
+                return Err(format!(
+                    "assessment.train.{name} = {v}: must be a positive number"
+                ));
             }
         }
         Ok(())

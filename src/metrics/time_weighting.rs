@@ -43,5 +43,8 @@ pub fn rms(x: &[f64]) -> f64 {
 /// Index and value of the largest element of a non-negative series (first one on ties);
 /// (0, 0) when empty.
 pub fn argmax(x: &[f64]) -> (usize, f64) {
-    x.iter().enumerate().fold((0, 0.0), |best, (i, &v)| if v > best.1 { (i, v) } else { best })
+    x.iter().enumerate().fold(
+        (0, 0.0),
+        |best, (i, &v)| if v > best.1 { (i, v) } else { best },
+    )
 }

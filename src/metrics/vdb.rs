@@ -76,8 +76,11 @@ pub enum EventFrequency {
 }
 
 impl FtaCategory {
-    pub const ALL: [FtaCategory; 3] =
-        [FtaCategory::HighSensitivity, FtaCategory::Residential, FtaCategory::Institutional];
+    pub const ALL: [FtaCategory; 3] = [
+        FtaCategory::HighSensitivity,
+        FtaCategory::Residential,
+        FtaCategory::Institutional,
+    ];
 
     /// Criterion in VdB re 1 micro-inch/s.
     pub fn limit_vdb(self, events: EventFrequency) -> f64 {
@@ -112,7 +115,13 @@ pub fn fta_verdicts(level_vdb: f64, events: EventFrequency) -> Vec<FtaVerdict> {
         .iter()
         .map(|&category| {
             let limit_vdb = category.limit_vdb(events);
-            FtaVerdict { category, events, limit_vdb, level_vdb, complies: level_vdb <= limit_vdb }
+            FtaVerdict {
+                category,
+                events,
+                limit_vdb,
+                level_vdb,
+                complies: level_vdb <= limit_vdb,
+            }
         })
         .collect()
 }
