@@ -8,7 +8,7 @@ use railvib::metrics::din4150::{
 use railvib::metrics::filters::Weighting;
 use railvib::metrics::iso2631::{self, AccelerationMethod};
 use railvib::metrics::ppv::{self, BuildingClass};
-use railvib::metrics::spectrum::{amplitude_spectrum, third_octave_bands};
+use railvib::metrics::spectrum::{TrainPassage, amplitude_spectrum, third_octave_bands};
 use railvib::metrics::time_weighting::{exponential_rms, rms, sliding_rms};
 use railvib::metrics::vdb::{self, EventFrequency, V_REF_FTA, V_REF_PAPER};
 use std::f64::consts::{PI, SQRT_2};
@@ -355,5 +355,36 @@ fn decay_fit_recovers_a_power_law() {
     assert_eq!(
         fit_decay(&[(5.0, 1.0), (5.0, 2.0)]),
         Err(DecayError::SingleDistance)
+    );
+}
+
+#[test]
+fn passage_frequencies_of_the_am96_at_120_km_h() {
+    // v0 = 33.33 m/s: fc = v0/26.4 = 1.263 Hz, fb = v0/16.14 = 2.065 Hz, fa = v0/2.56 = 13.02 Hz.
+    let train = TrainPassage {
+        speed_m_s: 120.0 / 3.6,
+        carriage_length_m: 26.4,
+        bogie_spacing_m: 16.14,
+        axle_spacing_m: 2.56,
+    };
+    let f = train.frequencies();
+    assert!(
+        (f.carriage_hz - 1.2626).abs() < 1e-4
+            && (f.bogie_hz - 2.0653).abs() < 1e-4
+            && (f.axle_hz - 13.0208).abs() < 1e-4
+    );
+    let marks = f.marks(14.0);
+    assert_eq!(marks.iter().filter(|m| m.kind == "carriage").count(), 11); // 11 fc = 13.9 Hz
+    assert_eq!(marks.iter().filter(|m| m.kind == "bogie").count(), 6);
+    assert_eq!(marks.iter().filter(|m| m.kind == "axle").count(), 1);
+    assert!(marks.windows(2).all(|w| w[0].hz <= w[1].hz));
+    assert!(
+        TrainPassage {
+            speed_m_s: 0.0,
+            ..train
+        }
+        .validate()
+        .unwrap_err()
+        .contains("assessment.train.speed_m_s")
     );
 }

@@ -2,7 +2,7 @@
 //! resampling only when asked; the assessment of a record; the `assess` command's files.
 
 use railvib::cli::assess::{self, AssessArgs, VelocityUnit};
-use railvib::metrics::record::{Axis, ReadOptions, RecordError, VelocityRecord};
+use railvib::metrics::record::{Axis, ReadOptions, ReceiverTrace, RecordError, VelocityRecord};
 use railvib::metrics::{AssessmentConfig, MetricsError, assess_record};
 use std::f64::consts::PI;
 use std::fmt::Write;
@@ -49,6 +49,10 @@ fn receivers_layout_groups_components() {
     let axes: Vec<_> = receivers[1].components.iter().map(|c| c.axis).collect();
     assert_eq!(axes, vec![Some(Axis::X), Some(Axis::Y), Some(Axis::Z)]);
     assert_eq!(receivers[1].components[2].label, "r10.vz");
+    // The same receiver built from in-memory slices.
+    let c = &receivers[1].components;
+    let built = ReceiverTrace::xyz("r10", c[0].velocity, c[1].velocity, c[2].velocity);
+    assert_eq!(built, receivers[1]);
 }
 
 #[test]

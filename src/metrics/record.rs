@@ -45,6 +45,25 @@ pub struct ReceiverTrace<'a> {
     pub components: Vec<Component<'a>>,
 }
 
+impl<'a> ReceiverTrace<'a> {
+    /// A 3-component receiver from in-memory traces, labelled `<name>.vx/.vy/.vz`.
+    pub fn xyz(name: &str, vx: &'a [f64], vy: &'a [f64], vz: &'a [f64]) -> Self {
+        let component = |suffix: &str, axis, velocity| Component {
+            label: format!("{name}.{suffix}"),
+            axis: Some(axis),
+            velocity,
+        };
+        Self {
+            name: name.to_string(),
+            components: vec![
+                component("vx", Axis::X, vx),
+                component("vy", Axis::Y, vy),
+                component("vz", Axis::Z, vz),
+            ],
+        }
+    }
+}
+
 /// How to read a CSV.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ReadOptions {

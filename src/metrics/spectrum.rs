@@ -138,6 +138,39 @@ pub struct PassageFrequencies {
     pub axle_hz: f64,
 }
 
+/// A frequency to mark on a spectrum: harmonic `order` of a passage frequency.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FrequencyMark {
+    /// `carriage`, `bogie` or `axle`.
+    pub kind: &'static str,
+    pub order: u32,
+    pub hz: f64,
+}
+
+impl PassageFrequencies {
+    /// Harmonics n f (n >= 1) of the three passage frequencies up to `max_hz`, by frequency.
+    pub fn marks(&self, max_hz: f64) -> Vec<FrequencyMark> {
+        let mut out = Vec::new();
+        for (kind, f) in [
+            ("carriage", self.carriage_hz),
+            ("bogie", self.bogie_hz),
+            ("axle", self.axle_hz),
+        ] {
+            let mut order = 1;
+            while f > 0.0 && order as f64 * f <= max_hz {
+                out.push(FrequencyMark {
+                    kind,
+                    order,
+                    hz: order as f64 * f,
+                });
+                order += 1;
+            }
+        }
+        out.sort_by(|a, b| a.hz.total_cmp(&b.hz));
+        out
+    }
+}
+
 impl TrainPassage {
     /// fc = v0/Lc, fb = v0/Lb, fa = v0/La.
     pub fn frequencies(&self) -> PassageFrequencies {
