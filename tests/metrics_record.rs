@@ -86,7 +86,7 @@ fn bad_inputs_give_precise_messages() {
         ),
         (
             "time_s,a\n0,1\n0.1,2\n0.25,3\n0.3,4\n",
-            "is off the uniform grid",
+            "time stamps are not uniformly spaced: line 4 has 0.25 s",
         ),
         (
             "time_s,a\n0,1\n0.1,NaN\n0.2,3\n",

@@ -132,7 +132,8 @@ pub fn run(args: &AssessArgs) -> anyhow::Result<()> {
             resample: args.resample,
             scale,
         },
-    )?;
+    )
+    .with_context(|| format!("reading {}", args.input.display()))?;
     let results = assessment::assess_record(&record, &cfg)
         .with_context(|| format!("assessing {}", args.input.display()))?;
     print!("{}", table(&results));

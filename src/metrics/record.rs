@@ -140,8 +140,9 @@ pub enum RecordError {
         current: f64,
     },
     #[error(
-        "line {line}: time {time} s is off the uniform grid (expected {expected} s, mean step {dt} s, \
-         tolerance 1 % of a step); pass --resample (ReadOptions::resample) to interpolate onto a uniform grid"
+        "time stamps are not uniformly spaced: line {line} has {time} s where the uniform grid from the \
+         first to the last time (step {dt} s) puts {expected} s (tolerance 1 % of a step); pass \
+         --resample (ReadOptions::resample) to interpolate onto a uniform grid"
     )]
     NonUniformTime {
         line: usize,
