@@ -6,4 +6,6 @@
 //! indicators (`metrics`) -> report (`report`).
 
 pub mod io;
+pub mod cli;
+pub mod metrics;
 pub mod soil;
