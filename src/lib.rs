@@ -5,7 +5,7 @@
 //! soil stage (`soil` model, `solver` backends) -> receiver velocities and fields ->
 //! indicators (`metrics`) -> report (`report`).
 
-pub mod io;
 pub mod cli;
+pub mod io;
 pub mod metrics;
 pub mod soil;
