@@ -5,4 +5,6 @@
 //! soil stage (`soil` model, `solver` backends) -> receiver velocities and fields ->
 //! indicators (`metrics`) -> report (`report`).
 
+pub mod report;
 pub mod soil;
+pub mod sweep;

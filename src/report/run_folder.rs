@@ -1,0 +1,362 @@
+//! The run-folder discipline: an output folder never silently replaces an earlier run, files
+//! appear atomically (written to a temporary name, then renamed), and a JSON manifest records
+//! what the folder holds and whether the run completed.
+
+use serde::{Deserialize, Serialize};
+use std::fs;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::{SystemTime, UNIX_EPOCH};
+
+/// File name of the manifest inside every run folder.
+pub const MANIFEST_FILE: &str = "manifest.json";
+
+/// Errors of the run-folder discipline; each names the path involved.
+#[derive(Debug, thiserror::Error)]
+pub enum RunFolderError {
+    #[error(
+        "output folder {path} already exists and is not empty: choose another folder, or pass \
+         --overwrite to replace its files (nothing was written)"
+    )]
+    Exists { path: PathBuf },
+    #[error("output path {path} exists and is not a folder")]
+    NotAFolder { path: PathBuf },
+    #[error("no free run folder {parent}/{name}-NNN (001..=999 are taken)")]
+    NoFreeNumber { parent: PathBuf, name: String },
+    #[error("file name {name:?} must be a relative path inside the run folder without '..'")]
+    BadFileName { name: String },
+    #[error("manifest {path} is not valid: {message}")]
+    BadManifest { path: PathBuf, message: String },
+    #[error("{action} {path}: {source}")]
+    Io {
+        action: &'static str,
+        path: PathBuf,
+        source: std::io::Error,
+    },
+}
+
+fn io_err(action: &'static str, path: &Path) -> impl FnOnce(std::io::Error) -> RunFolderError {
+    let path = path.to_path_buf();
+    move |source| RunFolderError::Io {
+        action,
+        path,
+        source,
+    }
+}
+
+/// What to do when the requested output folder exists and holds files.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum OnExisting {
+    /// Refuse with [`RunFolderError::Exists`] (the default: nothing is lost).
+    #[default]
+    Refuse,
+    /// Reuse the folder: files written by this run replace same-named ones (explicit opt-in).
+    Overwrite,
+}
+
+/// State of a run as recorded in its manifest.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RunStatus {
+    Running,
+    Complete,
+    Failed,
+}
+
+/// One file written into the run folder.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FileEntry {
+    /// Path relative to the run folder, with '/' separators.
+    pub path: String,
+    pub bytes: u64,
+}
+
+/// The manifest (`manifest.json`): what the run holds and whether it completed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Manifest {
+    pub status: RunStatus,
+    /// Hash of the resolved scenario text ([`scenario_hash`]), to tell runs apart.
+    pub scenario_hash: String,
+    /// Seconds since the Unix epoch.
+    pub started_s: u64,
+    pub finished_s: Option<u64>,
+    /// Files in the order written; a rewritten file appears once.
+    pub files: Vec<FileEntry>,
+    /// Why the run failed, when it did.
+    pub error: Option<String>,
+}
+
+/// Stable 64-bit FNV-1a hash of a resolved scenario text, as 16 hex digits.
+pub fn scenario_hash(text: &str) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in text.bytes() {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    format!("{h:016x}")
+}
+
+fn now_s() -> u64 {
+    SystemTime::now()
+        .duration_since(UNIX_EPOCH)
+        .map_or(0, |d| d.as_secs())
+}
+
+/// Reads the manifest of `dir`; `Ok(None)` when the folder has none.
+pub fn read_manifest(dir: &Path) -> Result<Option<Manifest>, RunFolderError> {
+    let path = dir.join(MANIFEST_FILE);
+    let text = match fs::read_to_string(&path) {
+        Ok(t) => t,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+        Err(e) => return Err(io_err("reading", &path)(e)),
+    };
+    serde_json::from_str(&text)
+        .map(Some)
+        .map_err(|e| RunFolderError::BadManifest {
+            path,
+            message: e.to_string(),
+        })
+}
+
+/// Writes `bytes` to `path` atomically: a sibling temporary file is written, flushed and
+/// renamed over `path`, so a reader never sees a partial file under the final name.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), RunFolderError> {
+    write_atomic_with(path, |tmp| {
+        let mut f = fs::File::create(tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()
+    })
+}
+
+/// Like [`write_atomic`] for writers that want a path (e.g. plotters): `write` is given the
+/// temporary path, which keeps the final extension (`plot.png` -> `plot.tmp.png`).
+pub fn write_atomic_with<E: std::fmt::Display>(
+    path: &Path,
+    write: impl FnOnce(&Path) -> Result<(), E>,
+) -> Result<(), RunFolderError> {
+    let tmp = temporary_path(path);
+    if let Err(e) = write(&tmp) {
+        let _ = fs::remove_file(&tmp);
+        return Err(RunFolderError::Io {
+            action: "writing",
+            path: path.to_path_buf(),
+            source: std::io::Error::other(e.to_string()),
+        });
+    }
+    fs::rename(&tmp, path).map_err(io_err("renaming temporary file onto", path))
+}
+
+fn temporary_path(path: &Path) -> PathBuf {
+    let stem = path
+        .file_stem()
+        .map_or_else(String::new, |s| s.to_string_lossy().into_owned());
+    let name = match path.extension() {
+        Some(ext) => format!("{stem}.tmp.{}", ext.to_string_lossy()),
+        None => format!("{stem}.tmp"),
+    };
+    path.with_file_name(name)
+}
+
+fn is_empty_dir(path: &Path) -> Result<bool, RunFolderError> {
+    Ok(fs::read_dir(path)
+        .map_err(io_err("listing", path))?
+        .next()
+        .is_none())
+}
+
+/// An output folder being written by one run; its manifest is kept current on disk.
+#[derive(Debug)]
+pub struct RunFolder {
+    root: PathBuf,
+    manifest: Manifest,
+}
+
+impl RunFolder {
+    /// Creates (or, when empty, adopts) the folder `path`. An existing non-empty folder is
+    /// refused unless `on_existing` is [`OnExisting::Overwrite`].
+    pub fn create(
+        path: &Path,
+        scenario_hash: &str,
+        on_existing: OnExisting,
+    ) -> Result<Self, RunFolderError> {
+        if path.exists() {
+            if !path.is_dir() {
+                return Err(RunFolderError::NotAFolder {
+                    path: path.to_path_buf(),
+                });
+            }
+            if !is_empty_dir(path)? && on_existing == OnExisting::Refuse {
+                return Err(RunFolderError::Exists {
+                    path: path.to_path_buf(),
+                });
+            }
+        } else {
+            fs::create_dir_all(path).map_err(io_err("creating", path))?;
+        }
+        Self::start(path.to_path_buf(), scenario_hash)
+    }
+
+    /// Allocates the next free `parent/<name>-NNN` (001, 002, ...). The folder is created
+    /// with `create_dir`, so two processes never get the same number.
+    pub fn allocate(
+        parent: &Path,
+        name: &str,
+        scenario_hash: &str,
+    ) -> Result<Self, RunFolderError> {
+        fs::create_dir_all(parent).map_err(io_err("creating", parent))?;
+        for n in 1..=999 {
+            let path = parent.join(format!("{name}-{n:03}"));
+            match fs::create_dir(&path) {
+                Ok(()) => return Self::start(path, scenario_hash),
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => continue,
+                Err(e) => return Err(io_err("creating", &path)(e)),
+            }
+        }
+        Err(RunFolderError::NoFreeNumber {
+            parent: parent.to_path_buf(),
+            name: name.to_string(),
+        })
+    }
+
+    /// Reopens a folder whose earlier run did not complete: the files its manifest lists
+    /// (and leftover temporaries) are removed, and a fresh manifest is started. Files the
+    /// manifest does not list are left alone. A complete run is refused like [`Self::create`].
+    pub fn restart_incomplete(path: &Path, scenario_hash: &str) -> Result<Self, RunFolderError> {
+        match read_manifest(path)? {
+            Some(m) if m.status == RunStatus::Complete => Err(RunFolderError::Exists {
+                path: path.to_path_buf(),
+            }),
+            Some(m) => {
+                for f in &m.files {
+                    let file = path.join(&f.path);
+                    for p in [temporary_path(&file), file] {
+                        match fs::remove_file(&p) {
+                            Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                                return Err(io_err("removing stale", &p)(e));
+                            }
+                            _ => {}
+                        }
+                    }
+                }
+                Self::start(path.to_path_buf(), scenario_hash)
+            }
+            None => Self::create(path, scenario_hash, OnExisting::Refuse),
+        }
+    }
+
+    fn start(root: PathBuf, scenario_hash: &str) -> Result<Self, RunFolderError> {
+        let folder = Self {
+            root,
+            manifest: Manifest {
+                status: RunStatus::Running,
+                scenario_hash: scenario_hash.to_string(),
+                started_s: now_s(),
+                finished_s: None,
+                files: Vec::new(),
+                error: None,
+            },
+        };
+        folder.save_manifest()?;
+        Ok(folder)
+    }
+
+    /// The folder's path.
+    pub fn path(&self) -> &Path {
+        &self.root
+    }
+
+    /// The manifest as it stands.
+    pub fn manifest(&self) -> &Manifest {
+        &self.manifest
+    }
+
+    /// Writes `bytes` as `name` (relative, may contain sub-folders) atomically and records it.
+    pub fn write_file(&mut self, name: &str, bytes: &[u8]) -> Result<PathBuf, RunFolderError> {
+        self.write_with(name, |tmp| {
+            let mut f = fs::File::create(tmp)?;
+            f.write_all(bytes)?;
+            f.sync_all()
+        })
+    }
+
+    /// Writes `name` through a writer given a temporary path (see [`write_atomic_with`]).
+    pub fn write_with<E: std::fmt::Display>(
+        &mut self,
+        name: &str,
+        write: impl FnOnce(&Path) -> Result<(), E>,
+    ) -> Result<PathBuf, RunFolderError> {
+        let rel = Path::new(name);
+        let bad = name.is_empty()
+            || rel.is_absolute()
+            || rel
+                .components()
+                .any(|c| !matches!(c, std::path::Component::Normal(_)))
+            || name == MANIFEST_FILE;
+        if bad {
+            return Err(RunFolderError::BadFileName {
+                name: name.to_string(),
+            });
+        }
+        let path = self.root.join(rel);
+        if let Some(dir) = path.parent() {
+            fs::create_dir_all(dir).map_err(io_err("creating", dir))?;
+        }
+        write_atomic_with(&path, write)?;
+        let bytes = fs::metadata(&path)
+            .map_err(io_err("reading size of", &path))?
+            .len();
+        let entry = FileEntry {
+            path: rel
+                .components()
+                .map(|c| c.as_os_str().to_string_lossy())
+                .collect::<Vec<_>>()
+                .join("/"),
+            bytes,
+        };
+        match self
+            .manifest
+            .files
+            .iter_mut()
+            .find(|f| f.path == entry.path)
+        {
+            Some(f) => *f = entry,
+            None => self.manifest.files.push(entry),
+        }
+        self.save_manifest()?;
+        Ok(path)
+    }
+
+    /// Marks the run complete (the last write of a successful run).
+    pub fn complete(mut self) -> Result<Manifest, RunFolderError> {
+        self.finish(RunStatus::Complete, None)
+    }
+
+    /// Marks the run failed with its reason; the files written so far stay listed.
+    pub fn fail(mut self, reason: &str) -> Result<Manifest, RunFolderError> {
+        self.finish(RunStatus::Failed, Some(reason.to_string()))
+    }
+
+    fn finish(
+        &mut self,
+        status: RunStatus,
+        error: Option<String>,
+    ) -> Result<Manifest, RunFolderError> {
+        self.manifest.status = status;
+        self.manifest.error = error;
+        self.manifest.finished_s = Some(now_s());
+        self.save_manifest()?;
+        Ok(self.manifest.clone())
+    }
+
+    fn save_manifest(&self) -> Result<(), RunFolderError> {
+        let text = serde_json::to_string_pretty(&self.manifest).map_err(|e| {
+            RunFolderError::BadManifest {
+                path: self.root.join(MANIFEST_FILE),
+                message: e.to_string(),
+            }
+        })?;
+        write_atomic(&self.root.join(MANIFEST_FILE), text.as_bytes())
+    }
+}

@@ -1,0 +1,339 @@
+//! The Markdown summary of a run (readable in a minute) and the Markdown/CSV table writers
+//! shared with the sweep tables.
+
+use std::fmt::Write as _;
+
+/// Errors of the summary and table writers.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum SummaryError {
+    #[error("table {table:?}: row {row} has {got} cells, the header has {want}")]
+    RaggedRow {
+        table: String,
+        row: usize,
+        got: usize,
+        want: usize,
+    },
+    #[error("{what} = {value}: not a finite number, refusing to write it")]
+    NonFinite { what: String, value: f64 },
+}
+
+/// One table cell: text, or a number with its display precision (significant digits).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Cell {
+    Text(String),
+    Number {
+        value: f64,
+        digits: usize,
+    },
+    /// A value with its % change relative to a reference (the reference column shows none).
+    WithChange {
+        value: f64,
+        digits: usize,
+        change_pct: Option<f64>,
+    },
+}
+
+impl Cell {
+    /// A number shown with `digits` significant digits in Markdown (full precision in CSV).
+    pub fn num(value: f64, digits: usize) -> Self {
+        Self::Number { value, digits }
+    }
+
+    fn check(&self, what: &str) -> Result<(), SummaryError> {
+        let vals: Vec<f64> = match self {
+            Cell::Text(_) => vec![],
+            Cell::Number { value, .. } => vec![*value],
+            Cell::WithChange {
+                value, change_pct, ..
+            } => std::iter::once(*value).chain(*change_pct).collect(),
+        };
+        match vals.into_iter().find(|v| !v.is_finite()) {
+            Some(value) => Err(SummaryError::NonFinite {
+                what: what.to_string(),
+                value,
+            }),
+            None => Ok(()),
+        }
+    }
+
+    fn markdown(&self) -> String {
+        match self {
+            Cell::Text(t) => t.replace('|', "\\|"),
+            Cell::Number { value, digits } => format_sig(*value, *digits),
+            Cell::WithChange {
+                value,
+                digits,
+                change_pct,
+            } => match change_pct {
+                Some(c) => format!("{} ({c:+.1} %)", format_sig(*value, *digits)),
+                None => format!("{} (ref.)", format_sig(*value, *digits)),
+            },
+        }
+    }
+
+    fn csv_fields(&self) -> Vec<String> {
+        match self {
+            Cell::Text(t) => vec![csv_escape(t)],
+            Cell::Number { value, .. } => vec![format!("{value:e}")],
+            Cell::WithChange {
+                value, change_pct, ..
+            } => vec![
+                format!("{value:e}"),
+                change_pct.map_or_else(String::new, |c| format!("{c:.3}")),
+            ],
+        }
+    }
+}
+
+impl From<&str> for Cell {
+    fn from(s: &str) -> Self {
+        Cell::Text(s.to_string())
+    }
+}
+
+impl From<String> for Cell {
+    fn from(s: String) -> Self {
+        Cell::Text(s)
+    }
+}
+
+/// A titled table with a header row; rendered as Markdown or CSV.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Table {
+    pub title: String,
+    pub headers: Vec<String>,
+    pub rows: Vec<Vec<Cell>>,
+}
+
+impl Table {
+    /// Checks the shape and that every number is finite.
+    pub fn validate(&self) -> Result<(), SummaryError> {
+        for (i, row) in self.rows.iter().enumerate() {
+            if row.len() != self.headers.len() {
+                return Err(SummaryError::RaggedRow {
+                    table: self.title.clone(),
+                    row: i,
+                    got: row.len(),
+                    want: self.headers.len(),
+                });
+            }
+            for (cell, h) in row.iter().zip(&self.headers) {
+                cell.check(&format!("{}: row {i}, column {h:?}", self.title))?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Markdown: a bold title line, then a pipe table.
+    pub fn to_markdown(&self) -> Result<String, SummaryError> {
+        self.validate()?;
+        let mut s = format!("**{}**\n\n", self.title);
+        let line = |cells: Vec<String>| format!("| {} |\n", cells.join(" | "));
+        s += &line(self.headers.clone());
+        s += &line(self.headers.iter().map(|_| "---".to_string()).collect());
+        for row in &self.rows {
+            s += &line(row.iter().map(Cell::markdown).collect());
+        }
+        Ok(s)
+    }
+
+    /// CSV with a header line. A [`Cell::WithChange`] column becomes two columns,
+    /// `<header>` and `<header> change %`. Numbers are written in full precision.
+    pub fn to_csv(&self) -> Result<String, SummaryError> {
+        self.validate()?;
+        let with_change: Vec<bool> = (0..self.headers.len())
+            .map(|c| {
+                self.rows
+                    .iter()
+                    .any(|r| matches!(r[c], Cell::WithChange { .. }))
+            })
+            .collect();
+        let mut head = Vec::new();
+        for (h, &wc) in self.headers.iter().zip(&with_change) {
+            head.push(csv_escape(h));
+            if wc {
+                head.push(csv_escape(&format!("{h} change %")));
+            }
+        }
+        let mut s = head.join(",") + "\n";
+        for row in &self.rows {
+            let mut fields = Vec::new();
+            for (cell, &wc) in row.iter().zip(&with_change) {
+                let mut f = cell.csv_fields();
+                if wc && f.len() == 1 {
+                    f.push(String::new());
+                }
+                fields.extend(f);
+            }
+            s += &(fields.join(",") + "\n");
+        }
+        Ok(s)
+    }
+}
+
+fn csv_escape(s: &str) -> String {
+    if s.contains([',', '"', '\n']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
+/// Formats `v` with `digits` significant digits, switching to exponent form for very large
+/// or small magnitudes (so 0.000123 reads 1.23e-4, not 0.000).
+pub fn format_sig(v: f64, digits: usize) -> String {
+    let digits = digits.max(1);
+    if v == 0.0 {
+        return "0".to_string();
+    }
+    let mag = v.abs().log10().floor() as i32;
+    if !(-3..6).contains(&mag) {
+        return format!("{:.*e}", digits - 1, v);
+    }
+    let decimals = (digits as i32 - 1 - mag).max(0) as usize;
+    format!("{v:.decimals$}")
+}
+
+/// A column of the receiver indicator table: name and unit, e.g. ("PPV", "mm/s").
+#[derive(Debug, Clone, PartialEq)]
+pub struct Column {
+    pub name: String,
+    pub unit: String,
+}
+
+/// One receiver row: name, distance from the track centre line [m], one value per column
+/// (already in the column's unit).
+#[derive(Debug, Clone, PartialEq)]
+pub struct IndicatorRow {
+    pub name: String,
+    pub distance_m: f64,
+    pub values: Vec<f64>,
+}
+
+/// A fitted decay law PPV = A d^-q for one series.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DecayFit {
+    pub label: String,
+    /// A in the unit of the fitted quantity at d = 1 m.
+    pub a: f64,
+    pub q: f64,
+    /// Unit of A (e.g. "mm/s").
+    pub unit: String,
+}
+
+/// Everything the run summary shows. Key/value lists keep their order.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Summary {
+    pub title: String,
+    /// Scenario key facts, e.g. ("speed", "120 km/h").
+    pub scenario: Vec<(String, String)>,
+    /// Mesh statistics, e.g. ("elements", "182 400").
+    pub mesh: Vec<(String, String)>,
+    /// Wall time per stage [s], in stage order.
+    pub stage_times_s: Vec<(String, f64)>,
+    pub columns: Vec<Column>,
+    pub receivers: Vec<IndicatorRow>,
+    pub decay: Vec<DecayFit>,
+    /// Files of the run folder (relative paths) with a one-line description each.
+    pub files: Vec<(String, String)>,
+    /// Free remarks (warnings, notes), shown as a list at the end.
+    pub notes: Vec<String>,
+}
+
+impl Summary {
+    /// The receivers' indicator table (name, distance, one column per indicator).
+    pub fn indicator_table(&self) -> Table {
+        let mut headers = vec!["receiver".to_string(), "distance [m]".to_string()];
+        headers.extend(
+            self.columns
+                .iter()
+                .map(|c| format!("{} [{}]", c.name, c.unit)),
+        );
+        let rows = self
+            .receivers
+            .iter()
+            .map(|r| {
+                let mut row = vec![Cell::from(r.name.as_str()), Cell::num(r.distance_m, 3)];
+                row.extend(r.values.iter().map(|&v| Cell::num(v, 3)));
+                row
+            })
+            .collect();
+        Table {
+            title: "Indicators at the receivers".to_string(),
+            headers,
+            rows,
+        }
+    }
+
+    /// Renders the summary as Markdown.
+    pub fn to_markdown(&self) -> Result<String, SummaryError> {
+        let mut s = format!("# {}\n\n", self.title);
+        let list = |s: &mut String, head: &str, items: &[(String, String)]| {
+            if !items.is_empty() {
+                let _ = writeln!(s, "## {head}\n");
+                for (k, v) in items {
+                    let _ = writeln!(s, "- **{k}**: {v}");
+                }
+                s.push('\n');
+            }
+        };
+        list(&mut s, "Scenario", &self.scenario);
+        list(&mut s, "Mesh", &self.mesh);
+        if !self.stage_times_s.is_empty() {
+            let total: f64 = self.stage_times_s.iter().map(|(_, t)| t).sum();
+            let mut rows: Vec<Vec<Cell>> = self
+                .stage_times_s
+                .iter()
+                .map(|(n, t)| vec![Cell::from(n.as_str()), Cell::num(*t, 3)])
+                .collect();
+            rows.push(vec![Cell::from("total"), Cell::num(total, 3)]);
+            let t = Table {
+                title: "Wall time per stage".to_string(),
+                headers: vec!["stage".to_string(), "wall time [s]".to_string()],
+                rows,
+            };
+            let _ = writeln!(s, "## Timing\n\n{}", t.to_markdown()?);
+        }
+        if !self.receivers.is_empty() {
+            let _ = writeln!(
+                s,
+                "## Indicators\n\n{}",
+                self.indicator_table().to_markdown()?
+            );
+        }
+        if !self.decay.is_empty() {
+            let rows = self
+                .decay
+                .iter()
+                .map(|d| {
+                    vec![
+                        Cell::from(d.label.as_str()),
+                        Cell::num(d.a, 3),
+                        Cell::from(d.unit.as_str()),
+                        Cell::num(d.q, 3),
+                    ]
+                })
+                .collect();
+            let t = Table {
+                title: "Decay with distance, fitted as A d^-q (d in m)".to_string(),
+                headers: ["series", "A", "unit of A", "q"].map(String::from).to_vec(),
+                rows,
+            };
+            let _ = writeln!(s, "## Decay\n\n{}", t.to_markdown()?);
+        }
+        if !self.files.is_empty() {
+            let _ = writeln!(s, "## Files\n");
+            for (f, what) in &self.files {
+                let _ = writeln!(s, "- `{f}`: {what}");
+            }
+            s.push('\n');
+        }
+        if !self.notes.is_empty() {
+            let _ = writeln!(s, "## Notes\n");
+            for n in &self.notes {
+                let _ = writeln!(s, "- {n}");
+            }
+        }
+        Ok(s)
+    }
+}
