@@ -1,0 +1,49 @@
+//! What a case runner returns: indicator values per receiver, saved as `result.json` in the
+//! case folder so the study tables can be rebuilt from the folders alone.
+
+use serde::{Deserialize, Serialize};
+
+/// File name of a case's result inside its folder.
+pub const RESULT_FILE: &str = "result.json";
+
+/// The four indicators at one receiver, in SI units.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReceiverIndicators {
+    pub name: String,
+    /// Distance from the track centre line [m].
+    pub distance_m: f64,
+    /// ISO 2631-2 weighted rms acceleration <a_w> [m/s^2].
+    pub a_w: f64,
+    /// DIN 4150-2 KB_F,max [m/s].
+    pub kb_fmax: f64,
+    /// Peak particle velocity [m/s] (the form the run reports).
+    pub ppv: f64,
+    /// Velocity level [dB re 5e-8 m/s].
+    pub vdb: f64,
+}
+
+/// Per-receiver indicators of one case.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CaseResult {
+    pub receivers: Vec<ReceiverIndicators>,
+}
+
+impl CaseResult {
+    /// The first non-finite value, named `receivers[i].field`, if any.
+    pub fn non_finite(&self) -> Option<(String, f64)> {
+        self.receivers.iter().enumerate().find_map(|(i, r)| {
+            [
+                ("distance_m", r.distance_m),
+                ("a_w", r.a_w),
+                ("kb_fmax", r.kb_fmax),
+                ("ppv", r.ppv),
+                ("vdb", r.vdb),
+            ]
+            .into_iter()
+            .find(|(_, v)| !v.is_finite())
+            .map(|(f, v)| (format!("receivers[{i}].{f}"), v))
+        })
+    }
+}

@@ -1,0 +1,248 @@
+//! Running the cases of a sweep: skip complete ones, rerun incomplete ones, in turn or on
+//! `jobs` worker threads; then the study tables once the whole grid is complete.
+
+use super::SweepError;
+use super::case::{Case, Shard, expand};
+use super::result::{CaseResult, RESULT_FILE};
+use super::spec::SweepSpec;
+use super::tables::write_study;
+use crate::report::run_folder::{
+    OnExisting, RunFolder, RunStatus, read_manifest, scenario_hash, write_atomic,
+};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// File name of the case description inside each case folder.
+pub const CASE_FILE: &str = "case.json";
+
+/// Runs one case into its (fresh, running) folder and returns its indicators. Files the
+/// runner writes should go through [`RunFolder::write_file`]/[`RunFolder::write_with`] so
+/// they are atomic and listed; the sweep writes `case.json`, `result.json` and the status.
+pub trait CaseRunner: Sync {
+    fn run(&self, case: &Case, folder: &mut RunFolder) -> anyhow::Result<CaseResult>;
+}
+
+impl<F> CaseRunner for F
+where
+    F: Fn(&Case, &mut RunFolder) -> anyhow::Result<CaseResult> + Sync,
+{
+    fn run(&self, case: &Case, folder: &mut RunFolder) -> anyhow::Result<CaseResult> {
+        self(case, folder)
+    }
+}
+
+/// How a sweep runs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepOptions {
+    /// Sweep folder: `sweep.toml`, `cases/<id>/`, `tables/`, `plots/`, `summary.md`.
+    pub out: PathBuf,
+    /// Run only this shard of the case list (all cases when `None`).
+    pub shard: Option<Shard>,
+    /// Cases run at the same time (1: in turn).
+    pub jobs: usize,
+    /// Hash of the resolved base scenario: a complete case folder is reused only when it was
+    /// computed from the same base (see [`scenario_hash`]).
+    pub base_hash: String,
+    /// Hide the progress bar.
+    pub quiet: bool,
+}
+
+/// What a sweep call did.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct SweepOutcome {
+    /// Case ids run now, and skipped because already complete.
+    pub ran: Vec<String>,
+    pub skipped: Vec<String>,
+    /// Case ids that failed now, with the reason (their folders are marked failed).
+    pub failed: Vec<(String, String)>,
+    /// Cases of the grid not complete yet (other shards, or failed).
+    pub incomplete: usize,
+    /// Files of the study tables and plots, written once the grid is complete.
+    pub tables: Vec<PathBuf>,
+}
+
+impl SweepOutcome {
+    /// An error listing the failed cases, if any failed (for a non-zero exit status).
+    pub fn check(&self) -> Result<(), SweepError> {
+        if self.failed.is_empty() {
+            Ok(())
+        } else {
+            Err(SweepError::CasesFailed(self.failed.clone()))
+        }
+    }
+}
+
+fn case_dir(out: &Path, case: &Case) -> PathBuf {
+    out.join("cases").join(&case.id)
+}
+
+fn case_hash(base_hash: &str, case: &Case) -> String {
+    let json = serde_json::to_string(case).unwrap_or_default();
+    scenario_hash(&format!("{base_hash}\n{json}"))
+}
+
+/// The result of `case` if its folder holds a complete run of the same scenario.
+fn completed(out: &Path, case: &Case, base_hash: &str) -> Result<Option<CaseResult>, SweepError> {
+    let dir = case_dir(out, case);
+    let Some(m) = read_manifest(&dir)? else {
+        return Ok(None);
+    };
+    if m.status != RunStatus::Complete {
+        return Ok(None);
+    }
+    let expected = case_hash(base_hash, case);
+    if m.scenario_hash != expected {
+        return Err(SweepError::CaseMismatch {
+            path: dir,
+            found: m.scenario_hash,
+            expected,
+        });
+    }
+    let file = dir.join(RESULT_FILE);
+    let bad = |message: String| SweepError::BadResult {
+        case: case.id.clone(),
+        file: file.clone(),
+        message,
+    };
+    let text = std::fs::read_to_string(&file).map_err(|e| bad(e.to_string()))?;
+    let result: CaseResult = serde_json::from_str(&text).map_err(|e| bad(e.to_string()))?;
+    if let Some((field, v)) = result.non_finite() {
+        return Err(bad(format!("{field} = {v} is not finite")));
+    }
+    Ok(Some(result))
+}
+
+/// Results of every case of the grid read from the sweep folder; `None` where a case is
+/// not complete.
+pub fn load_results(
+    out: &Path,
+    cases: &[Case],
+    base_hash: &str,
+) -> Result<Vec<Option<CaseResult>>, SweepError> {
+    cases.iter().map(|c| completed(out, c, base_hash)).collect()
+}
+
+fn run_case(
+    out: &Path,
+    case: &Case,
+    base_hash: &str,
+    runner: &dyn CaseRunner,
+) -> Result<Result<(), String>, SweepError> {
+    let dir = case_dir(out, case);
+    let hash = case_hash(base_hash, case);
+    let mut folder = if dir.exists() {
+        RunFolder::restart_incomplete(&dir, &hash)?
+    } else {
+        RunFolder::create(&dir, &hash, OnExisting::Refuse)?
+    };
+    let json = serde_json::to_string_pretty(case).map_err(|e| SweepError::BadResult {
+        case: case.id.clone(),
+        file: dir.join(CASE_FILE),
+        message: e.to_string(),
+    })?;
+    folder.write_file(CASE_FILE, json.as_bytes())?;
+    let outcome = runner
+        .run(case, &mut folder)
+        .and_then(|r| match r.non_finite() {
+            Some((field, v)) => Err(anyhow::anyhow!(
+                "{field} = {v}: the case produced a non-finite indicator"
+            )),
+            None => Ok(r),
+        });
+    match outcome {
+        Ok(result) => {
+            let json =
+                serde_json::to_string_pretty(&result).map_err(|e| SweepError::BadResult {
+                    case: case.id.clone(),
+                    file: dir.join(RESULT_FILE),
+                    message: e.to_string(),
+                })?;
+            folder.write_file(RESULT_FILE, json.as_bytes())?;
+            folder.complete()?;
+            Ok(Ok(()))
+        }
+        Err(e) => {
+            let reason = format!("{e:#}");
+            folder.fail(&reason)?;
+            Ok(Err(reason))
+        }
+    }
+}
+
+/// Runs the sweep `spec` (its file text `spec_text` is saved as `sweep.toml`) with `runner`.
+/// Complete cases are skipped, incomplete ones rerun; a failing case is marked failed and
+/// the others go on. When every case of the grid is complete the study tables and plots
+/// are (re)written. Errors are returned for folder problems; case failures are in the
+/// outcome (see [`SweepOutcome::check`]).
+pub fn run_sweep(
+    spec: &SweepSpec,
+    spec_text: &str,
+    opts: &SweepOptions,
+    runner: &dyn CaseRunner,
+) -> Result<SweepOutcome, SweepError> {
+    spec.validate()?;
+    std::fs::create_dir_all(&opts.out).map_err(|source| SweepError::Io {
+        path: opts.out.clone(),
+        source,
+    })?;
+    write_atomic(&opts.out.join("sweep.toml"), spec_text.as_bytes())?;
+    let cases = expand(spec);
+    let mut outcome = SweepOutcome::default();
+    let mut todo = Vec::new();
+    for case in cases
+        .iter()
+        .filter(|c| opts.shard.is_none_or(|s| s.contains(c)))
+    {
+        match completed(&opts.out, case, &opts.base_hash)? {
+            Some(_) => outcome.skipped.push(case.id.clone()),
+            None => todo.push(case),
+        }
+    }
+
+    let bar = if opts.quiet {
+        ProgressBar::hidden()
+    } else {
+        let b = ProgressBar::new(todo.len() as u64);
+        if let Ok(style) =
+            ProgressStyle::with_template("sweep {bar:30} {pos}/{len} cases, ETA {eta} {msg}")
+        {
+            b.set_style(style);
+        }
+        b
+    };
+    let next = AtomicUsize::new(0);
+    let done: Mutex<Vec<(usize, Result<Result<(), String>, SweepError>)>> = Mutex::new(Vec::new());
+    std::thread::scope(|s| {
+        for _ in 0..opts.jobs.clamp(1, todo.len().max(1)) {
+            s.spawn(|| {
+                loop {
+                    let k = next.fetch_add(1, Ordering::SeqCst);
+                    let Some(case) = todo.get(k) else { break };
+                    bar.set_message(case.id.clone());
+                    let r = run_case(&opts.out, case, &opts.base_hash, runner);
+                    bar.inc(1);
+                    done.lock().unwrap_or_else(|e| e.into_inner()).push((k, r));
+                }
+            });
+        }
+    });
+    bar.finish_and_clear();
+    let mut done = done.into_inner().unwrap_or_else(|e| e.into_inner());
+    done.sort_by_key(|(k, _)| *k);
+    for (k, r) in done {
+        match r? {
+            Ok(()) => outcome.ran.push(todo[k].id.clone()),
+            Err(reason) => outcome.failed.push((todo[k].id.clone(), reason)),
+        }
+    }
+
+    let results = load_results(&opts.out, &cases, &opts.base_hash)?;
+    outcome.incomplete = results.iter().filter(|r| r.is_none()).count();
+    if outcome.incomplete == 0 {
+        let results: Vec<CaseResult> = results.into_iter().flatten().collect();
+        outcome.tables = write_study(&opts.out, spec, &cases, &results)?;
+    }
+    Ok(outcome)
+}

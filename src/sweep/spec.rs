@@ -1,0 +1,395 @@
+//! The sweep file (`sweep.toml`): axes defect type x defect size x speed over a base
+//! scenario, and the distances the study tables use. Sizes are in mm and speeds in km/h,
+//! as in the paper; everything is converted to SI in [`super::Case`].
+
+use serde::{Deserialize, Serialize};
+
+/// A local defect type (model.md, "Local defects").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DefectKind {
+    /// Foundation transition: height h rising linearly over length l.
+    Ramp,
+    /// Rail level rises by h.
+    StepUp,
+    /// Rail level drops by h.
+    StepDown,
+    /// Bump of height h and length l.
+    Pulse,
+    /// Gap of length l.
+    NegativePulse,
+    /// Flat chord of length r on the wheel.
+    WheelFlat,
+}
+
+impl DefectKind {
+    /// All six, in the paper's order.
+    pub const ALL: [DefectKind; 6] = [
+        DefectKind::Ramp,
+        DefectKind::StepUp,
+        DefectKind::StepDown,
+        DefectKind::Pulse,
+        DefectKind::NegativePulse,
+        DefectKind::WheelFlat,
+    ];
+
+    /// The name used in sweep files and case ids ("step-up").
+    pub fn name(self) -> &'static str {
+        match self {
+            DefectKind::Ramp => "ramp",
+            DefectKind::StepUp => "step-up",
+            DefectKind::StepDown => "step-down",
+            DefectKind::Pulse => "pulse",
+            DefectKind::NegativePulse => "negative-pulse",
+            DefectKind::WheelFlat => "wheel-flat",
+        }
+    }
+
+    /// Symbol of the swept size: "h" (height), "l" (gap length) or "r" (flat length).
+    pub fn size_symbol(self) -> &'static str {
+        match self {
+            DefectKind::NegativePulse => "l",
+            DefectKind::WheelFlat => "r",
+            _ => "h",
+        }
+    }
+
+    /// What the swept size means, for messages.
+    fn size_meaning(self) -> &'static str {
+        match self {
+            DefectKind::NegativePulse => "gap length",
+            DefectKind::WheelFlat => "flat chord length",
+            _ => "height",
+        }
+    }
+
+    /// Largest size [mm] accepted as a local defect (beyond it the model does not apply).
+    fn max_size_mm(self) -> f64 {
+        match self {
+            DefectKind::NegativePulse | DefectKind::WheelFlat => 100.0,
+            _ => 50.0,
+        }
+    }
+
+    /// The paper's three sizes [mm] (the middle one is the reference) and fixed length [mm].
+    pub fn paper_sizes_mm(self) -> ([f64; 3], Option<f64>) {
+        match self {
+            DefectKind::Ramp => ([5.0, 10.0, 15.0], Some(200.0)),
+            DefectKind::StepUp | DefectKind::StepDown => ([2.5, 5.0, 7.5], None),
+            DefectKind::Pulse => ([2.5, 5.0, 7.5], Some(10.0)),
+            DefectKind::NegativePulse => ([10.0, 20.0, 30.0], None),
+            DefectKind::WheelFlat => ([20.0, 30.0, 40.0], None),
+        }
+    }
+
+    /// Whether the defect has a fixed length besides its swept size (ramp, pulse).
+    fn has_length(self) -> bool {
+        matches!(self, DefectKind::Ramp | DefectKind::Pulse)
+    }
+}
+
+impl std::fmt::Display for DefectKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// One defect axis entry: a type and its sizes.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DefectAxis {
+    pub kind: DefectKind,
+    /// Swept size [mm], strictly increasing (height h, gap length l or flat length r).
+    pub sizes_mm: Vec<f64>,
+    /// Size the % changes refer to [mm]; default: the middle of `sizes_mm`.
+    #[serde(default)]
+    pub reference_size_mm: Option<f64>,
+    /// Fixed length [mm] of a ramp or pulse; default: the paper's (200 mm, 10 mm).
+    #[serde(default)]
+    pub length_mm: Option<f64>,
+}
+
+impl DefectAxis {
+    /// The paper's axis for `kind`.
+    pub fn paper(kind: DefectKind) -> Self {
+        let (sizes, _) = kind.paper_sizes_mm();
+        Self {
+            kind,
+            sizes_mm: sizes.to_vec(),
+            reference_size_mm: None,
+            length_mm: None,
+        }
+    }
+
+    /// Index into `sizes_mm` of the reference size (validated spec).
+    pub fn reference_index(&self) -> usize {
+        match self.reference_size_mm {
+            Some(r) => self.sizes_mm.iter().position(|&s| s == r).unwrap_or(0),
+            None => self.sizes_mm.len() / 2,
+        }
+    }
+
+    /// The fixed length [mm] for ramps and pulses (given or the paper's).
+    pub fn length(&self) -> Option<f64> {
+        self.length_mm.or(self.kind.paper_sizes_mm().1)
+    }
+}
+
+/// Receiver distances used by the study tables [m from the track centre line].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TableDistances {
+    /// Distance of the four-indicator table by defect size (default 10 m).
+    #[serde(default = "default_indicator_distance")]
+    pub indicator_distance_m: f64,
+    /// Distances of the PPV table by defect type (default 8, 10, 12, 14, 16 m).
+    #[serde(default = "default_type_distances")]
+    pub type_distances_m: Vec<f64>,
+    /// Distances of the PPV table by speed (default 10, 12, 14 m).
+    #[serde(default = "default_speed_distances")]
+    pub speed_distances_m: Vec<f64>,
+}
+
+fn default_indicator_distance() -> f64 {
+    10.0
+}
+fn default_type_distances() -> Vec<f64> {
+    vec![8.0, 10.0, 12.0, 14.0, 16.0]
+}
+fn default_speed_distances() -> Vec<f64> {
+    vec![10.0, 12.0, 14.0]
+}
+fn default_speeds() -> Vec<f64> {
+    vec![100.0, 120.0, 140.0]
+}
+fn default_defects() -> Vec<DefectAxis> {
+    DefectKind::ALL
+        .iter()
+        .map(|&k| DefectAxis::paper(k))
+        .collect()
+}
+
+impl Default for TableDistances {
+    fn default() -> Self {
+        Self {
+            indicator_distance_m: default_indicator_distance(),
+            type_distances_m: default_type_distances(),
+            speed_distances_m: default_speed_distances(),
+        }
+    }
+}
+
+/// A sweep file. Omitted axes default to the paper's study (six defects x three sizes x
+/// 100/120/140 km/h); an axis given empty is an error.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepSpec {
+    /// Name of a built-in scenario preset to start from (exclusive with `base_scenario`).
+    #[serde(default)]
+    pub base_preset: Option<String>,
+    /// Path of a scenario file to start from, relative to the sweep file.
+    #[serde(default)]
+    pub base_scenario: Option<std::path::PathBuf>,
+    /// Train speeds [km/h].
+    #[serde(default = "default_speeds")]
+    pub speeds_kmh: Vec<f64>,
+    /// Speed the tables by size and type use [km/h]; default: the middle of `speeds_kmh`.
+    #[serde(default)]
+    pub reference_speed_kmh: Option<f64>,
+    #[serde(default = "default_defects")]
+    pub defects: Vec<DefectAxis>,
+    #[serde(default)]
+    pub tables: TableDistances,
+}
+
+/// What is wrong with a sweep file; each names the field and what would be valid.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum SpecError {
+    #[error("sweep file: {0}")]
+    Parse(String),
+    #[error("{field} is empty: give at least one value ({hint})")]
+    EmptyAxis { field: String, hint: &'static str },
+    #[error("{field} = {value}: {reason}")]
+    BadValue {
+        field: String,
+        value: f64,
+        reason: String,
+    },
+    #[error(
+        "give exactly one of base_preset (a preset name) or base_scenario (a scenario file path)"
+    )]
+    Base,
+    #[error("defects[{index}].kind = {kind} appears twice; list each defect type once")]
+    DuplicateDefect { index: usize, kind: DefectKind },
+    #[error(
+        "defects[{index}].length_mm: a {kind} has no length besides its size (only ramp and pulse do)"
+    )]
+    UnusedLength { index: usize, kind: DefectKind },
+}
+
+impl SweepSpec {
+    /// Parses and validates a sweep file's text.
+    pub fn from_toml(text: &str) -> Result<Self, SpecError> {
+        let spec: SweepSpec = toml::from_str(text).map_err(|e| SpecError::Parse(e.to_string()))?;
+        spec.validate()?;
+        Ok(spec)
+    }
+
+    /// Reference speed [km/h] (given or the middle of the axis).
+    pub fn reference_speed(&self) -> f64 {
+        self.reference_speed_kmh
+            .unwrap_or(self.speeds_kmh[self.speeds_kmh.len() / 2])
+    }
+
+    /// Checks every axis and value; messages name the field.
+    pub fn validate(&self) -> Result<(), SpecError> {
+        if self.base_preset.is_some() == self.base_scenario.is_some() {
+            return Err(SpecError::Base);
+        }
+        let bad = |field: String, value: f64, reason: String| SpecError::BadValue {
+            field,
+            value,
+            reason,
+        };
+        axis(
+            "speeds_kmh",
+            &self.speeds_kmh,
+            "train speeds in km/h, e.g. [100, 120, 140]",
+            |v| {
+                (v > 0.0 && v <= 400.0)
+                    .then_some(())
+                    .ok_or("a train speed must be in (0, 400] km/h")
+            },
+        )?;
+        if let Some(r) = self.reference_speed_kmh {
+            if !self.speeds_kmh.contains(&r) {
+                return Err(bad(
+                    "reference_speed_kmh".into(),
+                    r,
+                    format!("must be one of speeds_kmh {:?}", self.speeds_kmh),
+                ));
+            }
+        }
+        if self.defects.is_empty() {
+            return Err(SpecError::EmptyAxis {
+                field: "defects".into(),
+                hint: "[[defects]] tables with kind and sizes_mm",
+            });
+        }
+        for (i, d) in self.defects.iter().enumerate() {
+            if self.defects[..i].iter().any(|e| e.kind == d.kind) {
+                return Err(SpecError::DuplicateDefect {
+                    index: i,
+                    kind: d.kind,
+                });
+            }
+            let max = d.kind.max_size_mm();
+            let reason = format!(
+                "a {} {} must be in (0, {max}] mm",
+                d.kind,
+                d.kind.size_meaning()
+            );
+            axis(
+                &format!("defects[{i}].sizes_mm"),
+                &d.sizes_mm,
+                "sizes in mm, e.g. [5, 10, 15]",
+                |v| (v > 0.0 && v <= max).then_some(()).ok_or(reason.as_str()),
+            )?;
+            if let Some(r) = d.reference_size_mm {
+                if !d.sizes_mm.contains(&r) {
+                    return Err(bad(
+                        format!("defects[{i}].reference_size_mm"),
+                        r,
+                        format!("must be one of sizes_mm {:?}", d.sizes_mm),
+                    ));
+                }
+            }
+            match (d.length_mm, d.kind.has_length()) {
+                (Some(_), false) => {
+                    return Err(SpecError::UnusedLength {
+                        index: i,
+                        kind: d.kind,
+                    });
+                }
+                (Some(l), true) if !(l > 0.0 && l <= 10_000.0) => {
+                    return Err(bad(
+                        format!("defects[{i}].length_mm"),
+                        l,
+                        "a defect length must be in (0, 10000] mm".into(),
+                    ));
+                }
+                _ => {}
+            }
+        }
+        let t = &self.tables;
+        let dist = |v: f64| {
+            (v > 0.0 && v <= 1000.0)
+                .then_some(())
+                .ok_or("a distance must be in (0, 1000] m")
+        };
+        axis(
+            "tables.indicator_distance_m",
+            &[t.indicator_distance_m],
+            "",
+            dist,
+        )?;
+        axis(
+            "tables.type_distances_m",
+            &t.type_distances_m,
+            "distances in m, e.g. [8, 10, 12]",
+            dist,
+        )?;
+        axis(
+            "tables.speed_distances_m",
+            &t.speed_distances_m,
+            "distances in m, e.g. [10, 12, 14]",
+            dist,
+        )?;
+        Ok(())
+    }
+}
+
+/// Checks an axis: not empty, every value finite and accepted by `ok`, strictly increasing.
+fn axis<'a>(
+    field: &str,
+    values: &[f64],
+    hint: &'static str,
+    ok: impl Fn(f64) -> Result<(), &'a str>,
+) -> Result<(), SpecError> {
+    if values.is_empty() {
+        return Err(SpecError::EmptyAxis {
+            field: field.to_string(),
+            hint,
+        });
+    }
+    for (k, &v) in values.iter().enumerate() {
+        let name = if values.len() == 1 && hint.is_empty() {
+            field.to_string()
+        } else {
+            format!("{field}[{k}]")
+        };
+        if !v.is_finite() {
+            return Err(SpecError::BadValue {
+                field: name,
+                value: v,
+                reason: "not a finite number".into(),
+            });
+        }
+        ok(v).map_err(|reason| SpecError::BadValue {
+            field: name.clone(),
+            value: v,
+            reason: reason.to_string(),
+        })?;
+        if k > 0 && v <= values[k - 1] {
+            return Err(SpecError::BadValue {
+                field: name,
+                value: v,
+                reason: format!(
+                    "values must be strictly increasing (after {})",
+                    values[k - 1]
+                ),
+            });
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,273 @@
+//! A sweep with a cheap deterministic runner: interrupted (a panic mid-case, then a failing
+//! runner) and resumed, it ends with byte-identical tables to an uninterrupted run; shards
+//! run separately give the same tables too; a changed base scenario is refused.
+
+use railvib::report::plots::png_size;
+use railvib::report::run_folder::{RunFolder, RunStatus, read_manifest};
+use railvib::sweep::*;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+const SPEC_2X2: &str = r#"
+base_preset = "watermael"
+speeds_kmh = [120]
+[[defects]]
+kind = "ramp"
+sizes_mm = [5, 10]
+[[defects]]
+kind = "step-up"
+sizes_mm = [2.5, 5]
+"#;
+
+/// A deterministic stand-in for the pipeline: PPV = A d^-q with A growing with size and
+/// speed; the other indicators follow from it. Writes one file like the real runner would.
+fn fake(case: &Case, folder: &mut RunFolder) -> anyhow::Result<CaseResult> {
+    let kind = DefectKind::ALL
+        .iter()
+        .position(|k| *k == case.defect)
+        .unwrap() as f64;
+    let a = 1e-3 * (1.0 + kind) * (1.0 + 100.0 * case.size_m) * case.speed_ms / 33.0;
+    let receivers: Vec<ReceiverIndicators> = (4..=16)
+        .map(|k| {
+            let d = 2.0 * f64::from(k) / 2.0;
+            let ppv = a * d.powf(-0.9);
+            ReceiverIndicators {
+                name: format!("R{k}"),
+                distance_m: d,
+                a_w: 3.0 * ppv,
+                kb_fmax: 0.4 * ppv,
+                ppv,
+                vdb: 20.0 * (0.35 * ppv / 5e-8).log10(),
+            }
+        })
+        .collect();
+    let csv: String = receivers
+        .iter()
+        .map(|r| format!("{},{}\n", r.distance_m, r.ppv))
+        .collect();
+    folder.write_file("receivers.csv", csv.as_bytes())?;
+    Ok(CaseResult { receivers })
+}
+
+fn fresh(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join("railvib-sweep-tests").join(name);
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn opts(out: &Path, jobs: usize) -> SweepOptions {
+    SweepOptions {
+        out: out.to_path_buf(),
+        shard: None,
+        jobs,
+        base_hash: "base-1".into(),
+        quiet: true,
+    }
+}
+
+fn table_files(out: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut v = Vec::new();
+    for name in ["indicators_by_size", "ppv_by_defect_type", "ppv_by_speed"] {
+        for ext in ["md", "csv"] {
+            let rel = format!("tables/{name}.{ext}");
+            v.push((rel.clone(), std::fs::read(out.join(&rel)).unwrap()));
+        }
+    }
+    v.push((
+        "summary.md".into(),
+        std::fs::read(out.join("summary.md")).unwrap(),
+    ));
+    v
+}
+
+#[test]
+fn interrupted_and_resumed_sweep_ends_with_the_same_tables() {
+    let spec = SweepSpec::from_toml(SPEC_2X2).unwrap();
+    let cases = expand(&spec);
+    assert_eq!(cases.len(), 4);
+
+    let reference = fresh("uninterrupted");
+    let full = run_sweep(&spec, SPEC_2X2, &opts(&reference, 1), &fake).unwrap();
+    assert_eq!(full.ran.len(), 4);
+    assert_eq!(full.incomplete, 0);
+    full.check().unwrap();
+
+    let out = fresh("interrupted");
+    // Run 1: the process "dies" (panics) inside the second case after writing a file.
+    let calls = AtomicUsize::new(0);
+    let dying = |c: &Case, f: &mut RunFolder| {
+        if calls.fetch_add(1, Ordering::SeqCst) == 1 {
+            f.write_file("partial.csv", b"1,2\n").unwrap();
+            panic!("simulated kill");
+        }
+        fake(c, f)
+    };
+    let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        run_sweep(&spec, SPEC_2X2, &opts(&out, 1), &dying)
+    }));
+    assert!(r.is_err());
+    let second = out.join("cases").join(&cases[1].id);
+    assert_eq!(
+        read_manifest(&second).unwrap().unwrap().status,
+        RunStatus::Running
+    );
+    assert!(second.join("partial.csv").exists());
+    assert!(
+        !out.join("summary.md").exists(),
+        "no tables from an incomplete grid"
+    );
+
+    // Run 2: the runner fails (an error) on every case after the first it is given.
+    let calls = AtomicUsize::new(0);
+    let failing = |c: &Case, f: &mut RunFolder| {
+        if calls.fetch_add(1, Ordering::SeqCst) >= 1 {
+            anyhow::bail!("solver diverged");
+        }
+        fake(c, f)
+    };
+    let o = run_sweep(&spec, SPEC_2X2, &opts(&out, 1), &failing).unwrap();
+    assert_eq!(o.skipped, vec![cases[0].id.clone()]);
+    assert_eq!(
+        o.ran,
+        vec![cases[1].id.clone()],
+        "the incomplete case is rerun"
+    );
+    assert_eq!(o.failed.len(), 2);
+    assert!(o.failed[0].1.contains("solver diverged"));
+    assert!(o.check().is_err());
+    assert_eq!(o.incomplete, 2);
+    assert!(o.tables.is_empty());
+    assert!(
+        !second.join("partial.csv").exists(),
+        "stale files of the killed run are removed"
+    );
+    let failed = read_manifest(&out.join("cases").join(&cases[2].id))
+        .unwrap()
+        .unwrap();
+    assert_eq!(failed.status, RunStatus::Failed);
+    assert!(failed.error.unwrap().contains("solver diverged"));
+
+    // Run 3: resumed with a working runner, on two workers.
+    let o = run_sweep(&spec, SPEC_2X2, &opts(&out, 2), &fake).unwrap();
+    assert_eq!(o.skipped.len(), 2);
+    assert_eq!(o.ran, vec![cases[2].id.clone(), cases[3].id.clone()]);
+    assert_eq!(o.incomplete, 0);
+    assert_eq!(table_files(&out), table_files(&reference));
+
+    // Nothing left to do: a fourth call skips everything and rewrites identical tables.
+    let o = run_sweep(&spec, SPEC_2X2, &opts(&out, 1), &|_: &Case,
+                                                         _: &mut RunFolder|
+     -> anyhow::Result<
+        CaseResult,
+    > {
+        panic!("no case should run")
+    })
+    .unwrap();
+    assert_eq!(o.skipped.len(), 4);
+    assert_eq!(table_files(&out), table_files(&reference));
+}
+
+#[test]
+fn tables_hold_the_expected_values_and_changes() {
+    let spec = SweepSpec::from_toml(SPEC_2X2).unwrap();
+    let out = fresh("values");
+    run_sweep(&spec, SPEC_2X2, &opts(&out, 1), &fake).unwrap();
+    let csv = std::fs::read_to_string(out.join("tables/indicators_by_size.csv")).unwrap();
+    // ramp 5 mm vs reference 10 mm: A scales with (1 + 100 size), (1.5 / 2.0 - 1) = -25 %
+    // for every indicator proportional to PPV; written with 3 decimals.
+    let ramp5 = csv
+        .lines()
+        .find(|l| l.starts_with("ramp,h = 5 mm"))
+        .unwrap();
+    assert_eq!(ramp5.matches(",-25.000").count(), 3, "{ramp5}");
+    let ramp10 = csv
+        .lines()
+        .find(|l| l.starts_with("ramp,h = 10 mm"))
+        .unwrap();
+    let ppv10: f64 = ramp10.split(',').nth(6).unwrap().parse().unwrap();
+    let expect = 1e3 * 1e-3 * 2.0 * (120.0 / 3.6) / 33.0 * 10f64.powf(-0.9);
+    assert!(
+        (ppv10 - expect).abs() < 1e-9 * expect,
+        "{ppv10} vs {expect}"
+    );
+    let md = std::fs::read_to_string(out.join("summary.md")).unwrap();
+    assert!(md.contains("(-25.0 %)") && md.contains("(ref.)"), "{md}");
+    let (w, h) = png_size(&out.join("plots/indicators_by_size.png")).unwrap();
+    assert_eq!((w, h), (1600, 2 * 560 + 50));
+    png_size(&out.join("plots/ppv_by_defect_type.png")).unwrap();
+    assert!(
+        !out.join("plots/ppv_by_speed.png").exists(),
+        "one speed: no speed plot"
+    );
+}
+
+#[test]
+fn shards_run_apart_cover_the_grid_and_give_the_same_tables() {
+    let text = r#"
+base_scenario = "site.toml"
+speeds_kmh = [100, 120, 140]
+[[defects]]
+kind = "wheel-flat"
+sizes_mm = [20, 30, 40]
+"#;
+    let spec = SweepSpec::from_toml(text).unwrap();
+    let whole = fresh("shards-whole");
+    run_sweep(&spec, text, &opts(&whole, 3), &fake).unwrap();
+    let out = fresh("shards");
+    let mut ran = Vec::new();
+    for i in 1..=3 {
+        let o = SweepOptions {
+            shard: Some(Shard { index: i, count: 3 }),
+            ..opts(&out, 1)
+        };
+        let r = run_sweep(&spec, text, &o, &fake).unwrap();
+        assert_eq!(r.incomplete, 9 - 3 * i);
+        assert_eq!(r.tables.is_empty(), i < 3);
+        ran.extend(r.ran);
+    }
+    ran.sort();
+    let mut all: Vec<String> = expand(&spec).into_iter().map(|c| c.id).collect();
+    all.sort();
+    assert_eq!(ran, all);
+    assert_eq!(table_files(&out), table_files(&whole));
+    let (w, _) = png_size(&out.join("plots/ppv_by_speed.png")).unwrap();
+    assert_eq!(w, 3 * 760);
+}
+
+#[test]
+fn a_complete_case_of_another_base_scenario_is_refused() {
+    let spec = SweepSpec::from_toml(SPEC_2X2).unwrap();
+    let out = fresh("mismatch");
+    run_sweep(&spec, SPEC_2X2, &opts(&out, 1), &fake).unwrap();
+    let other = SweepOptions {
+        base_hash: "base-2".into(),
+        ..opts(&out, 1)
+    };
+    let err = run_sweep(&spec, SPEC_2X2, &other, &fake).unwrap_err();
+    assert!(matches!(err, SweepError::CaseMismatch { .. }), "{err}");
+    assert!(err.to_string().contains("another output folder"), "{err}");
+}
+
+#[test]
+fn a_non_finite_indicator_fails_its_case() {
+    let spec = SweepSpec::from_toml(SPEC_2X2).unwrap();
+    let out = fresh("nan");
+    let nan = |c: &Case, f: &mut RunFolder| {
+        let mut r = fake(c, f)?;
+        r.receivers[3].ppv = f64::NAN;
+        Ok(r)
+    };
+    let o = run_sweep(&spec, SPEC_2X2, &opts(&out, 1), &nan).unwrap();
+    assert_eq!(o.failed.len(), 4);
+    assert!(
+        o.failed[0].1.contains("receivers[3].ppv"),
+        "{}",
+        o.failed[0].1
+    );
+    assert!(
+        !out.join("cases")
+            .join(&o.failed[0].0)
+            .join(RESULT_FILE)
+            .exists()
+    );
+}
