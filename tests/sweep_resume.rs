@@ -271,3 +271,25 @@ fn a_non_finite_indicator_fails_its_case() {
             .exists()
     );
 }
+
+#[test]
+fn the_papers_grid_gives_tables_of_the_papers_shape() {
+    let text = "base_preset = \"watermael\"\n";
+    let spec = SweepSpec::from_toml(text).unwrap();
+    let out = fresh("paper");
+    let o = run_sweep(&spec, text, &opts(&out, 2), &fake).unwrap();
+    assert_eq!(o.ran.len(), 54);
+    let rows = |name: &str| {
+        std::fs::read_to_string(out.join(format!("tables/{name}.csv")))
+            .unwrap()
+            .lines()
+            .count()
+            - 1
+    };
+    assert_eq!(rows("indicators_by_size"), 6 * 3);
+    assert_eq!(rows("ppv_by_defect_type"), 6);
+    assert_eq!(rows("ppv_by_speed"), 6 * 3);
+    for p in ["indicators_by_size", "ppv_by_defect_type", "ppv_by_speed"] {
+        png_size(&out.join(format!("plots/{p}.png"))).unwrap();
+    }
+}

@@ -126,3 +126,17 @@ fn bad_sweep_files_give_errors_naming_the_field() {
     let e = err(&format!("{base}[tables]\ntype_distances_m = [8, 0]"));
     assert!(e.contains("tables.type_distances_m[1] = 0"), "{e}");
 }
+
+#[test]
+fn the_base_scenario_resolves_against_the_sweep_folder() {
+    let spec = SweepSpec::from_toml("base_scenario = \"site.toml\"").unwrap();
+    assert_eq!(
+        spec.base(std::path::Path::new("/data/study")),
+        BaseScenario::File("/data/study/site.toml".into())
+    );
+    let spec = SweepSpec::from_toml("base_preset = \"watermael\"").unwrap();
+    assert_eq!(
+        spec.base(std::path::Path::new(".")),
+        BaseScenario::Preset("watermael".into())
+    );
+}

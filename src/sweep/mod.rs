@@ -6,16 +6,18 @@
 //! The case runner is generic ([`CaseRunner`]): the coordinator passes the real pipeline,
 //! tests pass a cheap deterministic function.
 
+mod args;
 mod case;
 mod result;
 mod runner;
 mod spec;
 mod tables;
 
+pub use args::SweepArgs;
 pub use case::{Case, Shard, ShardError, expand};
 pub use result::{CaseResult, RESULT_FILE, ReceiverIndicators};
 pub use runner::{CASE_FILE, CaseRunner, SweepOptions, SweepOutcome, load_results, run_sweep};
-pub use spec::{DefectAxis, DefectKind, SpecError, SweepSpec, TableDistances};
+pub use spec::{BaseScenario, DefectAxis, DefectKind, SpecError, SweepSpec, TableDistances};
 pub use tables::{StudyTables, study_tables, write_study};
 
 use crate::report::plots::PlotError;

@@ -124,12 +124,11 @@ pub fn load_results(
     cases.iter().map(|c| completed(out, c, base_hash)).collect()
 }
 
-fn run_case(
-    out: &Path,
-    case: &Case,
-    base_hash: &str,
-    runner: &dyn CaseRunner,
-) -> Result<Result<(), String>, SweepError> {
+/// A case's run: `Err` for a folder problem (stops the sweep), `Ok(Err(reason))` for a case
+/// that failed (recorded, the sweep goes on).
+type CaseOutcome = Result<Result<(), String>, SweepError>;
+
+fn run_case(out: &Path, case: &Case, base_hash: &str, runner: &dyn CaseRunner) -> CaseOutcome {
     let dir = case_dir(out, case);
     let hash = case_hash(base_hash, case);
     let mut folder = if dir.exists() {
@@ -213,7 +212,7 @@ pub fn run_sweep(
         b
     };
     let next = AtomicUsize::new(0);
-    let done: Mutex<Vec<(usize, Result<Result<(), String>, SweepError>)>> = Mutex::new(Vec::new());
+    let done: Mutex<Vec<(usize, CaseOutcome)>> = Mutex::new(Vec::new());
     std::thread::scope(|s| {
         for _ in 0..opts.jobs.clamp(1, todo.len().max(1)) {
             s.spawn(|| {

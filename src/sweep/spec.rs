@@ -261,14 +261,14 @@ impl SweepSpec {
                     .ok_or("a train speed must be in (0, 400] km/h")
             },
         )?;
-        if let Some(r) = self.reference_speed_kmh {
-            if !self.speeds_kmh.contains(&r) {
-                return Err(bad(
-                    "reference_speed_kmh".into(),
-                    r,
-                    format!("must be one of speeds_kmh {:?}", self.speeds_kmh),
-                ));
-            }
+        if let Some(r) = self.reference_speed_kmh
+            && !self.speeds_kmh.contains(&r)
+        {
+            return Err(bad(
+                "reference_speed_kmh".into(),
+                r,
+                format!("must be one of speeds_kmh {:?}", self.speeds_kmh),
+            ));
         }
         if self.defects.is_empty() {
             return Err(SpecError::EmptyAxis {
@@ -295,14 +295,14 @@ impl SweepSpec {
                 "sizes in mm, e.g. [5, 10, 15]",
                 |v| (v > 0.0 && v <= max).then_some(()).ok_or(reason.as_str()),
             )?;
-            if let Some(r) = d.reference_size_mm {
-                if !d.sizes_mm.contains(&r) {
-                    return Err(bad(
-                        format!("defects[{i}].reference_size_mm"),
-                        r,
-                        format!("must be one of sizes_mm {:?}", d.sizes_mm),
-                    ));
-                }
+            if let Some(r) = d.reference_size_mm
+                && !d.sizes_mm.contains(&r)
+            {
+                return Err(bad(
+                    format!("defects[{i}].reference_size_mm"),
+                    r,
+                    format!("must be one of sizes_mm {:?}", d.sizes_mm),
+                ));
             }
             match (d.length_mm, d.kind.has_length()) {
                 (Some(_), false) => {
@@ -392,4 +392,35 @@ fn axis<'a>(
         }
     }
     Ok(())
+}
+
+/// The scenario a sweep starts from.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum BaseScenario {
+    /// A built-in preset, by name.
+    Preset(String),
+    /// A scenario file, resolved against the sweep file's folder.
+    File(std::path::PathBuf),
+}
+
+impl SweepSpec {
+    /// Reads and validates the sweep file at `path`; returns the spec and its text (the
+    /// text is saved with the sweep as `sweep.toml`).
+    pub fn load(path: &std::path::Path) -> Result<(Self, String), SpecError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| SpecError::Parse(format!("cannot read {}: {e}", path.display())))?;
+        let spec = Self::from_toml(&text)
+            .map_err(|e| SpecError::Parse(format!("{}: {e}", path.display())))?;
+        Ok((spec, text))
+    }
+
+    /// The base scenario; a file path is taken relative to `sweep_dir` (the sweep file's
+    /// folder) unless absolute.
+    pub fn base(&self, sweep_dir: &std::path::Path) -> BaseScenario {
+        match (&self.base_preset, &self.base_scenario) {
+            (Some(p), _) => BaseScenario::Preset(p.clone()),
+            (None, Some(f)) => BaseScenario::File(sweep_dir.join(f)),
+            (None, None) => BaseScenario::Preset(String::new()),
+        }
+    }
 }

@@ -24,7 +24,8 @@ pub struct StudyTables {
 }
 
 /// The four indicators: name with unit, and the value in that unit.
-const INDICATORS: [(&str, fn(&ReceiverIndicators) -> f64); 4] = [
+type Indicator = (&'static str, fn(&ReceiverIndicators) -> f64);
+const INDICATORS: [Indicator; 4] = [
     ("<a_w> [mm/s²]", |r| r.a_w * 1e3),
     ("KB_F,max [mm/s]", |r| r.kb_fmax * 1e3),
     ("PPV [mm/s]", |r| r.ppv * 1e3),
@@ -166,7 +167,7 @@ pub fn study_tables(
     );
     let mut rows = Vec::new();
     for (c, r) in look.find(|c| c.is_reference_size) {
-        let mut row = vec![Cell::from(c.defect.name()), Cell::num(c.speed_kmh(), 4)];
+        let mut row = vec![Cell::from(c.defect.name()), Cell::num(c.speed_kmh(), 3)];
         for &d in &t.speed_distances_m {
             row.push(Cell::num(at(c, r, d)?.ppv * 1e3, 3));
         }

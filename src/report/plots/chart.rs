@@ -125,14 +125,14 @@ impl LineChart {
             (self.x_scale, xs.collect::<Vec<_>>(), "x"),
             (self.y_scale, ys.collect::<Vec<_>>(), "y"),
         ] {
-            if scale == Scale::Log {
-                if let Some(&&value) = vals.iter().find(|v| ***v <= 0.0) {
-                    return Err(PlotError::NonPositiveOnLog {
-                        plot: plot.clone(),
-                        what: format!("a {axis} value"),
-                        value,
-                    });
-                }
+            if scale == Scale::Log
+                && let Some(&&value) = vals.iter().find(|v| ***v <= 0.0)
+            {
+                return Err(PlotError::NonPositiveOnLog {
+                    plot: plot.clone(),
+                    what: format!("a {axis} value"),
+                    value,
+                });
             }
         }
         for (what, r) in [("x range", self.x_range), ("y range", self.y_range)] {
