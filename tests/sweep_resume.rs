@@ -27,11 +27,11 @@ fn fake(case: &Case, folder: &mut RunFolder) -> anyhow::Result<CaseResult> {
         .position(|k| *k == case.defect)
         .unwrap() as f64;
     let a = 1e-3 * (1.0 + kind) * (1.0 + 100.0 * case.size_m) * case.speed_ms / 33.0;
-    let receivers: Vec<ReceiverIndicators> = (4..=16)
+    let receivers: Vec<StudyIndicators> = (4..=16)
         .map(|k| {
             let d = 2.0 * f64::from(k) / 2.0;
             let ppv = a * d.powf(-0.9);
-            ReceiverIndicators {
+            StudyIndicators {
                 name: format!("R{k}"),
                 distance_m: d,
                 a_w: 3.0 * ppv,

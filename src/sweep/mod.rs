@@ -15,7 +15,7 @@ mod tables;
 
 pub use args::SweepArgs;
 pub use case::{Case, Shard, ShardError, expand};
-pub use result::{CaseResult, RESULT_FILE, ReceiverIndicators};
+pub use result::{CaseResult, RESULT_FILE, StudyIndicators};
 pub use runner::{CASE_FILE, CaseRunner, SweepOptions, SweepOutcome, load_results, run_sweep};
 pub use spec::{BaseScenario, DefectAxis, DefectKind, SpecError, SweepSpec, TableDistances};
 pub use tables::{StudyTables, study_tables, write_study};

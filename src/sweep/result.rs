@@ -6,10 +6,11 @@ use serde::{Deserialize, Serialize};
 /// File name of a case's result inside its folder.
 pub const RESULT_FILE: &str = "result.json";
 
-/// The four indicators at one receiver, in SI units.
+/// The four indicators of the study at one receiver, in SI units (distinct from the full
+/// `metrics` assessment: only what the sweep tables need).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct ReceiverIndicators {
+pub struct StudyIndicators {
     pub name: String,
     /// Distance from the track centre line [m].
     pub distance_m: f64,
@@ -27,7 +28,7 @@ pub struct ReceiverIndicators {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CaseResult {
-    pub receivers: Vec<ReceiverIndicators>,
+    pub receivers: Vec<StudyIndicators>,
 }
 
 impl CaseResult {

@@ -4,7 +4,7 @@
 
 use super::SweepError;
 use super::case::Case;
-use super::result::{CaseResult, ReceiverIndicators};
+use super::result::{CaseResult, StudyIndicators};
 use super::spec::SweepSpec;
 use crate::report::plots::{self, BarChart, BarGroup, Line, LineChart, Mark, Series};
 use crate::report::run_folder::write_atomic_with;
@@ -24,7 +24,7 @@ pub struct StudyTables {
 }
 
 /// The four indicators: name with unit, and the value in that unit.
-type Indicator = (&'static str, fn(&ReceiverIndicators) -> f64);
+type Indicator = (&'static str, fn(&StudyIndicators) -> f64);
 const INDICATORS: [Indicator; 4] = [
     ("<a_w> [mm/s²]", |r| r.a_w * 1e3),
     ("KB_F,max [mm/s]", |r| r.kb_fmax * 1e3),
@@ -32,11 +32,7 @@ const INDICATORS: [Indicator; 4] = [
     ("VdB [dB]", |r| r.vdb),
 ];
 
-fn at<'a>(
-    case: &Case,
-    result: &'a CaseResult,
-    d: f64,
-) -> Result<&'a ReceiverIndicators, SweepError> {
+fn at<'a>(case: &Case, result: &'a CaseResult, d: f64) -> Result<&'a StudyIndicators, SweepError> {
     result
         .receivers
         .iter()
