@@ -50,7 +50,9 @@ fn fake(case: &Case, folder: &mut RunFolder) -> anyhow::Result<CaseResult> {
 }
 
 fn fresh(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join("railvib-sweep-tests").join(name);
+    let d = std::env::temp_dir()
+        .join(format!("railvib-sweep-tests-{}", std::process::id()))
+        .join(name);
     let _ = std::fs::remove_dir_all(&d);
     d
 }
