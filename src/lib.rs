@@ -8,4 +8,6 @@
 pub mod cli;
 pub mod io;
 pub mod metrics;
+pub mod report;
 pub mod soil;
+pub mod sweep;
