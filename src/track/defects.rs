@@ -1,0 +1,250 @@
+//! Local defects and the profile a wheel "sees" through its radius.
+//!
+//! Rail defects are combined into one rail level function y(s). Its corners are rounded with
+//! radius rho = 0.01 Rw by a morphological opening (erosion then dilation by a disc of radius
+//! rho), and a wheel of radius Rw rolling over the rounded rail has its centre on the upper
+//! envelope c(x) = max_s [e(s) + sqrt((Rw + rho)^2 - (x - s)^2)] - Rw, where e is the eroded
+//! rail. Both operations are evaluated on a fine grid around each cluster of defects; away
+//! from them the seen profile is the rail level itself. A wheel flat is a chord on one wheel;
+//! its rounded shape gives the closed-form centre drop (R - rho)(1 - cos(phi0' - |alpha|)).
+
+use std::f64::consts::PI;
+
+use super::config::DefectSpec;
+
+/// Grid spacing of the envelope tables (m): 0.05 mm, small against rho = 4.6 mm.
+const GRID: f64 = 5e-5;
+
+/// Corner rounding radius as a fraction of the wheel radius (model.md).
+pub const ROUNDING: f64 = 0.01;
+
+/// Piecewise rail level contributions of the rail defects.
+#[derive(Debug, Clone)]
+struct RailDefect {
+    /// Start and end along x (m).
+    from: f64,
+    to: f64,
+    kind: RailKind,
+}
+
+#[derive(Debug, Clone, Copy)]
+enum RailKind {
+    Ramp { height: f64 },
+    Step { height: f64 },
+    Pulse { height: f64 },
+}
+
+impl RailDefect {
+    fn level(&self, s: f64) -> f64 {
+        match self.kind {
+            RailKind::Ramp { height } => {
+                height * ((s - self.from) / (self.to - self.from)).clamp(0.0, 1.0)
+            }
+            RailKind::Step { height } => {
+                if s >= self.from {
+                    height
+                } else {
+                    0.0
+                }
+            }
+            RailKind::Pulse { height } => {
+                if s >= self.from && s <= self.to {
+                    height
+                } else {
+                    0.0
+                }
+            }
+        }
+    }
+}
+
+/// Envelope table of one cluster of rail defects.
+#[derive(Debug, Clone)]
+struct Cluster {
+    x0: f64,
+    values: Vec<f64>,
+}
+
+impl Cluster {
+    fn covers(&self, x: f64) -> bool {
+        x >= self.x0 && x <= self.x0 + GRID * (self.values.len() - 1) as f64
+    }
+
+    fn eval(&self, x: f64) -> f64 {
+        let t = (x - self.x0) / GRID;
+        let i = (t.floor() as usize).min(self.values.len() - 2);
+        let f = t - i as f64;
+        self.values[i] * (1.0 - f) + self.values[i + 1] * f
+    }
+}
+
+/// A flat on one wheel: rounded chord, repeating once per revolution.
+#[derive(Debug, Clone, Copy)]
+struct Flat {
+    wheelset: usize,
+    x: f64,
+    /// Half angle of the eroded flat (rad).
+    half_angle: f64,
+}
+
+/// The profiles seen by the wheel centres: rail defects for all wheels, flats per wheelset.
+/// Up is positive: a wheel riding rigidly over the defect has its centre raised by `seen`.
+#[derive(Debug, Clone)]
+pub struct SeenProfile {
+    radius: f64,
+    rho: f64,
+    rail: Vec<RailDefect>,
+    clusters: Vec<Cluster>,
+    flats: Vec<Flat>,
+}
+
+impl SeenProfile {
+    /// Builds the profiles of `defects` for wheels of radius `radius` (sizes validated).
+    pub fn new(defects: &[DefectSpec], radius: f64) -> Self {
+        let rho = ROUNDING * radius;
+        let mut rail = Vec::new();
+        let mut flats = Vec::new();
+        for d in defects {
+            match *d {
+                DefectSpec::Ramp { x, height, length } => {
+                    rail.push(RailDefect { from: x, to: x + length, kind: RailKind::Ramp { height } })
+                }
+                DefectSpec::StepUp { x, height } => {
+                    rail.push(RailDefect { from: x, to: x, kind: RailKind::Step { height } })
+                }
+                DefectSpec::StepDown { x, height } => rail.push(RailDefect {
+                    from: x,
+                    to: x,
+                    kind: RailKind::Step { height: -height },
+                }),
+                DefectSpec::Pulse { x, height, length } => {
+                    rail.push(RailDefect { from: x, to: x + length, kind: RailKind::Pulse { height } })
+                }
+                // A gap as deep as it is long: far deeper than the wheel's dip l^2 / (8 Rw).
+                DefectSpec::Gap { x, length } => rail.push(RailDefect {
+                    from: x,
+                    to: x + length,
+                    kind: RailKind::Pulse { height: -length },
+                }),
+                DefectSpec::WheelFlat { x, length, wheelset } => {
+                    let depth_line = (radius * radius - 0.25 * length * length).sqrt();
+                    let cos = (depth_line - rho) / (radius - rho);
+                    flats.push(Flat { wheelset, x, half_angle: cos.clamp(-1.0, 1.0).acos() });
+                }
+            }
+        }
+        let mut profile = Self { radius, rho, rail, clusters: Vec::new(), flats };
+        profile.clusters = profile.build_clusters();
+        profile
+    }
+
+    /// Raw (unrounded) rail level at `s`.
+    pub fn rail_level(&self, s: f64) -> f64 {
+        self.rail.iter().map(|d| d.level(s)).sum()
+    }
+
+    /// Seen profile of the rail defects at wheel position `x` (m).
+    pub fn rail_seen(&self, x: f64) -> f64 {
+        match self.clusters.iter().find(|c| c.covers(x)) {
+            Some(c) => c.eval(x),
+            None => self.rail_level(x),
+        }
+    }
+
+    /// Centre drop (<= 0) caused by the flats of `wheelset` when its contact is at `x`.
+    pub fn flat_seen(&self, wheelset: usize, x: f64) -> f64 {
+        let r = self.radius;
+        self.flats
+            .iter()
+            .filter(|f| f.wheelset == wheelset)
+            .map(|f| {
+                let turn = 2.0 * PI;
+                let alpha = ((x - f.x) / r + PI).rem_euclid(turn) - PI;
+                if alpha.abs() < f.half_angle {
+                    -(r - self.rho) * (1.0 - (f.half_angle - alpha.abs()).cos())
+                } else {
+                    0.0
+                }
+            })
+            .sum()
+    }
+
+    /// Seen profile of wheelset `wheelset` at `x`: rail defects plus its own flats.
+    pub fn seen(&self, wheelset: usize, x: f64) -> f64 {
+        self.rail_seen(x) + self.flat_seen(wheelset, x)
+    }
+
+    /// Shortest length along x over which a defect acts (m), for the time step choice.
+    pub fn shortest_feature(&self) -> Option<f64> {
+        let rail = self.rail.iter().map(|d| match d.kind {
+            RailKind::Step { height } => (2.0 * self.radius * height.abs()).sqrt(),
+            _ => d.to - d.from,
+        });
+        let flats = self.flats.iter().map(|f| 2.0 * f.half_angle * self.radius);
+        rail.chain(flats).reduce(f64::min)
+    }
+
+    /// Groups rail defects within reach of each other and tabulates their envelope.
+    fn build_clusters(&self) -> Vec<Cluster> {
+        let mut spans: Vec<(f64, f64)> = self.rail.iter().map(|d| (d.from, d.to)).collect();
+        spans.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let relief: f64 = self.rail.iter().map(|d| d.kind_height().abs()).sum();
+        // Farthest a rail point can influence the wheel centre: sqrt(2 (R + rho) relief).
+        let reach = (2.0 * (self.radius + self.rho) * relief).sqrt() + 3.0 * self.rho + 1e-3;
+        let mut merged: Vec<(f64, f64)> = Vec::new();
+        for (a, b) in spans {
+            match merged.last_mut() {
+                Some(last) if a - last.1 < 2.0 * reach => last.1 = last.1.max(b),
+                _ => merged.push((a, b)),
+            }
+        }
+        merged.into_iter().map(|(a, b)| self.tabulate(a - reach, b + reach, reach)).collect()
+    }
+
+    /// Envelope on [lo, hi]; the grid extends by `reach` on both sides so the window
+    /// operations see the flat rail beyond.
+    fn tabulate(&self, lo: f64, hi: f64, reach: f64) -> Cluster {
+        let g0 = lo - reach;
+        let n = ((hi - lo + 2.0 * reach) / GRID).ceil() as usize + 1;
+        let y: Vec<f64> = (0..n).map(|i| self.rail_level(g0 + i as f64 * GRID)).collect();
+        let wr = (self.rho / GRID).floor() as usize;
+        let eroded: Vec<f64> = (0..n)
+            .map(|i| {
+                let (a, b) = (i.saturating_sub(wr), (i + wr).min(n - 1));
+                (a..=b)
+                    .map(|j| {
+                        let dx = (i as f64 - j as f64) * GRID;
+                        y[j] - (self.rho * self.rho - dx * dx).max(0.0).sqrt()
+                    })
+                    .fold(f64::INFINITY, f64::min)
+            })
+            .collect();
+        let big = self.radius + self.rho;
+        let wd = (reach / GRID).ceil() as usize;
+        let first = (reach / GRID).round() as usize;
+        let count = ((hi - lo) / GRID).ceil() as usize + 1;
+        let values = (first..first + count)
+            .map(|i| {
+                let (a, b) = (i.saturating_sub(wd), (i + wd).min(n - 1));
+                let top = (a..=b)
+                    .map(|j| {
+                        let dx = (i as f64 - j as f64) * GRID;
+                        eroded[j] + (big * big - dx * dx).max(0.0).sqrt()
+                    })
+                    .fold(f64::NEG_INFINITY, f64::max);
+                top - self.radius
+            })
+            .collect();
+        Cluster { x0: g0 + first as f64 * GRID, values }
+    }
+}
+
+impl RailDefect {
+    fn kind_height(&self) -> f64 {
+        match self.kind {
+            RailKind::Ramp { height } | RailKind::Step { height } | RailKind::Pulse { height } => {
+                height
+            }
+        }
+    }
+}

@@ -1,0 +1,539 @@
+//! Implicit time integration of the coupled vehicle/track system.
+//!
+//! Newmark average acceleration (beta = 1/4, gamma = 1/2: unconditionally stable, no
+//! numerical damping). The linear part (track, vehicle, suspensions) has a constant effective
+//! matrix K + 2/dt C + 4/dt^2 M, factorised once by faer's sparse Cholesky; the Hertz
+//! contacts enter as external forces on the wheel and, through the beam shape functions of the
+//! element under the wheel, on the rail, so the matrix pattern never changes as wheels move.
+//! Each step solves for the free response, finds every contact force from its scalar Hertz
+//! equation with the contact's own compliance (wheel + rail point, precomputed), solves again
+//! with those forces, and repeats (Newton with the diagonal Schur complement as Jacobian)
+//! until every contact force matches the Hertz law of the final compression.
+
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::sparse::linalg::cholesky::{LltRef, SymbolicCholesky, factorize_symbolic_cholesky};
+use faer::sparse::{SparseColMat, Triplet};
+use faer::{Conj, MatMut, Par, Side};
+
+use super::TrackError;
+use super::contact::Hertz;
+use super::defects::SeenProfile;
+use super::track::{RailPoint, Track, Triplets};
+use super::vehicle::Vehicle;
+
+/// Compressed sparse rows, for the products with M and C.
+#[derive(Debug, Clone)]
+struct Csr {
+    start: Vec<usize>,
+    col: Vec<usize>,
+    val: Vec<f64>,
+}
+
+impl Csr {
+    fn new(n: usize, mut t: Triplets) -> Self {
+        t.sort_by_key(|&(r, c, _)| (r, c));
+        let (mut start, mut col, mut val) = (vec![0; n + 1], Vec::new(), Vec::<f64>::new());
+        let mut last = None;
+        for (r, c, v) in t {
+            if last == Some((r, c)) {
+                *val.last_mut().unwrap() += v;
+            } else {
+                col.push(c);
+                val.push(v);
+                start[r + 1] = col.len();
+                last = Some((r, c));
+            }
+            start[r + 1] = col.len();
+        }
+        for r in 0..n {
+            start[r + 1] = start[r + 1].max(start[r]);
+        }
+        Self { start, col, val }
+    }
+
+    /// y += A x
+    fn mul_add(&self, x: &[f64], y: &mut [f64]) {
+        for (r, yr) in y.iter_mut().enumerate() {
+            let mut s = 0.0;
+            for i in self.start[r]..self.start[r + 1] {
+                s += self.val[i] * x[self.col[i]];
+            }
+            *yr += s;
+        }
+    }
+}
+
+/// A symmetric positive definite matrix factorised by faer (symbolic step kept for reuse).
+struct Factor {
+    symbolic: SymbolicCholesky<usize>,
+    values: Vec<f64>,
+    scratch: MemBuffer,
+}
+
+impl Factor {
+    fn new(n: usize, t: &Triplets) -> Result<Self, TrackError> {
+        let entries: Vec<_> = t.iter().map(|&(r, c, v)| Triplet::new(r, c, v)).collect();
+        let a = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &entries)
+            .map_err(|e| TrackError::Solver(format!("matrix assembly: {e:?}")))?;
+        let symbolic = factorize_symbolic_cholesky(
+            a.symbolic(),
+            Side::Lower,
+            Default::default(),
+            Default::default(),
+        )
+        .map_err(|e| TrackError::Solver(format!("symbolic factorisation: {e:?}")))?;
+        let req = symbolic
+            .factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default())
+            .or(symbolic.solve_in_place_scratch::<f64>(1, Par::Seq));
+        let mut f = Self { values: vec![0.0; symbolic.len_val()], symbolic, scratch: MemBuffer::new(req) };
+        f.refactor(a)?;
+        Ok(f)
+    }
+
+    /// Numeric factorisation of a matrix with the pattern of the symbolic step.
+    fn refactor(&mut self, a: SparseColMat<usize, f64>) -> Result<(), TrackError> {
+        self.symbolic
+            .factorize_numeric_llt::<f64>(
+                &mut self.values,
+                a.as_ref(),
+                Side::Lower,
+                Default::default(),
+                Par::Seq,
+                MemStack::new(&mut self.scratch),
+                Default::default(),
+            )
+            .map_err(|e| TrackError::Solver(format!("matrix not positive definite: {e:?}")))?;
+        Ok(())
+    }
+
+    fn solve(&mut self, x: &mut [f64]) {
+        let n = x.len();
+        LltRef::new(&self.symbolic, &self.values).solve_in_place_with_conj(
+            Conj::No,
+            MatMut::from_column_major_slice_mut(x, n, 1),
+            Par::Seq,
+            MemStack::new(&mut self.scratch),
+        );
+    }
+}
+
+/// A contact force vector b: +1 on the wheel, -N on the rail dofs under it; the compression
+/// is delta = -b.u + profile.
+#[derive(Debug, Clone, Copy)]
+struct ContactPoint {
+    wheel: usize,
+    rail: RailPoint,
+}
+
+impl ContactPoint {
+    fn compression(&self, u: &[f64], profile: f64) -> f64 {
+        let w: f64 = (0..4).map(|i| self.rail.shape[i] * u[self.rail.dofs[i]]).sum();
+        w - u[self.wheel] + profile
+    }
+
+    fn add_force(&self, f: f64, r: &mut [f64]) {
+        r[self.wheel] += f;
+        for i in 0..4 {
+            r[self.rail.dofs[i]] -= f * self.rail.shape[i];
+        }
+    }
+
+    fn add_stiffness(&self, k: f64, t: &mut Triplets) {
+        let mut terms = vec![(self.wheel, 1.0)];
+        terms.extend((0..4).map(|i| (self.rail.dofs[i], -self.rail.shape[i])));
+        for &(a, ca) in &terms {
+            for &(b, cb) in &terms {
+                t.push((a, b, k * ca * cb));
+            }
+        }
+    }
+}
+
+/// What a passage simulates: the train (or none), constant moving loads, and the run.
+pub struct Passage<'a> {
+    /// Track mesh.
+    pub track: &'a Track,
+    /// Half-train on the modelled rail (may have no cars).
+    pub vehicle: &'a Vehicle,
+    /// Seen profiles.
+    pub profile: &'a SeenProfile,
+    /// Hertz law.
+    pub hertz: Hertz,
+    /// Speed in m/s (>= 0).
+    pub speed: f64,
+    /// x of the first axle at t = 0.
+    pub first_axle: f64,
+    /// Constant downward forces on the rail (N) moving with the train: x at t = 0.
+    pub loads: Vec<(f64, f64)>,
+    /// Time step and number of steps.
+    pub dt: f64,
+    /// Number of steps.
+    pub steps: usize,
+    /// Record every `stride` steps.
+    pub stride: usize,
+    /// Sleepers whose ballast forces are recorded.
+    pub sleepers: Vec<usize>,
+    /// Show a progress bar.
+    pub progress: bool,
+}
+
+/// Recorded histories of a passage (per rail).
+#[derive(Debug, Clone, Default)]
+pub struct History {
+    /// Output times in s.
+    pub times: Vec<f64>,
+    /// Ballast force per recorded sleeper per output time (per rail, N, positive down).
+    pub ballast: Vec<Vec<f64>>,
+    /// Contact force per wheel per output time (N).
+    pub contact: Vec<Vec<f64>>,
+    /// Vehicle dof displacements per output time.
+    pub vehicle: Vec<Vec<f64>>,
+    /// Largest and smallest contact force per wheel over all steps (N).
+    pub contact_max: Vec<f64>,
+    /// Smallest contact force per wheel over all steps (N).
+    pub contact_min: Vec<f64>,
+    /// Steps each wheel spent out of contact.
+    pub lost_steps: Vec<usize>,
+    /// Static contact force per wheel (N).
+    pub static_contact: Vec<f64>,
+    /// Static compression per wheel (m).
+    pub static_compression: Vec<f64>,
+    /// Static rail deflection at every node (m, up positive) and final one.
+    pub static_rail: Vec<f64>,
+    /// Rail deflection at every node at the end of the run.
+    pub final_rail: Vec<f64>,
+    /// Static ballast force per recorded sleeper (N, per rail).
+    pub static_ballast: Vec<f64>,
+    /// Most contact iterations needed in a step.
+    pub max_iterations: usize,
+    /// Hertz energy not accounted for by the trapezoidal rule, relative to the contact work.
+    pub contact_energy_error: f64,
+}
+
+/// Largest number of contact correction solves per step.
+const MAX_ITERATIONS: usize = 25;
+
+impl Passage<'_> {
+    fn n(&self) -> usize {
+        self.track.dofs + self.vehicle.dofs()
+    }
+
+    /// Assembled M, C, K of the linear system (track, then vehicle dofs).
+    fn matrices(&self) -> (Triplets, Triplets, Triplets) {
+        let (mut m, mut c, mut k) = self.track.matrices();
+        let off = self.track.dofs;
+        for (i, &mass) in self.vehicle.mass.iter().enumerate() {
+            m.push((off + i, off + i, mass));
+        }
+        for link in &self.vehicle.links {
+            for &(a, ca) in &link.terms {
+                for &(b, cb) in &link.terms {
+                    k.push((off + a, off + b, link.k * ca * cb));
+                    c.push((off + a, off + b, link.c * ca * cb));
+                }
+            }
+        }
+        (m, c, k)
+    }
+
+    fn wheel_x(&self, j: usize, t: f64) -> f64 {
+        self.first_axle + self.vehicle.wheels[j].offset + self.speed * t
+    }
+
+    fn contact_points(&self, t: f64) -> Vec<(ContactPoint, f64)> {
+        let off = self.track.dofs;
+        (0..self.vehicle.wheels.len())
+            .map(|j| {
+                let x = self.wheel_x(j, t);
+                let point = ContactPoint { wheel: off + self.vehicle.wheels[j].dof, rail: self.track.locate(x) };
+                (point, self.profile.seen(j, x))
+            })
+            .collect()
+    }
+
+    /// Gravity on the vehicle plus the moving loads at time t.
+    fn external(&self, t: f64, out: &mut [f64]) {
+        out.fill(0.0);
+        let off = self.track.dofs;
+        for (i, g) in self.vehicle.gravity.iter().enumerate() {
+            out[off + i] = *g;
+        }
+        for &(x, p) in &self.loads {
+            let pt = self.track.locate(x + self.speed * t);
+            for i in 0..4 {
+                out[pt.dofs[i]] -= p * pt.shape[i];
+            }
+        }
+    }
+
+    /// Static equilibrium at t = 0 (Newton on the Hertz contacts).
+    fn static_state(&self, k: &Triplets) -> Result<(Vec<f64>, Vec<f64>), TrackError> {
+        let n = self.n();
+        let points = self.contact_points(0.0);
+        let mut f_ext = vec![0.0; n];
+        self.external(0.0, &mut f_ext);
+        let scale = self.vehicle.weight.max(self.loads.iter().map(|l| l.1.abs()).sum()).max(1.0);
+        let wheel_load = 0.5 * self.vehicle.weight / points.len().max(1) as f64;
+        let k0 = self.hertz.tangent(self.hertz.compression(wheel_load));
+        // First pass: linear contact springs k0 (F = k0 delta); then Newton on Hertz.
+        let mut u = vec![0.0; n];
+        let kmat = Csr::new(n, k.clone());
+        let mut factor: Option<Factor> = None;
+        for iter in 0..60 {
+            let mut kt = k.clone();
+            let mut r = f_ext.clone();
+            let mut ku = vec![0.0; n];
+            kmat.mul_add(&u, &mut ku);
+            for (ri, kui) in r.iter_mut().zip(&ku) {
+                *ri -= kui;
+            }
+            for &(pt, p) in &points {
+                let delta = pt.compression(&u, p);
+                let (f, kc) = if iter == 0 {
+                    (k0 * delta, k0)
+                } else {
+                    (self.hertz.force(delta), self.hertz.tangent(delta))
+                };
+                pt.add_force(f, &mut r);
+                // A lifted wheel keeps a tiny spring so the matrix stays definite.
+                pt.add_stiffness(kc.max(1e-6 * k0), &mut kt);
+            }
+            let res = r.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+            if iter > 0 && res <= 1e-9 * scale {
+                let forces = points.iter().map(|&(pt, p)| self.hertz.force(pt.compression(&u, p))).collect();
+                return Ok((u, forces));
+            }
+            match factor.as_mut() {
+                Some(f) => {
+                    let entries: Vec<_> = kt.iter().map(|&(r, c, v)| Triplet::new(r, c, v)).collect();
+                    let a = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &entries)
+                        .map_err(|e| TrackError::Solver(format!("matrix assembly: {e:?}")))?;
+                    f.refactor(a)?;
+                }
+                None => factor = Some(Factor::new(n, &kt)?),
+            }
+            let f = factor.as_mut().unwrap();
+            f.solve(&mut r);
+            for (ui, di) in u.iter_mut().zip(&r) {
+                *ui += di;
+            }
+        }
+        Err(TrackError::NoConvergence { time: 0.0, what: "static equilibrium with the train's weight".into() })
+    }
+
+    /// Runs the passage from static equilibrium.
+    pub fn run(&self) -> Result<History, TrackError> {
+        let n = self.n();
+        let dt = self.dt;
+        let (m, c, k) = self.matrices();
+        let (mut u, static_forces) = self.static_state(&k)?;
+        let mut v = vec![0.0; n];
+        let mut a = vec![0.0; n];
+        let (a0, a1) = (4.0 / (dt * dt), 2.0 / dt);
+        let mut keff = k.clone();
+        keff.extend(c.iter().map(|&(i, j, x)| (i, j, a1 * x)));
+        keff.extend(m.iter().map(|&(i, j, x)| (i, j, a0 * x)));
+        let mut factor = Factor::new(n, &keff)?;
+        let (mm, cm) = (Csr::new(n, m), Csr::new(n, c));
+        let compliance = Compliance::new(self, &mut factor);
+
+        let nw = self.vehicle.wheels.len();
+        let points0 = self.contact_points(0.0);
+        let rail_w = |u: &[f64]| -> Vec<f64> { self.track.rail.iter().map(|&d| u[d]).collect() };
+        let mut h = History {
+            ballast: vec![Vec::new(); self.sleepers.len()],
+            contact: vec![Vec::new(); nw],
+            vehicle: vec![Vec::new(); self.vehicle.dofs()],
+            contact_max: static_forces.clone(),
+            contact_min: static_forces.clone(),
+            lost_steps: vec![0; nw],
+            static_compression: points0.iter().map(|&(pt, p)| pt.compression(&u, p)).collect(),
+            static_contact: static_forces.clone(),
+            static_rail: rail_w(&u),
+            static_ballast: self.sleepers.iter().map(|&s| self.track.ballast_force(s, &u, &v)).collect(),
+            max_iterations: 0,
+            ..Default::default()
+        };
+        let mut forces = static_forces;
+        let mut compressions = h.static_compression.clone();
+        self.record(&mut h, 0.0, &u, &v, &forces);
+        let (mut energy_error, mut energy_flow) = (0.0, 0.0);
+        let bar = if self.progress {
+            indicatif::ProgressBar::new(self.steps as u64).with_style(
+                indicatif::ProgressStyle::with_template(
+                    "vehicle/track {bar:40} {percent:>3}% {elapsed_precise} ETA {eta_precise}",
+                )
+                .unwrap(),
+            )
+        } else {
+            indicatif::ProgressBar::hidden()
+        };
+        let (mut rhs, mut work, mut u1) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        let mut free = vec![0.0; nw];
+        let weight_scale = (0.5 * self.vehicle.weight / nw.max(1) as f64).max(1.0);
+        for step in 1..=self.steps {
+            let t = step as f64 * dt;
+            // Newmark predictor: rhs = F + M (a0 u + a2 v + a) + C (a1 u + v).
+            self.external(t, &mut rhs);
+            for i in 0..n {
+                work[i] = a0 * u[i] + 2.0 * a1 * v[i] + a[i];
+            }
+            mm.mul_add(&work, &mut rhs);
+            for i in 0..n {
+                work[i] = a1 * u[i] + v[i];
+            }
+            cm.mul_add(&work, &mut rhs);
+            u1.copy_from_slice(&rhs);
+            factor.solve(&mut u1);
+            let points = self.contact_points(t);
+            let comp: Vec<f64> = points.iter().enumerate().map(|(j, (pt, _))| compliance.of(j, pt)).collect();
+            for j in 0..nw {
+                free[j] = points[j].0.compression(&u1, points[j].1);
+            }
+            let mut new_forces: Vec<f64> = (0..nw).map(|j| self.hertz.solve(free[j], comp[j])).collect();
+            let mut iterations = 0;
+            loop {
+                iterations += 1;
+                u1.copy_from_slice(&rhs);
+                for (j, (pt, _)) in points.iter().enumerate() {
+                    pt.add_force(new_forces[j], &mut u1);
+                }
+                factor.solve(&mut u1);
+                let mut worst: f64 = 0.0;
+                for j in 0..nw {
+                    let delta = points[j].0.compression(&u1, points[j].1);
+                    worst = worst.max((new_forces[j] - self.hertz.force(delta)).abs());
+                    free[j] = delta + comp[j] * new_forces[j];
+                }
+                if !worst.is_finite() {
+                    return Err(TrackError::Unstable { time: t });
+                }
+                if worst <= 1e-7 * weight_scale {
+                    break;
+                }
+                if iterations >= MAX_ITERATIONS {
+                    return Err(TrackError::NoConvergence {
+                        time: t,
+                        what: format!("wheel/rail contact (force residual {worst:.3e} N); reduce track.time_step"),
+                    });
+                }
+                for j in 0..nw {
+                    new_forces[j] = self.hertz.solve(free[j], comp[j]);
+                }
+            }
+            h.max_iterations = h.max_iterations.max(iterations);
+            // Newmark corrector.
+            for i in 0..n {
+                let an = a0 * (u1[i] - u[i]) - 2.0 * a1 * v[i] - a[i];
+                v[i] += 0.5 * dt * (a[i] + an);
+                a[i] = an;
+                u[i] = u1[i];
+            }
+            for j in 0..nw {
+                let delta = points[j].0.compression(&u, points[j].1);
+                let (f0, f1) = (forces[j], new_forces[j]);
+                let stored = 0.4 * self.hertz.constant * (delta.max(0.0).powf(2.5) - compressions[j].max(0.0).powf(2.5));
+                let trapezoid = 0.5 * (f0 + f1) * (delta - compressions[j]);
+                energy_error += (stored - trapezoid).abs();
+                energy_flow += trapezoid.abs();
+                compressions[j] = delta;
+                forces[j] = f1;
+                h.contact_max[j] = h.contact_max[j].max(f1);
+                h.contact_min[j] = h.contact_min[j].min(f1);
+                if f1 == 0.0 {
+                    h.lost_steps[j] += 1;
+                }
+            }
+            if step % self.stride == 0 {
+                if u.iter().any(|x| !x.is_finite()) {
+                    return Err(TrackError::Unstable { time: t });
+                }
+                self.record(&mut h, t, &u, &v, &forces);
+            }
+            if step % 2000 == 0 {
+                bar.set_position(step as u64);
+            }
+        }
+        bar.finish_and_clear();
+        h.final_rail = rail_w(&u);
+        h.contact_energy_error = if energy_flow > 0.0 { energy_error / energy_flow } else { 0.0 };
+        Ok(h)
+    }
+
+    fn record(&self, h: &mut History, t: f64, u: &[f64], v: &[f64], forces: &[f64]) {
+        h.times.push(t);
+        for (series, &s) in h.ballast.iter_mut().zip(&self.sleepers) {
+            series.push(self.track.ballast_force(s, u, v));
+        }
+        for (series, f) in h.contact.iter_mut().zip(forces) {
+            series.push(*f);
+        }
+        let off = self.track.dofs;
+        for (i, series) in h.vehicle.iter_mut().enumerate() {
+            series.push(u[off + i]);
+        }
+    }
+}
+
+/// Point compliances b^T K_eff^-1 b of the contacts: the wheel's own (one solve per wheel) and
+/// the rail's 4x4 element blocks of K_eff^-1, computed in a bay mid-track (the same in every
+/// bay away from the ends: the effective matrix couples only over a few centimetres).
+struct Compliance {
+    wheel: Vec<f64>,
+    /// Per element position within a bay: 4x4 block.
+    rail: Vec<[[f64; 4]; 4]>,
+    per_bay: usize,
+}
+
+impl Compliance {
+    fn new(p: &Passage, factor: &mut Factor) -> Self {
+        let n = p.n();
+        let off = p.track.dofs;
+        let mut x = vec![0.0; n];
+        let mut unit = |dof: usize, x: &mut Vec<f64>| {
+            x.fill(0.0);
+            x[dof] = 1.0;
+            factor.solve(x);
+        };
+        let wheel = p
+            .vehicle
+            .wheels
+            .iter()
+            .map(|w| {
+                unit(off + w.dof, &mut x);
+                x[off + w.dof]
+            })
+            .collect();
+        let per_bay = p.track.per_bay;
+        let mid = (p.track.elements / (2 * per_bay)) * per_bay;
+        let rail = (0..per_bay)
+            .map(|t| {
+                let e = mid + t;
+                let (r0, r1) = (p.track.rail[e], p.track.rail[e + 1]);
+                let dofs = [r0, r0 + 1, r1, r1 + 1];
+                let mut block = [[0.0; 4]; 4];
+                for j in 0..4 {
+                    unit(dofs[j], &mut x);
+                    for i in 0..4 {
+                        block[i][j] = x[dofs[i]];
+                    }
+                }
+                block
+            })
+            .collect();
+        Self { wheel, rail, per_bay }
+    }
+
+    /// Compliance of contact `j` at `pt`.
+    fn of(&self, j: usize, pt: &ContactPoint) -> f64 {
+        let b = &self.rail[pt.rail.element % self.per_bay];
+        let s = &pt.rail.shape;
+        let mut c = 0.0;
+        for i in 0..4 {
+            for k in 0..4 {
+                c += s[i] * b[i][k] * s[k];
+            }
+        }
+        c + self.wheel[j]
+    }
+}

@@ -1,0 +1,103 @@
+//! Sleeper load time histories: the stage's output consumed by the soil stage.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use super::TrackError;
+
+/// Total vertical force (both rails) that the ballast under each sleeper transmits to the
+/// ground, in N, positive pushing the ground down; sampled at `times`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SleeperLoads {
+    /// Sample times in s, uniformly spaced from 0.
+    pub times: Vec<f64>,
+    /// Sleeper positions along the track in m, increasing.
+    pub x: Vec<f64>,
+    /// `force[k][n]`: sleeper `k` at time `times[n]`.
+    pub force: Vec<Vec<f64>>,
+}
+
+impl SleeperLoads {
+    /// Sampling interval in s.
+    pub fn time_step(&self) -> f64 {
+        if self.times.len() > 1 { self.times[1] - self.times[0] } else { 0.0 }
+    }
+
+    /// Writes `time_s,sleeper_x=12.600,...` then one row per sample.
+    pub fn write_csv(&self, path: &Path) -> Result<(), TrackError> {
+        let mut out = String::from("time_s");
+        for x in &self.x {
+            write!(out, ",sleeper_x={x:.3}").unwrap();
+        }
+        out.push('\n');
+        for (n, t) in self.times.iter().enumerate() {
+            write!(out, "{t:.9e}").unwrap();
+            for f in &self.force {
+                write!(out, ",{:.9e}", f[n]).unwrap();
+            }
+            out.push('\n');
+        }
+        std::fs::write(path, out).map_err(|e| TrackError::Io(path.display().to_string(), e))
+    }
+
+    /// Reads and validates a file written by `write_csv` (uniform times from 0, increasing
+    /// sleeper positions, finite values, complete rows).
+    pub fn read_csv(path: &Path) -> Result<Self, TrackError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| TrackError::Io(path.display().to_string(), e))?;
+        let bad = |line: usize, what: String| TrackError::LoadsFile {
+            path: path.display().to_string(),
+            line,
+            what,
+        };
+        let mut lines = text.lines();
+        let header = lines.next().ok_or_else(|| bad(1, "empty file".into()))?;
+        let mut cols = header.split(',');
+        if cols.next().map(str::trim) != Some("time_s") {
+            return Err(bad(1, "first column must be `time_s`".into()));
+        }
+        let x: Vec<f64> = cols
+            .map(|c| {
+                c.trim()
+                    .strip_prefix("sleeper_x=")
+                    .and_then(|v| v.parse().ok())
+                    .ok_or_else(|| bad(1, format!("column `{c}` is not `sleeper_x=<metres>`")))
+            })
+            .collect::<Result<_, _>>()?;
+        if x.is_empty() {
+            return Err(bad(1, "no sleeper columns".into()));
+        }
+        if x.windows(2).any(|w| w[1] <= w[0]) {
+            return Err(bad(1, "sleeper positions must increase".into()));
+        }
+        let mut times = Vec::new();
+        let mut force = vec![Vec::new(); x.len()];
+        for (i, line) in lines.enumerate().filter(|(_, l)| !l.trim().is_empty()) {
+            let values: Vec<f64> = line
+                .split(',')
+                .map(|v| v.trim().parse::<f64>())
+                .collect::<Result<_, _>>()
+                .map_err(|e| bad(i + 2, format!("not a number: {e}")))?;
+            if values.len() != x.len() + 1 {
+                return Err(bad(i + 2, format!("{} values, expected {}", values.len(), x.len() + 1)));
+            }
+            if values.iter().any(|v| !v.is_finite()) {
+                return Err(bad(i + 2, "non-finite value".into()));
+            }
+            times.push(values[0]);
+            for (f, v) in force.iter_mut().zip(&values[1..]) {
+                f.push(*v);
+            }
+        }
+        if times.len() < 2 {
+            return Err(bad(2, "need at least two time samples".into()));
+        }
+        let dt = times[1] - times[0];
+        let uniform = dt > 0.0
+            && times.iter().enumerate().all(|(n, t)| (t - times[0] - n as f64 * dt).abs() <= 1e-6 * dt);
+        if !uniform {
+            return Err(bad(2, "times must be uniformly spaced and increasing".into()));
+        }
+        Ok(Self { times, x, force })
+    }
+}

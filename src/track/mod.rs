@@ -1,0 +1,357 @@
+//! Vehicle/track stage: a multibody train runs at constant speed over a discretely supported
+//! flexible track; the Hertz wheel/rail contact carries the local defects; the stage returns
+//! the force each sleeper's ballast transmits to the ground.
+//!
+//! One rail is modelled with half the train (defects identical and in phase on both rails);
+//! sleeper loads are reported for both rails together. The passage starts from static
+//! equilibrium under the train's weight. Entry points: [`run`], [`static_state`],
+//! [`moving_load`].
+
+pub mod config;
+pub mod contact;
+pub mod defects;
+mod integrator;
+pub mod loads;
+#[allow(clippy::module_inception)]
+pub mod track;
+pub mod vehicle;
+
+use std::time::Instant;
+
+pub use config::{
+    CarConfig, ContactConfig, DefectConfig, DefectSpec, FoundationConfig, TrackConfig, TrainConfig,
+    TrainPreset,
+};
+pub use loads::SleeperLoads;
+pub use track::Foundation;
+
+use contact::Hertz;
+use defects::SeenProfile;
+use integrator::{History, Passage};
+use track::Track;
+use vehicle::Vehicle;
+
+/// Errors of the vehicle/track stage.
+#[derive(Debug, thiserror::Error)]
+pub enum TrackError {
+    /// An input value is out of range; the message names the field.
+    #[error("{0}")]
+    Config(String),
+    /// A file could not be read or written.
+    #[error("{0}: {1}")]
+    Io(String, #[source] std::io::Error),
+    /// A sleeper-loads file is malformed.
+    #[error("{path}, line {line}: {what}")]
+    LoadsFile { path: String, line: usize, what: String },
+    /// The sparse factorisation failed.
+    #[error("sparse solver: {0}")]
+    Solver(String),
+    /// An iteration did not converge.
+    #[error("no convergence at t = {time:.6} s: {what}")]
+    NoConvergence { time: f64, what: String },
+    /// Non-finite values appeared.
+    #[error("the vehicle/track integration became unstable (non-finite values) at t = {time:.6} s; reduce track.time_step")]
+    Unstable { time: f64 },
+}
+
+/// Contact force of every wheel on the modelled rail (one wheel of each wheelset).
+#[derive(Debug, Clone)]
+pub struct ContactForces {
+    /// Output times in s.
+    pub times: Vec<f64>,
+    /// Wheel labels, leading first ("HVBX#1 axle 1").
+    pub labels: Vec<String>,
+    /// `force[j][n]`: wheel `j` at `times[n]` (N).
+    pub force: Vec<Vec<f64>>,
+    /// Static contact force per wheel (N).
+    pub static_force: Vec<f64>,
+    /// Static Hertz compression per wheel (m).
+    pub static_compression: Vec<f64>,
+    /// Largest force per wheel over every time step (N).
+    pub max: Vec<f64>,
+    /// Smallest force per wheel over every time step (N; 0 = contact lost).
+    pub min: Vec<f64>,
+    /// Total time each wheel spent out of contact (s).
+    pub time_without_contact: Vec<f64>,
+}
+
+/// Vehicle responses: displacement of every vehicle dof (m or rad, from static equilibrium
+/// of the undeformed track, z up).
+#[derive(Debug, Clone)]
+pub struct VehicleResponse {
+    /// Output times in s.
+    pub times: Vec<f64>,
+    /// Dof labels ("HVB#2 bogie 1 pitch").
+    pub labels: Vec<String>,
+    /// `displacement[i][n]`.
+    pub displacement: Vec<Vec<f64>>,
+}
+
+/// Numbers describing a run.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct StageSummary {
+    /// Integration time step in s.
+    pub time_step: f64,
+    /// Number of steps.
+    pub steps: usize,
+    /// Track extent in m.
+    pub track_from: f64,
+    /// Track extent in m.
+    pub track_to: f64,
+    /// Total dofs (track + half-train).
+    pub dofs: usize,
+    /// Hertz constant in N/m^1.5.
+    pub hertz_constant: f64,
+    /// Foundation values used (per rail and sleeper).
+    pub foundation: Foundation,
+    /// Weight of the train in N.
+    pub train_weight: f64,
+    /// Most contact correction solves needed in one step.
+    pub max_contact_iterations: usize,
+    /// Hertz energy error of the trapezoidal rule relative to the contact work.
+    pub contact_energy_error: f64,
+    /// Wall-clock time of the integration in s.
+    pub wall_seconds: f64,
+}
+
+/// Everything the stage produces.
+#[derive(Debug, Clone)]
+pub struct StageOutput {
+    /// Loads at the exported sleepers (both rails).
+    pub sleeper_loads: SleeperLoads,
+    /// Wheel/rail contact forces.
+    pub contact: ContactForces,
+    /// Vehicle responses.
+    pub vehicle: VehicleResponse,
+    /// Run description.
+    pub summary: StageSummary,
+}
+
+/// Static equilibrium of the train on the track at its starting position.
+#[derive(Debug, Clone)]
+pub struct StaticState {
+    /// Contact force per wheel (N, one rail).
+    pub contact_force: Vec<f64>,
+    /// Hertz compression per wheel (m).
+    pub compression: Vec<f64>,
+    /// Sum of the ballast forces of all sleepers, both rails (N).
+    pub sleeper_sum: f64,
+    /// Weight of the train (N).
+    pub train_weight: f64,
+    /// Hertz constant used.
+    pub hertz_constant: f64,
+}
+
+/// Response of the track to a constant force moving at constant speed (no vehicle).
+#[derive(Debug, Clone)]
+pub struct MovingLoadResponse {
+    /// Rail node positions in m.
+    pub x: Vec<f64>,
+    /// Static rail deflection with the load at x = 0 (m, up positive).
+    pub static_deflection: Vec<f64>,
+    /// Rail deflection at the end of the run (m).
+    pub final_deflection: Vec<f64>,
+    /// Load position at the end of the run (m).
+    pub load_x: f64,
+}
+
+/// The pieces of a run and where the train starts.
+struct Setup {
+    track: Track,
+    vehicle: Vehicle,
+    profile: SeenProfile,
+    hertz: Hertz,
+    speed: f64,
+    first_axle: f64,
+    duration: f64,
+    dt: f64,
+    sleepers: Vec<usize>,
+}
+
+impl Setup {
+    fn new(train: &TrainConfig, track: &TrackConfig, defects: &DefectConfig) -> Result<Self, TrackError> {
+        train.validate()?;
+        track.validate()?;
+        let vehicle = Vehicle::new(&train.consist());
+        defects.validate(train.wheel_radius, vehicle.wheels.len())?;
+        let speed = train.speed();
+        let span = vehicle.axle_span;
+        let first_axle = track.export_from - track.lead_in;
+        let travel = track.export_to - track.export_from + 2.0 * track.lead_in + span;
+        let mesh = Track::new(
+            track,
+            first_axle - span - track.end_margin,
+            first_axle + travel + track.end_margin,
+        );
+        let profile = SeenProfile::new(&defects.list, train.wheel_radius);
+        let hertz = Hertz { constant: contact::hertz_constant(&track.contact, train.wheel_radius) };
+        let wheel_mass = vehicle.wheels.iter().map(|w| vehicle.mass[w.dof]).fold(f64::INFINITY, f64::min);
+        let wheel_load = 0.5 * vehicle.weight / vehicle.wheels.len() as f64;
+        let dt = track.time_step.unwrap_or_else(|| {
+            auto_time_step(&hertz, wheel_load, wheel_mass, track, profile.shortest_feature(), speed)
+        });
+        let eps = 1e-9;
+        let sleepers = (0..mesh.sleeper.len())
+            .filter(|&k| {
+                let x = mesh.sleeper_x(k);
+                x >= track.export_from - eps && x <= track.export_to + eps
+            })
+            .collect();
+        Ok(Self {
+            track: mesh,
+            vehicle,
+            profile,
+            hertz,
+            speed,
+            first_axle,
+            duration: travel / speed,
+            dt,
+            sleepers,
+        })
+    }
+
+    fn passage(&self, steps: usize, stride: usize, progress: bool) -> Passage<'_> {
+        Passage {
+            track: &self.track,
+            vehicle: &self.vehicle,
+            profile: &self.profile,
+            hertz: self.hertz,
+            speed: self.speed,
+            first_axle: self.first_axle,
+            loads: Vec::new(),
+            dt: self.dt,
+            steps,
+            stride,
+            sleepers: self.sleepers.clone(),
+            progress,
+        }
+    }
+}
+
+/// Time step for the contact dynamics: 0.3 / omega of a wheel on the Hertz spring against one
+/// bay of rail (about 20 steps per period: Newmark period error below 1 %), and at least eight
+/// steps across the shortest defect feature.
+fn auto_time_step(
+    hertz: &Hertz,
+    wheel_load: f64,
+    wheel_mass: f64,
+    track: &TrackConfig,
+    feature: Option<f64>,
+    speed: f64,
+) -> f64 {
+    let k = hertz.tangent(hertz.compression(wheel_load));
+    let rail = track.rail_mass * track.sleeper_spacing;
+    let omega = (k * (1.0 / wheel_mass + 1.0 / rail)).sqrt();
+    let contact = 0.3 / omega;
+    feature.map_or(contact, |l| contact.min(l / (8.0 * speed)))
+}
+
+/// Runs the vehicle/track stage: the whole train passes the exported sleepers (from its first
+/// axle `lead_in` before `export_from` until its last axle is `lead_in` past `export_to`).
+/// `quiet` hides the progress bar.
+pub fn run(
+    train: &TrainConfig,
+    track: &TrackConfig,
+    defects: &DefectConfig,
+    quiet: bool,
+) -> Result<StageOutput, TrackError> {
+    let setup = Setup::new(train, track, defects)?;
+    let steps = (setup.duration / setup.dt).ceil() as usize;
+    let stride = ((track.output_interval / setup.dt).round() as usize).max(1);
+    let start = Instant::now();
+    let history = setup.passage(steps, stride, !quiet).run()?;
+    let wall = start.elapsed().as_secs_f64();
+    Ok(output(&setup, history, steps, wall))
+}
+
+/// Static equilibrium of the train at its starting position (no time stepping).
+pub fn static_state(
+    train: &TrainConfig,
+    track: &TrackConfig,
+    defects: &DefectConfig,
+) -> Result<StaticState, TrackError> {
+    let mut setup = Setup::new(train, track, defects)?;
+    setup.sleepers = (0..setup.track.sleeper.len()).collect();
+    let h = setup.passage(0, 1, false).run()?;
+    Ok(StaticState {
+        contact_force: h.static_contact,
+        compression: h.static_compression,
+        sleeper_sum: 2.0 * h.static_ballast.iter().sum::<f64>(),
+        train_weight: setup.vehicle.weight,
+        hertz_constant: setup.hertz.constant,
+    })
+}
+
+/// A constant downward `force` (N, on one rail) starting at x = 0 and moving at `speed` (m/s)
+/// for `distance` (m), on a track reaching `track.end_margin` beyond both ends.
+pub fn moving_load(
+    track: &TrackConfig,
+    force: f64,
+    speed: f64,
+    distance: f64,
+) -> Result<MovingLoadResponse, TrackError> {
+    track.validate()?;
+    let mesh = Track::new(track, -track.end_margin, distance + track.end_margin);
+    let vehicle = Vehicle::new(&[]);
+    let profile = SeenProfile::new(&[], 0.46);
+    let dt = track.time_step.unwrap_or(1e-4);
+    let steps = if speed > 0.0 { (distance / speed / dt).round() as usize } else { 0 };
+    let passage = Passage {
+        track: &mesh,
+        vehicle: &vehicle,
+        profile: &profile,
+        hertz: Hertz { constant: 1.0 },
+        speed,
+        first_axle: 0.0,
+        loads: vec![(0.0, force)],
+        dt,
+        steps,
+        stride: steps.max(1),
+        sleepers: Vec::new(),
+        progress: false,
+    };
+    let h = passage.run()?;
+    Ok(MovingLoadResponse {
+        x: (0..mesh.rail.len()).map(|i| mesh.x0 + i as f64 * mesh.h).collect(),
+        static_deflection: h.static_rail,
+        final_deflection: h.final_rail,
+        load_x: speed * steps as f64 * dt,
+    })
+}
+
+fn output(setup: &Setup, h: History, steps: usize, wall: f64) -> StageOutput {
+    let sleeper_loads = SleeperLoads {
+        times: h.times.clone(),
+        x: setup.sleepers.iter().map(|&k| setup.track.sleeper_x(k)).collect(),
+        force: h.ballast.iter().map(|s| s.iter().map(|f| 2.0 * f).collect()).collect(),
+    };
+    let contact = ContactForces {
+        times: h.times.clone(),
+        labels: setup.vehicle.wheels.iter().map(|w| w.label.clone()).collect(),
+        force: h.contact,
+        static_force: h.static_contact,
+        static_compression: h.static_compression,
+        max: h.contact_max,
+        min: h.contact_min,
+        time_without_contact: h.lost_steps.iter().map(|&n| n as f64 * setup.dt).collect(),
+    };
+    let vehicle = VehicleResponse {
+        times: h.times,
+        labels: setup.vehicle.labels.clone(),
+        displacement: h.vehicle,
+    };
+    let summary = StageSummary {
+        time_step: setup.dt,
+        steps,
+        track_from: setup.track.x0,
+        track_to: setup.track.end(),
+        dofs: setup.track.dofs + setup.vehicle.dofs(),
+        hertz_constant: setup.hertz.constant,
+        foundation: setup.track.found,
+        train_weight: setup.vehicle.weight,
+        max_contact_iterations: h.max_iterations,
+        contact_energy_error: h.contact_energy_error,
+        wall_seconds: wall,
+    };
+    StageOutput { sleeper_loads, contact, vehicle, summary }
+}

@@ -1,0 +1,209 @@
+//! The discretely supported track, per rail: Euler-Bernoulli rail in Hermite beam elements,
+//! railpad (k, c) -> sleeper mass -> ballast (k, c) -> foundation mass at every sleeper, the
+//! foundation masses tied to a fixed base and to their neighbours (coupled lumped masses).
+
+use super::config::{FoundationConfig, TrackConfig};
+
+/// Coupled lumped-mass foundation values per rail and sleeper.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Foundation {
+    /// Mass in kg.
+    pub mass: f64,
+    /// Spring to the fixed base in N/m.
+    pub stiffness: f64,
+    /// Damper to the fixed base in N s/m.
+    pub damping: f64,
+    /// Spring to each neighbour in N/m.
+    pub coupling_stiffness: f64,
+    /// Damper to each neighbour in N s/m.
+    pub coupling_damping: f64,
+}
+
+impl Foundation {
+    /// Explicit values where given, otherwise derived from the soil with Lysmer's analog for
+    /// a footprint of equivalent radius r0 = sqrt(length * width / pi): K = 4 G r0 / (1 - nu),
+    /// C = 3.4 r0^2 sqrt(rho G) / (1 - nu); mass = rho * area * r0 (the soil under the
+    /// footprint down to r0); coupling = shear stiffness G * width * r0 / length of the soil
+    /// between neighbouring footprints, with the base's ratio C / K for its damper.
+    pub fn from_config(f: &FoundationConfig) -> Self {
+        let g = f.soil_young / (2.0 * (1.0 + f.soil_poisson));
+        let area = f.footprint_length * f.footprint_width;
+        let r0 = (area / std::f64::consts::PI).sqrt();
+        let stiffness = f.stiffness.unwrap_or(4.0 * g * r0 / (1.0 - f.soil_poisson));
+        let damping = f.damping.unwrap_or(
+            3.4 * r0 * r0 * (f.soil_density * g).sqrt() / (1.0 - f.soil_poisson),
+        );
+        let coupling_stiffness =
+            f.coupling_stiffness.unwrap_or(g * f.footprint_width * r0 / f.footprint_length);
+        let coupling_damping =
+            f.coupling_damping.unwrap_or(coupling_stiffness * damping / stiffness);
+        Self {
+            mass: f.mass.unwrap_or(f.soil_density * area * r0),
+            stiffness,
+            damping,
+            coupling_stiffness,
+            coupling_damping,
+        }
+    }
+}
+
+/// Sparse matrix entries (row, col, value), duplicates summed on assembly.
+pub type Triplets = Vec<(usize, usize, f64)>;
+
+/// Where a point load on the rail acts: element dofs and Hermite shape function values.
+#[derive(Debug, Clone, Copy)]
+pub struct RailPoint {
+    /// Element index.
+    pub element: usize,
+    /// Rail dofs (w_i, theta_i, w_j, theta_j).
+    pub dofs: [usize; 4],
+    /// Shape functions at the point.
+    pub shape: [f64; 4],
+}
+
+/// The track mesh with its dof numbering.
+#[derive(Debug, Clone)]
+pub struct Track {
+    /// x of the first rail node (a sleeper) in m.
+    pub x0: f64,
+    /// Element length in m.
+    pub h: f64,
+    /// Elements per sleeper bay.
+    pub per_bay: usize,
+    /// Number of rail elements.
+    pub elements: usize,
+    /// Rail deflection dof of each node; its rotation dof is the next one.
+    pub rail: Vec<usize>,
+    /// Sleeper dof of each sleeper.
+    pub sleeper: Vec<usize>,
+    /// Foundation dof of each sleeper.
+    pub foundation: Vec<usize>,
+    /// Number of track dofs.
+    pub dofs: usize,
+    /// Foundation values used.
+    pub found: Foundation,
+    /// Ballast stiffness and damping (N/m, N s/m).
+    pub ballast: (f64, f64),
+    config: TrackConfig,
+}
+
+impl Track {
+    /// Track covering at least [x_lo, x_hi], with sleepers at `sleeper_origin + k spacing`.
+    pub fn new(config: &TrackConfig, x_lo: f64, x_hi: f64) -> Self {
+        let s = config.sleeper_spacing;
+        let k0 = ((x_lo - config.sleeper_origin) / s).floor() as i64;
+        let k1 = ((x_hi - config.sleeper_origin) / s).ceil() as i64;
+        let sleepers = (k1 - k0 + 1) as usize;
+        let per_bay = config.elements_per_bay;
+        let elements = (sleepers - 1) * per_bay;
+        let (mut rail, mut sleeper, mut foundation) = (Vec::new(), Vec::new(), Vec::new());
+        let mut next = 0;
+        for node in 0..=elements {
+            rail.push(next);
+            next += 2;
+            if node % per_bay == 0 {
+                sleeper.push(next);
+                foundation.push(next + 1);
+                next += 2;
+            }
+        }
+        Self {
+            x0: config.sleeper_origin + k0 as f64 * s,
+            h: s / per_bay as f64,
+            per_bay,
+            elements,
+            rail,
+            sleeper,
+            foundation,
+            dofs: next,
+            found: Foundation::from_config(&config.foundation),
+            ballast: (config.ballast_stiffness, config.ballast_damping),
+            config: config.clone(),
+        }
+    }
+
+    /// x of sleeper `k`.
+    pub fn sleeper_x(&self, k: usize) -> f64 {
+        self.x0 + (k * self.per_bay) as f64 * self.h
+    }
+
+    /// x of the track's last node.
+    pub fn end(&self) -> f64 {
+        self.x0 + self.elements as f64 * self.h
+    }
+
+    /// Element and shape functions at `x` (clamped to the track).
+    pub fn locate(&self, x: f64) -> RailPoint {
+        let t = ((x - self.x0) / self.h).clamp(0.0, self.elements as f64);
+        let element = (t.floor() as usize).min(self.elements - 1);
+        let xi = t - element as f64;
+        let h = self.h;
+        let (x2, x3) = (xi * xi, xi * xi * xi);
+        let shape = [1.0 - 3.0 * x2 + 2.0 * x3, h * (xi - 2.0 * x2 + x3), 3.0 * x2 - 2.0 * x3, h * (x3 - x2)];
+        let (a, b) = (self.rail[element], self.rail[element + 1]);
+        RailPoint { element, dofs: [a, a + 1, b, b + 1], shape }
+    }
+
+    /// Mass, damping and stiffness entries of the track (gravity of the track itself is left
+    /// out: it preloads the supports but never moves).
+    pub fn matrices(&self) -> (Triplets, Triplets, Triplets) {
+        let c = &self.config;
+        let (mut m, mut d, mut k) = (Vec::new(), Vec::new(), Vec::new());
+        let h = self.h;
+        let ei = c.rail_bending_stiffness / (h * h * h);
+        let ke = [
+            [12.0, 6.0 * h, -12.0, 6.0 * h],
+            [6.0 * h, 4.0 * h * h, -6.0 * h, 2.0 * h * h],
+            [-12.0, -6.0 * h, 12.0, -6.0 * h],
+            [6.0 * h, 2.0 * h * h, -6.0 * h, 4.0 * h * h],
+        ];
+        let mh = c.rail_mass * h / 420.0;
+        let me = [
+            [156.0, 22.0 * h, 54.0, -13.0 * h],
+            [22.0 * h, 4.0 * h * h, 13.0 * h, -3.0 * h * h],
+            [54.0, 13.0 * h, 156.0, -22.0 * h],
+            [-13.0 * h, -3.0 * h * h, -22.0 * h, 4.0 * h * h],
+        ];
+        for e in 0..self.elements {
+            let (a, b) = (self.rail[e], self.rail[e + 1]);
+            let dofs = [a, a + 1, b, b + 1];
+            for i in 0..4 {
+                for j in 0..4 {
+                    k.push((dofs[i], dofs[j], ei * ke[i][j]));
+                    m.push((dofs[i], dofs[j], mh * me[i][j]));
+                }
+            }
+        }
+        let f = &self.found;
+        let spring = |t: &mut Triplets, a: usize, b: Option<usize>, v: f64| {
+            t.push((a, a, v));
+            if let Some(b) = b {
+                t.push((b, b, v));
+                t.push((a, b, -v));
+                t.push((b, a, -v));
+            }
+        };
+        for (n, (&s, &g)) in self.sleeper.iter().zip(&self.foundation).enumerate() {
+            let w = self.rail[n * self.per_bay];
+            spring(&mut k, w, Some(s), c.railpad_stiffness);
+            spring(&mut d, w, Some(s), c.railpad_damping);
+            spring(&mut k, s, Some(g), c.ballast_stiffness);
+            spring(&mut d, s, Some(g), c.ballast_damping);
+            spring(&mut k, g, None, f.stiffness);
+            spring(&mut d, g, None, f.damping);
+            m.push((s, s, c.sleeper_mass));
+            m.push((g, g, f.mass));
+            if let Some(&next) = self.foundation.get(n + 1) {
+                spring(&mut k, g, Some(next), f.coupling_stiffness);
+                spring(&mut d, g, Some(next), f.coupling_damping);
+            }
+        }
+        (m, d, k)
+    }
+
+    /// Force the ballast of sleeper `k` transmits to the foundation, per rail, positive down.
+    pub fn ballast_force(&self, k: usize, u: &[f64], v: &[f64]) -> f64 {
+        let (s, g) = (self.sleeper[k], self.foundation[k]);
+        self.ballast.0 * (u[g] - u[s]) + self.ballast.1 * (v[g] - v[s])
+    }
+}
