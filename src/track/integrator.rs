@@ -21,42 +21,48 @@ use super::defects::SeenProfile;
 use super::track::{RailPoint, Track, Triplets};
 use super::vehicle::Vehicle;
 
-/// Compressed sparse rows, for the products with M and C.
+/// Compressed sparse rows over the union pattern of two matrices (M and C, or K alone), so
+/// the Newmark right-hand side M x + C y is one pass.
 #[derive(Debug, Clone)]
 struct Csr {
     start: Vec<usize>,
     col: Vec<usize>,
-    val: Vec<f64>,
+    a: Vec<f64>,
+    b: Vec<f64>,
 }
 
 impl Csr {
-    fn new(n: usize, mut t: Triplets) -> Self {
-        t.sort_by_key(|&(r, c, _)| (r, c));
-        let (mut start, mut col, mut val) = (vec![0; n + 1], Vec::new(), Vec::<f64>::new());
+    fn new(n: usize, a: Triplets, b: Triplets) -> Self {
+        let mut t: Vec<(usize, usize, f64, f64)> = a.into_iter().map(|(r, c, v)| (r, c, v, 0.0)).collect();
+        t.extend(b.into_iter().map(|(r, c, v)| (r, c, 0.0, v)));
+        t.sort_by_key(|&(r, c, _, _)| (r, c));
+        let mut m = Self { start: vec![0; n + 1], col: Vec::new(), a: Vec::new(), b: Vec::new() };
         let mut last = None;
-        for (r, c, v) in t {
+        for (r, c, va, vb) in t {
             if last == Some((r, c)) {
-                *val.last_mut().unwrap() += v;
+                *m.a.last_mut().unwrap() += va;
+                *m.b.last_mut().unwrap() += vb;
             } else {
-                col.push(c);
-                val.push(v);
-                start[r + 1] = col.len();
+                m.col.push(c);
+                m.a.push(va);
+                m.b.push(vb);
                 last = Some((r, c));
             }
-            start[r + 1] = col.len();
+            m.start[r + 1] = m.col.len();
         }
         for r in 0..n {
-            start[r + 1] = start[r + 1].max(start[r]);
+            m.start[r + 1] = m.start[r + 1].max(m.start[r]);
         }
-        Self { start, col, val }
+        m
     }
 
-    /// y += A x
-    fn mul_add(&self, x: &[f64], y: &mut [f64]) {
-        for (r, yr) in y.iter_mut().enumerate() {
+    /// y += A x + B z
+    fn mul_add(&self, x: &[f64], z: &[f64], y: &mut [f64]) {
+        for (yr, w) in y.iter_mut().zip(self.start.windows(2)) {
+            let (cols, a, b) = (&self.col[w[0]..w[1]], &self.a[w[0]..w[1]], &self.b[w[0]..w[1]]);
             let mut s = 0.0;
-            for i in self.start[r]..self.start[r + 1] {
-                s += self.val[i] * x[self.col[i]];
+            for ((&c, va), vb) in cols.iter().zip(a).zip(b) {
+                s += va * x[c] + vb * z[c];
             }
             *yr += s;
         }
@@ -277,13 +283,13 @@ impl Passage<'_> {
         let k0 = self.hertz.tangent(self.hertz.compression(wheel_load));
         // First pass: linear contact springs k0 (F = k0 delta); then Newton on Hertz.
         let mut u = vec![0.0; n];
-        let kmat = Csr::new(n, k.clone());
+        let kmat = Csr::new(n, k.clone(), Vec::new());
         let mut factor: Option<Factor> = None;
         for iter in 0..60 {
             let mut kt = k.clone();
             let mut r = f_ext.clone();
             let mut ku = vec![0.0; n];
-            kmat.mul_add(&u, &mut ku);
+            kmat.mul_add(&u, &u, &mut ku);
             for (ri, kui) in r.iter_mut().zip(&ku) {
                 *ri -= kui;
             }
@@ -334,8 +340,8 @@ impl Passage<'_> {
         keff.extend(c.iter().map(|&(i, j, x)| (i, j, a1 * x)));
         keff.extend(m.iter().map(|&(i, j, x)| (i, j, a0 * x)));
         let mut factor = Factor::new(n, &keff)?;
-        let (mm, cm) = (Csr::new(n, m), Csr::new(n, c));
-        let compliance = Compliance::new(self, &mut factor);
+        let mc = Csr::new(n, m, c);
+        let local = LocalResponse::new(self, &mut factor);
 
         let nw = self.vehicle.wheels.len();
         let points0 = self.contact_points(0.0);
@@ -368,42 +374,40 @@ impl Passage<'_> {
         } else {
             indicatif::ProgressBar::hidden()
         };
-        let (mut rhs, mut work, mut u1) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-        let mut free = vec![0.0; nw];
+        let (mut rhs, mut work, mut work_c, mut u1) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        let (mut free, mut applied) = (vec![0.0; nw], vec![0.0; nw]);
         let weight_scale = (0.5 * self.vehicle.weight / nw.max(1) as f64).max(1.0);
         for step in 1..=self.steps {
             let t = step as f64 * dt;
             // Newmark predictor: rhs = F + M (a0 u + a2 v + a) + C (a1 u + v).
             self.external(t, &mut rhs);
-            for i in 0..n {
-                work[i] = a0 * u[i] + 2.0 * a1 * v[i] + a[i];
+            for ((((wm, wc), ui), vi), ai) in work.iter_mut().zip(work_c.iter_mut()).zip(&u).zip(&v).zip(&a) {
+                *wm = a0 * ui + 2.0 * a1 * vi + ai;
+                *wc = a1 * ui + vi;
             }
-            mm.mul_add(&work, &mut rhs);
-            for i in 0..n {
-                work[i] = a1 * u[i] + v[i];
-            }
-            cm.mul_add(&work, &mut rhs);
+            mc.mul_add(&work, &work_c, &mut rhs);
             u1.copy_from_slice(&rhs);
             factor.solve(&mut u1);
             let points = self.contact_points(t);
-            let comp: Vec<f64> = points.iter().enumerate().map(|(j, (pt, _))| compliance.of(j, pt)).collect();
+            let comp: Vec<f64> =
+                points.iter().enumerate().map(|(j, (pt, _))| local.compliance(j, pt)).collect();
             for j in 0..nw {
                 free[j] = points[j].0.compression(&u1, points[j].1);
+                applied[j] = 0.0;
             }
-            let mut new_forces: Vec<f64> = (0..nw).map(|j| self.hertz.solve(free[j], comp[j])).collect();
             let mut iterations = 0;
             loop {
                 iterations += 1;
-                u1.copy_from_slice(&rhs);
-                for (j, (pt, _)) in points.iter().enumerate() {
-                    pt.add_force(new_forces[j], &mut u1);
+                for j in 0..nw {
+                    let f = self.hertz.solve(free[j], comp[j]);
+                    local.add(j, &points[j].0, f - applied[j], &mut u1);
+                    applied[j] = f;
                 }
-                factor.solve(&mut u1);
                 let mut worst: f64 = 0.0;
                 for j in 0..nw {
                     let delta = points[j].0.compression(&u1, points[j].1);
-                    worst = worst.max((new_forces[j] - self.hertz.force(delta)).abs());
-                    free[j] = delta + comp[j] * new_forces[j];
+                    worst = worst.max((applied[j] - self.hertz.force(delta)).abs());
+                    free[j] = delta + comp[j] * applied[j];
                 }
                 if !worst.is_finite() {
                     return Err(TrackError::Unstable { time: t });
@@ -417,21 +421,18 @@ impl Passage<'_> {
                         what: format!("wheel/rail contact (force residual {worst:.3e} N); reduce track.time_step"),
                     });
                 }
-                for j in 0..nw {
-                    new_forces[j] = self.hertz.solve(free[j], comp[j]);
-                }
             }
             h.max_iterations = h.max_iterations.max(iterations);
             // Newmark corrector.
-            for i in 0..n {
-                let an = a0 * (u1[i] - u[i]) - 2.0 * a1 * v[i] - a[i];
-                v[i] += 0.5 * dt * (a[i] + an);
-                a[i] = an;
-                u[i] = u1[i];
+            for (((ui, vi), ai), u1i) in u.iter_mut().zip(v.iter_mut()).zip(a.iter_mut()).zip(&u1) {
+                let an = a0 * (u1i - *ui) - 2.0 * a1 * *vi - *ai;
+                *vi += 0.5 * dt * (*ai + an);
+                *ai = an;
+                *ui = *u1i;
             }
             for j in 0..nw {
                 let delta = points[j].0.compression(&u, points[j].1);
-                let (f0, f1) = (forces[j], new_forces[j]);
+                let (f0, f1) = (forces[j], applied[j]);
                 let stored = 0.4 * self.hertz.constant * (delta.max(0.0).powf(2.5) - compressions[j].max(0.0).powf(2.5));
                 let trapezoid = 0.5 * (f0 + f1) * (delta - compressions[j]);
                 energy_error += (stored - trapezoid).abs();
@@ -475,17 +476,25 @@ impl Passage<'_> {
     }
 }
 
-/// Point compliances b^T K_eff^-1 b of the contacts: the wheel's own (one solve per wheel) and
-/// the rail's 4x4 element blocks of K_eff^-1, computed in a bay mid-track (the same in every
-/// bay away from the ends: the effective matrix couples only over a few centimetres).
-struct Compliance {
-    wheel: Vec<f64>,
-    /// Per element position within a bay: 4x4 block.
-    rail: Vec<[[f64; 4]; 4]>,
+/// Response of K_eff^-1 to a unit contact force, kept where it matters: the effective matrix
+/// is dominated by 4 M / dt^2, so a rail point load moves the rail over a few decimetres only
+/// (decay length (EI dt^2 / 4 m)^(1/4), about 9 cm at dt = 5e-5 s). Each rail dof of one bay
+/// in mid-track gets its column of K_eff^-1 down to 1e-14 of its peak; the track is periodic
+/// bay by bay away from its ends, so the column of any element is a shifted copy. A wheel's
+/// column lives in the vehicle block (cars are not coupled to each other).
+struct LocalResponse {
+    /// Per element position within a bay, per element dof: (first dof, values).
+    rail: Vec<[(usize, Vec<f64>); 4]>,
+    /// Per wheel: its column over the vehicle dofs.
+    wheel: Vec<Vec<f64>>,
+    wheel_dof: Vec<usize>,
+    mid: usize,
     per_bay: usize,
+    bay_dofs: usize,
+    vehicle_from: usize,
 }
 
-impl Compliance {
+impl LocalResponse {
     fn new(p: &Passage, factor: &mut Factor) -> Self {
         let n = p.n();
         let off = p.track.dofs;
@@ -495,13 +504,12 @@ impl Compliance {
             x[dof] = 1.0;
             factor.solve(x);
         };
-        let wheel = p
-            .vehicle
-            .wheels
+        let wheel_dof: Vec<usize> = p.vehicle.wheels.iter().map(|w| off + w.dof).collect();
+        let wheel = wheel_dof
             .iter()
-            .map(|w| {
-                unit(off + w.dof, &mut x);
-                x[off + w.dof]
+            .map(|&d| {
+                unit(d, &mut x);
+                x[off..].to_vec()
             })
             .collect();
         let per_bay = p.track.per_bay;
@@ -510,30 +518,64 @@ impl Compliance {
             .map(|t| {
                 let e = mid + t;
                 let (r0, r1) = (p.track.rail[e], p.track.rail[e + 1]);
-                let dofs = [r0, r0 + 1, r1, r1 + 1];
-                let mut block = [[0.0; 4]; 4];
-                for j in 0..4 {
-                    unit(dofs[j], &mut x);
-                    for i in 0..4 {
-                        block[i][j] = x[dofs[i]];
-                    }
-                }
-                block
+                [r0, r0 + 1, r1, r1 + 1].map(|d| {
+                    unit(d, &mut x);
+                    let track = &x[..off];
+                    let peak = track.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+                    let keep = |v: &f64| v.abs() > 1e-14 * peak;
+                    let lo = track.iter().position(keep).unwrap_or(d);
+                    let hi = track.iter().rposition(keep).unwrap_or(d);
+                    (lo, track[lo..=hi].to_vec())
+                })
             })
             .collect();
-        Self { wheel, rail, per_bay }
+        Self {
+            rail,
+            wheel,
+            wheel_dof,
+            mid,
+            per_bay,
+            bay_dofs: 2 * per_bay + 2,
+            vehicle_from: off,
+        }
     }
 
-    /// Compliance of contact `j` at `pt`.
-    fn of(&self, j: usize, pt: &ContactPoint) -> f64 {
-        let b = &self.rail[pt.rail.element % self.per_bay];
-        let s = &pt.rail.shape;
-        let mut c = 0.0;
-        for i in 0..4 {
-            for k in 0..4 {
-                c += s[i] * b[i][k] * s[k];
+    /// Dof shift from the reference bay to the bay of `element`, and the element's type.
+    fn shift(&self, element: usize) -> (isize, usize) {
+        let t = element % self.per_bay;
+        let bays = (element as isize - (self.mid + t) as isize) / self.per_bay as isize;
+        (bays * self.bay_dofs as isize, t)
+    }
+
+    /// Compliance b^T K_eff^-1 b of contact `j` at `pt`.
+    fn compliance(&self, j: usize, pt: &ContactPoint) -> f64 {
+        let (shift, t) = self.shift(pt.rail.element);
+        let mut c = self.wheel[j][self.wheel_dof[j] - self.vehicle_from];
+        for (k, (start, col)) in self.rail[t].iter().enumerate() {
+            for i in 0..4 {
+                let at = pt.rail.dofs[i] as isize - shift - *start as isize;
+                if at >= 0 && (at as usize) < col.len() {
+                    c += pt.rail.shape[i] * pt.rail.shape[k] * col[at as usize];
+                }
             }
         }
-        c + self.wheel[j]
+        c
+    }
+
+    /// u += force * K_eff^-1 b_j: the response to contact force `force` of wheel `j` at `pt`.
+    fn add(&self, j: usize, pt: &ContactPoint, force: f64, u: &mut [f64]) {
+        for (ui, g) in u[self.vehicle_from..].iter_mut().zip(&self.wheel[j]) {
+            *ui += force * g;
+        }
+        let (shift, t) = self.shift(pt.rail.element);
+        for (k, (start, col)) in self.rail[t].iter().enumerate() {
+            let coef = -force * pt.rail.shape[k];
+            let from = (*start as isize + shift).max(0) as usize;
+            let skip = from as isize - (*start as isize + shift);
+            let end = (from + col.len() - skip as usize).min(self.vehicle_from);
+            for (ui, g) in u[from..end].iter_mut().zip(&col[skip as usize..]) {
+                *ui += coef * g;
+            }
+        }
     }
 }
