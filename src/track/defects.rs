@@ -47,8 +47,14 @@ impl RailDefect {
                     0.0
                 }
             }
+            // The raised side keeps its edges: a bump's top and a gap's rims are closed.
             RailKind::Pulse { height } => {
-                if s >= self.from && s <= self.to {
+                let inside = if height > 0.0 {
+                    s >= self.from && s <= self.to
+                } else {
+                    s > self.from && s < self.to
+                };
+                if inside {
                     height
                 } else {
                     0.0
@@ -204,8 +210,9 @@ impl SeenProfile {
     /// Envelope on [lo, hi]; the grid extends by `reach` on both sides so the window
     /// operations see the flat rail beyond.
     fn tabulate(&self, lo: f64, hi: f64, reach: f64) -> Cluster {
-        let g0 = lo - reach;
-        let n = ((hi - lo + 2.0 * reach) / GRID).ceil() as usize + 1;
+        // Grid on whole multiples of GRID, so every table samples the same points.
+        let g0 = ((lo - reach) / GRID).floor() * GRID;
+        let n = ((hi + reach - g0) / GRID).ceil() as usize + 1;
         let y: Vec<f64> = (0..n).map(|i| self.rail_level(g0 + i as f64 * GRID)).collect();
         let wr = (self.rho / GRID).floor() as usize;
         let eroded: Vec<f64> = (0..n)
@@ -221,7 +228,7 @@ impl SeenProfile {
             .collect();
         let big = self.radius + self.rho;
         let wd = (reach / GRID).ceil() as usize;
-        let first = (reach / GRID).round() as usize;
+        let first = ((lo - g0) / GRID).round() as usize;
         let count = ((hi - lo) / GRID).ceil() as usize + 1;
         let values = (first..first + count)
             .map(|i| {
