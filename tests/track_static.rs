@@ -38,6 +38,7 @@ fn static_deflection_matches_beam_on_elastic_foundation() {
         let w = -r.static_deflection[i];
         let w0 = winkler_deflection(&t, p);
         let err = (w - w0).abs() / w0;
+        eprintln!("origin {origin}: FE {w:.4e} m, closed form {w0:.4e} m, {:.2} %", 100.0 * err);
         assert!(err < 0.05, "origin {origin}: FE {w:.4e} m vs closed form {w0:.4e} m ({:.2} %)", 100.0 * err);
         // The deflection is the deepest under the load.
         let min = r.static_deflection.iter().cloned().fold(f64::INFINITY, f64::min);

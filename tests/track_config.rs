@@ -1,0 +1,129 @@
+//! Configuration parsing, validation errors and the sleeper-loads file.
+
+use railvib::track::{
+    self, DefectConfig, DefectSpec, SleeperLoads, TrackConfig, TrackError, TrainConfig,
+};
+
+fn config_error(r: Result<impl std::fmt::Debug, TrackError>) -> String {
+    match r {
+        Err(TrackError::Config(m)) => m,
+        other => panic!("expected a configuration error, got {other:?}"),
+    }
+}
+
+fn run_static(train: &TrainConfig, track: &TrackConfig, defects: &DefectConfig) -> String {
+    config_error(track::static_state(train, track, defects))
+}
+
+#[test]
+fn bad_inputs_are_refused_with_the_field_named() {
+    let (train, track_c, none) = (TrainConfig::default(), TrackConfig::default(), DefectConfig::default());
+    let zero_speed = TrainConfig { speed_kmh: 0.0, ..train.clone() };
+    assert!(run_static(&zero_speed, &track_c, &none).contains("train.speed_kmh"));
+
+    let mut cars = railvib::track::CarConfig::am96_unit();
+    cars[1].bogie_mass = -1.0;
+    let negative_mass = TrainConfig { cars, ..train.clone() };
+    assert!(run_static(&negative_mass, &track_c, &none).contains("train.cars[1].bogie_mass"));
+
+    let soft = TrackConfig { ballast_stiffness: 0.0, ..track_c.clone() };
+    assert!(run_static(&train, &soft, &none).contains("track.ballast_stiffness"));
+    let massless = TrackConfig { rail_mass: -60.0, ..track_c.clone() };
+    assert!(run_static(&train, &massless, &none).contains("track.rail_mass"));
+
+    let negative_height = DefectConfig { list: vec![DefectSpec::StepUp { x: 0.0, height: -0.005 }] };
+    assert!(run_static(&train, &track_c, &negative_height).contains("defects.list[0].height"));
+
+    // A flat chord cannot exceed the wheel's diameter (let alone its circumference 2.89 m).
+    let long_flat = DefectConfig {
+        list: vec![DefectSpec::WheelFlat { x: 0.0, length: 3.0, wheelset: 0 }],
+    };
+    let m = run_static(&train, &track_c, &long_flat);
+    assert!(m.contains("defects.list[0].length") && m.contains("circumference"), "{m}");
+
+    let missing_wheel = DefectConfig {
+        list: vec![DefectSpec::WheelFlat { x: 0.0, length: 0.03, wheelset: 24 }],
+    };
+    assert!(run_static(&train, &track_c, &missing_wheel).contains("wheelset"));
+
+    let zero_force = config_error(track::moving_load(
+        &TrackConfig { railpad_stiffness: -1.0, ..track_c },
+        1e3,
+        0.0,
+        0.0,
+    ));
+    assert!(zero_force.contains("track.railpad_stiffness"));
+}
+
+#[test]
+fn toml_tables_parse_with_defaults_and_refuse_unknown_fields() {
+    #[derive(serde::Deserialize)]
+    struct Scenario {
+        train: TrainConfig,
+        track: TrackConfig,
+        defects: DefectConfig,
+    }
+    let s: Scenario = toml::from_str(
+        r#"
+        [train]
+        speed_kmh = 140.0
+        [track]
+        export_from = -10.0
+        [track.foundation]
+        stiffness = 1.0e8
+        [defects]
+        [[defects.list]]
+        kind = "step_up"
+        x = 0.0
+        height = 0.0075
+        [[defects.list]]
+        kind = "wheel_flat"
+        x = 2.0
+        length = 0.03
+        wheelset = 3
+        "#,
+    )
+    .unwrap();
+    assert_eq!(s.train.speed_kmh, 140.0);
+    assert_eq!(s.train.units, 2);
+    assert_eq!(s.track.export_from, -10.0);
+    assert_eq!(s.track.foundation.stiffness, Some(1.0e8));
+    assert_eq!(s.defects.list[0], DefectSpec::StepUp { x: 0.0, height: 0.0075 });
+    assert_eq!(s.defects.list.len(), 2);
+    assert!(toml::from_str::<TrackConfig>("railpad_stifness = 1.0").is_err());
+    assert!(toml::from_str::<TrainConfig>("speed = 1.0").is_err());
+}
+
+#[test]
+fn sleeper_loads_csv_round_trip_and_validation() {
+    let dir = std::env::temp_dir().join(format!("railvib-track-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let loads = SleeperLoads {
+        times: vec![0.0, 1e-4, 2e-4],
+        x: vec![-0.3, 0.3],
+        force: vec![vec![1.0, 2.5e4, -3.0], vec![4.0, 5.0, 6.0e5]],
+    };
+    let path = dir.join("sleeper_loads.csv");
+    loads.write_csv(&path).unwrap();
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert!(text.starts_with("time_s,sleeper_x=-0.300,sleeper_x=0.300\n"));
+    let back = SleeperLoads::read_csv(&path).unwrap();
+    assert_eq!(back.x, loads.x);
+    for (a, b) in back.force.iter().flatten().zip(loads.force.iter().flatten()) {
+        assert!((a - b).abs() <= 1e-9 * b.abs());
+    }
+    assert!((back.time_step() - 1e-4).abs() < 1e-15);
+    let bad = dir.join("bad.csv");
+    for (content, what) in [
+        ("time,sleeper_x=0.0\n0,1\n1,2\n", "time_s"),
+        ("time_s,x=0.0\n0,1\n1,2\n", "sleeper_x"),
+        ("time_s,sleeper_x=0.0\n0,1\n1\n", "expected"),
+        ("time_s,sleeper_x=0.0\n0,1\n1,NaN\n", "non-finite"),
+        ("time_s,sleeper_x=0.0\n0,1\n1,2\n3,4\n", "uniformly"),
+    ] {
+        std::fs::write(&bad, content).unwrap();
+        let e = SleeperLoads::read_csv(&bad).unwrap_err().to_string();
+        assert!(e.contains(what), "{content:?}: {e}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
