@@ -10,7 +10,12 @@ use railvib::track::{self, DefectConfig, DefectSpec, TrackConfig, TrainConfig};
 fn main() {
     let train = TrainConfig::default();
     let track_config = TrackConfig::default();
-    let defects = DefectConfig { list: vec![DefectSpec::StepUp { x: 0.0, height: 0.005 }] };
+    let defects = DefectConfig {
+        list: vec![DefectSpec::StepUp {
+            x: 0.0,
+            height: 0.005,
+        }],
+    };
     let start = Instant::now();
     let out = track::run(&train, &track_config, &defects, true).expect("reference passage");
     let wall = start.elapsed().as_secs_f64();

@@ -17,37 +17,72 @@ fn run_static(train: &TrainConfig, track: &TrackConfig, defects: &DefectConfig) 
 
 #[test]
 fn bad_inputs_are_refused_with_the_field_named() {
-    let (train, track_c, none) = (TrainConfig::default(), TrackConfig::default(), DefectConfig::default());
-    let zero_speed = TrainConfig { speed_kmh: 0.0, ..train.clone() };
+    let (train, track_c, none) = (
+        TrainConfig::default(),
+        TrackConfig::default(),
+        DefectConfig::default(),
+    );
+    let zero_speed = TrainConfig {
+        speed_kmh: 0.0,
+        ..train.clone()
+    };
     assert!(run_static(&zero_speed, &track_c, &none).contains("train.speed_kmh"));
 
     let mut cars = railvib::track::CarConfig::am96_unit();
     cars[1].bogie_mass = -1.0;
-    let negative_mass = TrainConfig { cars, ..train.clone() };
+    let negative_mass = TrainConfig {
+        cars,
+        ..train.clone()
+    };
     assert!(run_static(&negative_mass, &track_c, &none).contains("train.cars[1].bogie_mass"));
 
-    let soft = TrackConfig { ballast_stiffness: 0.0, ..track_c.clone() };
+    let soft = TrackConfig {
+        ballast_stiffness: 0.0,
+        ..track_c.clone()
+    };
     assert!(run_static(&train, &soft, &none).contains("track.ballast_stiffness"));
-    let massless = TrackConfig { rail_mass: -60.0, ..track_c.clone() };
+    let massless = TrackConfig {
+        rail_mass: -60.0,
+        ..track_c.clone()
+    };
     assert!(run_static(&train, &massless, &none).contains("track.rail_mass"));
 
-    let negative_height = DefectConfig { list: vec![DefectSpec::StepUp { x: 0.0, height: -0.005 }] };
+    let negative_height = DefectConfig {
+        list: vec![DefectSpec::StepUp {
+            x: 0.0,
+            height: -0.005,
+        }],
+    };
     assert!(run_static(&train, &track_c, &negative_height).contains("defects.list[0].height"));
 
     // A flat chord cannot exceed the wheel's diameter (let alone its circumference 2.89 m).
     let long_flat = DefectConfig {
-        list: vec![DefectSpec::WheelFlat { x: 0.0, length: 3.0, wheelset: 0 }],
+        list: vec![DefectSpec::WheelFlat {
+            x: 0.0,
+            length: 3.0,
+            wheelset: 0,
+        }],
     };
     let m = run_static(&train, &track_c, &long_flat);
-    assert!(m.contains("defects.list[0].length") && m.contains("circumference"), "{m}");
+    assert!(
+        m.contains("defects.list[0].length") && m.contains("circumference"),
+        "{m}"
+    );
 
     let missing_wheel = DefectConfig {
-        list: vec![DefectSpec::WheelFlat { x: 0.0, length: 0.03, wheelset: 24 }],
+        list: vec![DefectSpec::WheelFlat {
+            x: 0.0,
+            length: 0.03,
+            wheelset: 24,
+        }],
     };
     assert!(run_static(&train, &track_c, &missing_wheel).contains("wheelset"));
 
     let zero_force = config_error(track::moving_load(
-        &TrackConfig { railpad_stiffness: -1.0, ..track_c },
+        &TrackConfig {
+            railpad_stiffness: -1.0,
+            ..track_c
+        },
         1e3,
         0.0,
         0.0,
@@ -88,7 +123,13 @@ fn toml_tables_parse_with_defaults_and_refuse_unknown_fields() {
     assert_eq!(s.train.units, 2);
     assert_eq!(s.track.export_from, -10.0);
     assert_eq!(s.track.foundation.stiffness, Some(1.0e8));
-    assert_eq!(s.defects.list[0], DefectSpec::StepUp { x: 0.0, height: 0.0075 });
+    assert_eq!(
+        s.defects.list[0],
+        DefectSpec::StepUp {
+            x: 0.0,
+            height: 0.0075
+        }
+    );
     assert_eq!(s.defects.list.len(), 2);
     assert!(toml::from_str::<TrackConfig>("railpad_stifness = 1.0").is_err());
     assert!(toml::from_str::<TrainConfig>("speed = 1.0").is_err());
@@ -109,7 +150,12 @@ fn sleeper_loads_csv_round_trip_and_validation() {
     assert!(text.starts_with("time_s,sleeper_x=-0.300,sleeper_x=0.300\n"));
     let back = SleeperLoads::read_csv(&path).unwrap();
     assert_eq!(back.x, loads.x);
-    for (a, b) in back.force.iter().flatten().zip(loads.force.iter().flatten()) {
+    for (a, b) in back
+        .force
+        .iter()
+        .flatten()
+        .zip(loads.force.iter().flatten())
+    {
         assert!((a - b).abs() <= 1e-9 * b.abs());
     }
     assert!((back.time_step() - 1e-4).abs() < 1e-15);

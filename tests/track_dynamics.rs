@@ -7,18 +7,35 @@ use railvib::track::{
 
 fn one_car(speed_kmh: f64) -> TrainConfig {
     let hvb = CarConfig::am96_unit().remove(1);
-    TrainConfig { speed_kmh, units: 1, cars: vec![hvb], ..Default::default() }
+    TrainConfig {
+        speed_kmh,
+        units: 1,
+        cars: vec![hvb],
+        ..Default::default()
+    }
 }
 
 /// A short run around x = 0: the car's axles cross [-1, 1] m.
 fn short_track() -> TrackConfig {
-    TrackConfig { export_from: -1.0, export_to: 1.0, lead_in: 1.0, end_margin: 10.0, ..Default::default() }
+    TrackConfig {
+        export_from: -1.0,
+        export_to: 1.0,
+        lead_in: 1.0,
+        end_margin: 10.0,
+        ..Default::default()
+    }
 }
 
 #[test]
 fn sleeper_forces_sum_to_the_weight_at_constant_speed() {
     let train = one_car(120.0);
-    let t = TrackConfig { export_from: -15.0, export_to: 15.0, lead_in: 2.0, end_margin: 10.0, ..Default::default() };
+    let t = TrackConfig {
+        export_from: -15.0,
+        export_to: 15.0,
+        lead_in: 2.0,
+        end_margin: 10.0,
+        ..Default::default()
+    };
     let out = track::run(&train, &t, &DefectConfig::default(), true).unwrap();
     let weight = out.summary.train_weight;
     let loads = &out.sleeper_loads;
@@ -35,15 +52,30 @@ fn sleeper_forces_sum_to_the_weight_at_constant_speed() {
         let sum: f64 = loads.force.iter().map(|f| f[n]).sum();
         // 1 % (the bound): the remainder is the inertia of the track and car masses
         // excited by the sleeper passing frequency v / 0.6 = 56 Hz.
-        assert!((sum - weight).abs() < 0.01 * weight, "t {time}: {sum} vs {weight}");
+        assert!(
+            (sum - weight).abs() < 0.01 * weight,
+            "t {time}: {sum} vs {weight}"
+        );
         checked += 1;
     }
-    eprintln!("equilibrium: {checked} samples, energy error {:.2e}", out.summary.contact_energy_error);
+    eprintln!(
+        "equilibrium: {checked} samples, energy error {:.2e}",
+        out.summary.contact_energy_error
+    );
     assert!(checked > 500, "{checked} samples checked");
     // On smooth track the contact never opens and the trapezoidal rule integrates the Hertz
     // energy closely (relative error of the contact work).
-    assert!(out.contact.min.iter().all(|&f| f > 0.9 * out.contact.static_force[0]));
-    assert!(out.summary.contact_energy_error < 1e-4, "{}", out.summary.contact_energy_error);
+    assert!(
+        out.contact
+            .min
+            .iter()
+            .all(|&f| f > 0.9 * out.contact.static_force[0])
+    );
+    assert!(
+        out.summary.contact_energy_error < 1e-4,
+        "{}",
+        out.summary.contact_energy_error
+    );
     assert!(out.summary.max_contact_iterations <= 3);
 }
 
@@ -82,60 +114,118 @@ fn moving_load_reproduces_the_beam_on_foundation_solution() {
     // Steady state in the moving frame (s = x - v t, undamped): w = -C e^{-a|s|}
     // (cos bs + a/b sin b|s|), a = lambda sqrt(1 - alpha^2), b = lambda sqrt(1 + alpha^2),
     // C = P / (4 EI a (a^2 + b^2)).
-    let (a, b) = (lambda * (1.0 - alpha * alpha).sqrt(), lambda * (1.0 + alpha * alpha).sqrt());
+    let (a, b) = (
+        lambda * (1.0 - alpha * alpha).sqrt(),
+        lambda * (1.0 + alpha * alpha).sqrt(),
+    );
     let c = p / (4.0 * ei * a * (a * a + b * b));
     let closed = |s: f64| -c * (-a * s.abs()).exp() * ((b * s).cos() + a / b * (b * s.abs()).sin());
-    let near: Vec<(f64, f64)> = r
-        .x
+    let near: Vec<(f64, f64)> =
+        r.x.iter()
+            .zip(&r.final_deflection)
+            .map(|(x, w)| (x - r.load_x, *w))
+            .filter(|(s, _)| s.abs() < 5.0)
+            .collect();
+    let worst = near
         .iter()
-        .zip(&r.final_deflection)
-        .map(|(x, w)| (x - r.load_x, *w))
-        .filter(|(s, _)| s.abs() < 5.0)
-        .collect();
-    let worst = near.iter().map(|(s, w)| (w - closed(*s)).abs()).fold(0.0, f64::max);
+        .map(|(s, w)| (w - closed(*s)).abs())
+        .fold(0.0, f64::max);
     // 5 % of the peak: discrete supports (lambda s = 0.84) and the light damping.
-    eprintln!("moving load: shape error {:.2} % of peak", 100.0 * worst / c);
-    assert!(worst < 0.05 * c, "shape error {:.2} % of the peak", 100.0 * worst / c);
+    eprintln!(
+        "moving load: shape error {:.2} % of peak",
+        100.0 * worst / c
+    );
+    assert!(
+        worst < 0.05 * c,
+        "shape error {:.2} % of the peak",
+        100.0 * worst / c
+    );
     // The dynamic amplification 1 / sqrt(1 - alpha^2) = 1.155 over the static deflection
     // (the discrete-support error cancels in the ratio): within 3 %.
     let peak = |w: &[f64]| -w.iter().cloned().fold(f64::INFINITY, f64::min);
     let ratio = peak(&r.final_deflection) / peak(&r.static_deflection);
     let expected = 1.0 / (1.0 - alpha * alpha).sqrt();
     eprintln!("moving load: amplification {ratio:.4} vs {expected:.4}");
-    assert!((ratio - expected).abs() < 0.03 * expected, "amplification {ratio} vs {expected}");
+    assert!(
+        (ratio - expected).abs() < 0.03 * expected,
+        "amplification {ratio} vs {expected}"
+    );
 }
 
 fn peak_force(speed_kmh: f64, defect: DefectSpec) -> track::StageOutput {
-    track::run(&one_car(speed_kmh), &short_track(), &DefectConfig { list: vec![defect] }, true).unwrap()
+    track::run(
+        &one_car(speed_kmh),
+        &short_track(),
+        &DefectConfig { list: vec![defect] },
+        true,
+    )
+    .unwrap()
 }
 
 #[test]
 fn step_up_impact_grows_with_speed_and_height() {
     let speeds: Vec<f64> = [100.0, 120.0, 140.0]
         .iter()
-        .map(|&v| peak_force(v, DefectSpec::StepUp { x: 0.0, height: 0.005 }).contact.max[0])
+        .map(|&v| {
+            peak_force(
+                v,
+                DefectSpec::StepUp {
+                    x: 0.0,
+                    height: 0.005,
+                },
+            )
+            .contact
+            .max[0]
+        })
         .collect();
     let heights: Vec<f64> = [0.0025, 0.005, 0.0075]
         .iter()
-        .map(|&h| peak_force(120.0, DefectSpec::StepUp { x: 0.0, height: h }).contact.max[0])
+        .map(|&h| {
+            peak_force(120.0, DefectSpec::StepUp { x: 0.0, height: h })
+                .contact
+                .max[0]
+        })
         .collect();
     eprintln!("step-up peaks: by speed {speeds:?}, by height {heights:?}");
-    assert!(speeds.windows(2).all(|w| w[1] > w[0]), "by speed: {speeds:?}");
-    assert!(heights.windows(2).all(|w| w[1] > w[0]), "by height: {heights:?}");
+    assert!(
+        speeds.windows(2).all(|w| w[1] > w[0]),
+        "by speed: {speeds:?}"
+    );
+    assert!(
+        heights.windows(2).all(|w| w[1] > w[0]),
+        "by height: {heights:?}"
+    );
     // An impact: well above the static wheel load of 56 kN.
     assert!(heights[0] > 3.0 * 56e3);
 }
 
 #[test]
 fn step_down_loses_contact_and_dipped_joint_grows_with_gap() {
-    let down = peak_force(120.0, DefectSpec::StepDown { x: 0.0, height: 0.005 });
+    let down = peak_force(
+        120.0,
+        DefectSpec::StepDown {
+            x: 0.0,
+            height: 0.005,
+        },
+    );
     assert_eq!(down.contact.min[0], 0.0);
-    assert!(down.contact.time_without_contact[0] > 1e-3, "{:?}", down.contact.time_without_contact);
+    assert!(
+        down.contact.time_without_contact[0] > 1e-3,
+        "{:?}",
+        down.contact.time_without_contact
+    );
     assert!(down.contact.max[0] > 2.0 * down.contact.static_force[0]);
     let gaps: Vec<f64> = [0.010, 0.020, 0.030]
         .iter()
-        .map(|&l| peak_force(120.0, DefectSpec::Gap { x: 0.0, length: l }).contact.max[0])
+        .map(|&l| {
+            peak_force(120.0, DefectSpec::Gap { x: 0.0, length: l })
+                .contact
+                .max[0]
+        })
         .collect();
-    eprintln!("step-down: peak {:.0} N, no contact {:.4} s; gap peaks {gaps:?}", down.contact.max[0], down.contact.time_without_contact[0]);
+    eprintln!(
+        "step-down: peak {:.0} N, no contact {:.4} s; gap peaks {gaps:?}",
+        down.contact.max[0], down.contact.time_without_contact[0]
+    );
     assert!(gaps.windows(2).all(|w| w[1] > w[0]), "by gap: {gaps:?}");
 }

@@ -10,7 +10,11 @@ fn winkler_track(sleeper_origin: f64) -> TrackConfig {
     TrackConfig {
         sleeper_origin,
         end_margin: 30.0,
-        foundation: FoundationConfig { coupling_stiffness: Some(0.0), coupling_damping: Some(0.0), ..Default::default() },
+        foundation: FoundationConfig {
+            coupling_stiffness: Some(0.0),
+            coupling_damping: Some(0.0),
+            ..Default::default()
+        },
         ..Default::default()
     }
 }
@@ -32,23 +36,41 @@ fn static_deflection_matches_beam_on_elastic_foundation() {
     // two differ by a few per cent around the continuous solution; 5 % is the bound.
     // Two elements per bay put a node mid-bay.
     for (origin, per_bay) in [(0.3, 2), (0.0, 3)] {
-        let t = TrackConfig { elements_per_bay: per_bay, ..winkler_track(origin) };
+        let t = TrackConfig {
+            elements_per_bay: per_bay,
+            ..winkler_track(origin)
+        };
         let r = track::moving_load(&t, p, 0.0, 0.0).unwrap();
         let i = r.x.iter().position(|x| x.abs() < 1e-9).unwrap();
         let w = -r.static_deflection[i];
         let w0 = winkler_deflection(&t, p);
         let err = (w - w0).abs() / w0;
-        eprintln!("origin {origin}: FE {w:.4e} m, closed form {w0:.4e} m, {:.2} %", 100.0 * err);
-        assert!(err < 0.05, "origin {origin}: FE {w:.4e} m vs closed form {w0:.4e} m ({:.2} %)", 100.0 * err);
+        eprintln!(
+            "origin {origin}: FE {w:.4e} m, closed form {w0:.4e} m, {:.2} %",
+            100.0 * err
+        );
+        assert!(
+            err < 0.05,
+            "origin {origin}: FE {w:.4e} m vs closed form {w0:.4e} m ({:.2} %)",
+            100.0 * err
+        );
         // The deflection is the deepest under the load.
-        let min = r.static_deflection.iter().cloned().fold(f64::INFINITY, f64::min);
+        let min = r
+            .static_deflection
+            .iter()
+            .cloned()
+            .fold(f64::INFINITY, f64::min);
         assert!((min + w).abs() < 1e-3 * w);
     }
 }
 
 fn one_car() -> TrainConfig {
     let hvb = CarConfig::am96_unit().remove(1);
-    TrainConfig { units: 1, cars: vec![hvb], ..Default::default() }
+    TrainConfig {
+        units: 1,
+        cars: vec![hvb],
+        ..Default::default()
+    }
 }
 
 #[test]
@@ -59,12 +81,19 @@ fn hertz_compression_under_static_wheel_load() {
     // Symmetric car: each wheel (one rail) carries (m_body/4 + m_bogie/2 + m_wheelset) g / 2.
     let load = 0.5 * (car.body_mass / 4.0 + car.bogie_mass / 2.0 + car.wheelset_mass) * GRAVITY;
     // K_H from Hertz theory is "about 1e11" (model.md).
-    assert!(s.hertz_constant > 0.8e11 && s.hertz_constant < 1.2e11, "K_H = {:e}", s.hertz_constant);
+    assert!(
+        s.hertz_constant > 0.8e11 && s.hertz_constant < 1.2e11,
+        "K_H = {:e}",
+        s.hertz_constant
+    );
     for (f, d) in s.contact_force.iter().zip(&s.compression) {
         // Statics of a symmetric car is exact; Newton converges to 1e-9 of the weight.
         assert!((f - load).abs() < 1e-6 * load, "wheel load {f} vs {load}");
         let hertz = (load / s.hertz_constant).powf(2.0 / 3.0);
-        assert!((d - hertz).abs() < 1e-6 * hertz, "compression {d:e} vs {hertz:e}");
+        assert!(
+            (d - hertz).abs() < 1e-6 * hertz,
+            "compression {d:e} vs {hertz:e}"
+        );
     }
     // The sleepers carry the whole weight (track self-weight excluded).
     assert!((s.sleeper_sum - s.train_weight).abs() < 1e-6 * s.train_weight);
@@ -75,7 +104,11 @@ fn am96_preset_weight_and_axles() {
     let train = TrainConfig::default();
     let cars = train.consist();
     assert_eq!(cars.len(), 6);
-    let weight: f64 = cars.iter().map(|c| c.body_mass + 2.0 * c.bogie_mass + 4.0 * c.wheelset_mass).sum::<f64>() * GRAVITY;
+    let weight: f64 = cars
+        .iter()
+        .map(|c| c.body_mass + 2.0 * c.bogie_mass + 4.0 * c.wheelset_mass)
+        .sum::<f64>()
+        * GRAVITY;
     let s = track::static_state(&train, &TrackConfig::default(), &DefectConfig::default()).unwrap();
     assert!((s.train_weight - weight).abs() < 1e-9 * weight);
     assert!((s.sleeper_sum - weight).abs() < 1e-6 * weight);

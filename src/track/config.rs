@@ -13,7 +13,9 @@ fn positive(field: &str, value: f64) -> Result<(), TrackError> {
     if value.is_finite() && value > 0.0 {
         Ok(())
     } else {
-        Err(TrackError::Config(format!("{field} = {value}: must be a finite number > 0")))
+        Err(TrackError::Config(format!(
+            "{field} = {value}: must be a finite number > 0"
+        )))
     }
 }
 
@@ -21,7 +23,9 @@ fn non_negative(field: &str, value: f64) -> Result<(), TrackError> {
     if value.is_finite() && value >= 0.0 {
         Ok(())
     } else {
-        Err(TrackError::Config(format!("{field} = {value}: must be a finite number >= 0")))
+        Err(TrackError::Config(format!(
+            "{field} = {value}: must be a finite number >= 0"
+        )))
     }
 }
 
@@ -97,13 +101,22 @@ impl CarConfig {
     fn validate(&self, at: &str) -> Result<(), TrackError> {
         positive(&format!("{at}.length"), self.length)?;
         positive(&format!("{at}.body_mass"), self.body_mass)?;
-        positive(&format!("{at}.body_radius_of_gyration"), self.body_radius_of_gyration)?;
+        positive(
+            &format!("{at}.body_radius_of_gyration"),
+            self.body_radius_of_gyration,
+        )?;
         positive(&format!("{at}.bogie_mass"), self.bogie_mass)?;
-        positive(&format!("{at}.bogie_radius_of_gyration"), self.bogie_radius_of_gyration)?;
+        positive(
+            &format!("{at}.bogie_radius_of_gyration"),
+            self.bogie_radius_of_gyration,
+        )?;
         positive(&format!("{at}.wheelset_mass"), self.wheelset_mass)?;
         positive(&format!("{at}.primary_stiffness"), self.primary_stiffness)?;
         non_negative(&format!("{at}.primary_damping"), self.primary_damping)?;
-        positive(&format!("{at}.secondary_stiffness"), self.secondary_stiffness)?;
+        positive(
+            &format!("{at}.secondary_stiffness"),
+            self.secondary_stiffness,
+        )?;
         non_negative(&format!("{at}.secondary_damping"), self.secondary_damping)?;
         let a = self.axles;
         let ordered = a.iter().all(|x| x.is_finite())
@@ -140,9 +153,36 @@ impl CarConfig {
         // HVBX: 4.00 m overhangs, 18.40 m between outer axles. HVB/HVADX: 18.70 m, the
         // 3.70 m overhangs facing each other at their coupling (assumed, model.md).
         vec![
-            car("HVBX", [4.00, 6.56, 19.84, 22.40], 25932.0, 11800.0, 2375.0, 1.81e6, 1.14e3, 14.0e3),
-            car("HVB", [4.00, 6.56, 20.14, 22.70], 25200.0, 6900.0, 1700.0, 1.30e6, 3.7e3, 22.6e3),
-            car("HVADX", [3.70, 6.26, 19.84, 22.40], 28900.0, 7050.0, 1700.0, 1.30e6, 3.7e3, 22.6e3),
+            car(
+                "HVBX",
+                [4.00, 6.56, 19.84, 22.40],
+                25932.0,
+                11800.0,
+                2375.0,
+                1.81e6,
+                1.14e3,
+                14.0e3,
+            ),
+            car(
+                "HVB",
+                [4.00, 6.56, 20.14, 22.70],
+                25200.0,
+                6900.0,
+                1700.0,
+                1.30e6,
+                3.7e3,
+                22.6e3,
+            ),
+            car(
+                "HVADX",
+                [3.70, 6.26, 19.84, 22.40],
+                28900.0,
+                7050.0,
+                1700.0,
+                1.30e6,
+                3.7e3,
+                22.6e3,
+            ),
         ]
     }
 }
@@ -170,7 +210,9 @@ impl TrainConfig {
         positive("train.speed_kmh", self.speed_kmh)?;
         positive("train.wheel_radius", self.wheel_radius)?;
         if self.units == 0 {
-            return Err(TrackError::Config("train.units = 0: need at least one unit".into()));
+            return Err(TrackError::Config(
+                "train.units = 0: need at least one unit".into(),
+            ));
         }
         for (i, car) in self.cars.iter().enumerate() {
             car.validate(&format!("train.cars[{i}]"))?;
@@ -267,7 +309,9 @@ impl TrackConfig {
             ));
         }
         if !self.sleeper_origin.is_finite() {
-            return Err(TrackError::Config("track.sleeper_origin must be finite".into()));
+            return Err(TrackError::Config(
+                "track.sleeper_origin must be finite".into(),
+            ));
         }
         if !(self.export_from.is_finite()
             && self.export_to.is_finite()
@@ -383,7 +427,12 @@ pub struct ContactConfig {
 
 impl Default for ContactConfig {
     fn default() -> Self {
-        Self { hertz_constant: None, rail_crown_radius: 0.30, young: 210e9, poisson: 0.3 }
+        Self {
+            hertz_constant: None,
+            rail_crown_radius: 0.30,
+            young: 210e9,
+            poisson: 0.3,
+        }
     }
 }
 
@@ -431,19 +480,35 @@ pub enum DefectSpec {
     /// A gap of `length` starting at `x` (negative pulse; the wheel bridges it).
     Gap { x: f64, length: f64 },
     /// A flat of chord `length` on wheelset `wheelset` (0 = leading), meeting the rail at `x`.
-    WheelFlat { x: f64, length: f64, wheelset: usize },
+    WheelFlat {
+        x: f64,
+        length: f64,
+        wheelset: usize,
+    },
 }
 
 impl DefectConfig {
     /// The paper's reference size of each defect type, at `x`.
     pub fn reference(kind: &str, x: f64) -> Option<DefectSpec> {
         Some(match kind {
-            "ramp" => DefectSpec::Ramp { x, height: 0.010, length: 0.200 },
+            "ramp" => DefectSpec::Ramp {
+                x,
+                height: 0.010,
+                length: 0.200,
+            },
             "step_up" => DefectSpec::StepUp { x, height: 0.005 },
             "step_down" => DefectSpec::StepDown { x, height: 0.005 },
-            "pulse" => DefectSpec::Pulse { x, height: 0.005, length: 0.010 },
+            "pulse" => DefectSpec::Pulse {
+                x,
+                height: 0.005,
+                length: 0.010,
+            },
             "gap" => DefectSpec::Gap { x, length: 0.020 },
-            "wheel_flat" => DefectSpec::WheelFlat { x, length: 0.030, wheelset: 0 },
+            "wheel_flat" => DefectSpec::WheelFlat {
+                x,
+                length: 0.030,
+                wheelset: 0,
+            },
             _ => return None,
         })
     }
@@ -453,7 +518,8 @@ impl DefectConfig {
         for (i, d) in self.list.iter().enumerate() {
             let at = format!("defects.list[{i}]");
             match *d {
-                DefectSpec::Ramp { x, height, length } | DefectSpec::Pulse { x, height, length } => {
+                DefectSpec::Ramp { x, height, length }
+                | DefectSpec::Pulse { x, height, length } => {
                     finite(&format!("{at}.x"), x)?;
                     positive(&format!("{at}.height"), height)?;
                     positive(&format!("{at}.length"), length)?;
@@ -477,7 +543,11 @@ impl DefectConfig {
                         )));
                     }
                 }
-                DefectSpec::WheelFlat { x, length, wheelset } => {
+                DefectSpec::WheelFlat {
+                    x,
+                    length,
+                    wheelset,
+                } => {
                     finite(&format!("{at}.x"), x)?;
                     positive(&format!("{at}.length"), length)?;
                     let circumference = 2.0 * std::f64::consts::PI * wheel_radius;
@@ -504,6 +574,8 @@ fn finite(field: &str, value: f64) -> Result<(), TrackError> {
     if value.is_finite() {
         Ok(())
     } else {
-        Err(TrackError::Config(format!("{field} = {value}: must be finite")))
+        Err(TrackError::Config(format!(
+            "{field} = {value}: must be finite"
+        )))
     }
 }

@@ -25,7 +25,11 @@ pub struct Hertz {
 impl Hertz {
     /// Contact force for compression `delta` (0 when the wheel has left the rail).
     pub fn force(&self, delta: f64) -> f64 {
-        if delta > 0.0 { self.constant * delta * delta.sqrt() } else { 0.0 }
+        if delta > 0.0 {
+            self.constant * delta * delta.sqrt()
+        } else {
+            0.0
+        }
     }
 
     /// Compression under a force `force` >= 0.
@@ -35,7 +39,11 @@ impl Hertz {
 
     /// Tangent stiffness dF/d delta.
     pub fn tangent(&self, delta: f64) -> f64 {
-        if delta > 0.0 { 1.5 * self.constant * delta.sqrt() } else { 0.0 }
+        if delta > 0.0 {
+            1.5 * self.constant * delta.sqrt()
+        } else {
+            0.0
+        }
     }
 
     /// Solves f = K_H (free - compliance f)^(3/2) for f >= 0: the contact force when the
@@ -51,7 +59,11 @@ impl Hertz {
         for _ in 0..60 {
             let delta = free - compliance * f;
             let g = f - self.force(delta);
-            if g > 0.0 { hi = f } else { lo = f }
+            if g > 0.0 {
+                hi = f
+            } else {
+                lo = f
+            }
             let dg = 1.0 + compliance * self.tangent(delta);
             let mut next = f - g / dg;
             if !(next > lo && next < hi) {

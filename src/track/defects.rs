@@ -54,11 +54,7 @@ impl RailDefect {
                 } else {
                     s > self.from && s < self.to
                 };
-                if inside {
-                    height
-                } else {
-                    0.0
-                }
+                if inside { height } else { 0.0 }
             }
         }
     }
@@ -112,34 +108,54 @@ impl SeenProfile {
         let mut flats = Vec::new();
         for d in defects {
             match *d {
-                DefectSpec::Ramp { x, height, length } => {
-                    rail.push(RailDefect { from: x, to: x + length, kind: RailKind::Ramp { height } })
-                }
-                DefectSpec::StepUp { x, height } => {
-                    rail.push(RailDefect { from: x, to: x, kind: RailKind::Step { height } })
-                }
+                DefectSpec::Ramp { x, height, length } => rail.push(RailDefect {
+                    from: x,
+                    to: x + length,
+                    kind: RailKind::Ramp { height },
+                }),
+                DefectSpec::StepUp { x, height } => rail.push(RailDefect {
+                    from: x,
+                    to: x,
+                    kind: RailKind::Step { height },
+                }),
                 DefectSpec::StepDown { x, height } => rail.push(RailDefect {
                     from: x,
                     to: x,
                     kind: RailKind::Step { height: -height },
                 }),
-                DefectSpec::Pulse { x, height, length } => {
-                    rail.push(RailDefect { from: x, to: x + length, kind: RailKind::Pulse { height } })
-                }
+                DefectSpec::Pulse { x, height, length } => rail.push(RailDefect {
+                    from: x,
+                    to: x + length,
+                    kind: RailKind::Pulse { height },
+                }),
                 // A gap as deep as it is long: far deeper than the wheel's dip l^2 / (8 Rw).
                 DefectSpec::Gap { x, length } => rail.push(RailDefect {
                     from: x,
                     to: x + length,
                     kind: RailKind::Pulse { height: -length },
                 }),
-                DefectSpec::WheelFlat { x, length, wheelset } => {
+                DefectSpec::WheelFlat {
+                    x,
+                    length,
+                    wheelset,
+                } => {
                     let depth_line = (radius * radius - 0.25 * length * length).sqrt();
                     let cos = (depth_line - rho) / (radius - rho);
-                    flats.push(Flat { wheelset, x, half_angle: cos.clamp(-1.0, 1.0).acos() });
+                    flats.push(Flat {
+                        wheelset,
+                        x,
+                        half_angle: cos.clamp(-1.0, 1.0).acos(),
+                    });
                 }
             }
         }
-        let mut profile = Self { radius, rho, rail, clusters: Vec::new(), flats };
+        let mut profile = Self {
+            radius,
+            rho,
+            rail,
+            clusters: Vec::new(),
+            flats,
+        };
         profile.clusters = profile.build_clusters();
         profile
     }
@@ -204,7 +220,10 @@ impl SeenProfile {
                 _ => merged.push((a, b)),
             }
         }
-        merged.into_iter().map(|(a, b)| self.tabulate(a - reach, b + reach, reach)).collect()
+        merged
+            .into_iter()
+            .map(|(a, b)| self.tabulate(a - reach, b + reach, reach))
+            .collect()
     }
 
     /// Envelope on [lo, hi]; the grid extends by `reach` on both sides so the window
@@ -213,7 +232,9 @@ impl SeenProfile {
         // Grid on whole multiples of GRID, so every table samples the same points.
         let g0 = ((lo - reach) / GRID).floor() * GRID;
         let n = ((hi + reach - g0) / GRID).ceil() as usize + 1;
-        let y: Vec<f64> = (0..n).map(|i| self.rail_level(g0 + i as f64 * GRID)).collect();
+        let y: Vec<f64> = (0..n)
+            .map(|i| self.rail_level(g0 + i as f64 * GRID))
+            .collect();
         let wr = (self.rho / GRID).floor() as usize;
         let eroded: Vec<f64> = (0..n)
             .map(|i| {
@@ -242,7 +263,10 @@ impl SeenProfile {
                 top - self.radius
             })
             .collect();
-        Cluster { x0: g0 + first as f64 * GRID, values }
+        Cluster {
+            x0: g0 + first as f64 * GRID,
+            values,
+        }
     }
 }
 

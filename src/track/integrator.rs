@@ -33,10 +33,16 @@ struct Csr {
 
 impl Csr {
     fn new(n: usize, a: Triplets, b: Triplets) -> Self {
-        let mut t: Vec<(usize, usize, f64, f64)> = a.into_iter().map(|(r, c, v)| (r, c, v, 0.0)).collect();
+        let mut t: Vec<(usize, usize, f64, f64)> =
+            a.into_iter().map(|(r, c, v)| (r, c, v, 0.0)).collect();
         t.extend(b.into_iter().map(|(r, c, v)| (r, c, 0.0, v)));
         t.sort_by_key(|&(r, c, _, _)| (r, c));
-        let mut m = Self { start: vec![0; n + 1], col: Vec::new(), a: Vec::new(), b: Vec::new() };
+        let mut m = Self {
+            start: vec![0; n + 1],
+            col: Vec::new(),
+            a: Vec::new(),
+            b: Vec::new(),
+        };
         let mut last = None;
         for (r, c, va, vb) in t {
             if last == Some((r, c)) {
@@ -59,7 +65,11 @@ impl Csr {
     /// y += A x + B z
     fn mul_add(&self, x: &[f64], z: &[f64], y: &mut [f64]) {
         for (yr, w) in y.iter_mut().zip(self.start.windows(2)) {
-            let (cols, a, b) = (&self.col[w[0]..w[1]], &self.a[w[0]..w[1]], &self.b[w[0]..w[1]]);
+            let (cols, a, b) = (
+                &self.col[w[0]..w[1]],
+                &self.a[w[0]..w[1]],
+                &self.b[w[0]..w[1]],
+            );
             let mut s = 0.0;
             for ((&c, va), vb) in cols.iter().zip(a).zip(b) {
                 s += va * x[c] + vb * z[c];
@@ -91,7 +101,11 @@ impl Factor {
         let req = symbolic
             .factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default())
             .or(symbolic.solve_in_place_scratch::<f64>(1, Par::Seq));
-        let mut f = Self { values: vec![0.0; symbolic.len_val()], symbolic, scratch: MemBuffer::new(req) };
+        let mut f = Self {
+            values: vec![0.0; symbolic.len_val()],
+            symbolic,
+            scratch: MemBuffer::new(req),
+        };
         f.refactor(a)?;
         Ok(f)
     }
@@ -133,7 +147,9 @@ struct ContactPoint {
 
 impl ContactPoint {
     fn compression(&self, u: &[f64], profile: f64) -> f64 {
-        let w: f64 = (0..4).map(|i| self.rail.shape[i] * u[self.rail.dofs[i]]).sum();
+        let w: f64 = (0..4)
+            .map(|i| self.rail.shape[i] * u[self.rail.dofs[i]])
+            .sum();
         w - u[self.wheel] + profile
     }
 
@@ -251,7 +267,10 @@ impl Passage<'_> {
         (0..self.vehicle.wheels.len())
             .map(|j| {
                 let x = self.wheel_x(j, t);
-                let point = ContactPoint { wheel: off + self.vehicle.wheels[j].dof, rail: self.track.locate(x) };
+                let point = ContactPoint {
+                    wheel: off + self.vehicle.wheels[j].dof,
+                    rail: self.track.locate(x),
+                };
                 (point, self.profile.seen(j, x))
             })
             .collect()
@@ -278,7 +297,11 @@ impl Passage<'_> {
         let points = self.contact_points(0.0);
         let mut f_ext = vec![0.0; n];
         self.external(0.0, &mut f_ext);
-        let scale = self.vehicle.weight.max(self.loads.iter().map(|l| l.1.abs()).sum()).max(1.0);
+        let scale = self
+            .vehicle
+            .weight
+            .max(self.loads.iter().map(|l| l.1.abs()).sum())
+            .max(1.0);
         let wheel_load = 0.5 * self.vehicle.weight / points.len().max(1) as f64;
         let k0 = self.hertz.tangent(self.hertz.compression(wheel_load));
         // First pass: linear contact springs k0 (F = k0 delta); then Newton on Hertz.
@@ -306,12 +329,16 @@ impl Passage<'_> {
             }
             let res = r.iter().fold(0.0f64, |a, b| a.max(b.abs()));
             if iter > 0 && res <= 1e-9 * scale {
-                let forces = points.iter().map(|&(pt, p)| self.hertz.force(pt.compression(&u, p))).collect();
+                let forces = points
+                    .iter()
+                    .map(|&(pt, p)| self.hertz.force(pt.compression(&u, p)))
+                    .collect();
                 return Ok((u, forces));
             }
             match factor.as_mut() {
                 Some(f) => {
-                    let entries: Vec<_> = kt.iter().map(|&(r, c, v)| Triplet::new(r, c, v)).collect();
+                    let entries: Vec<_> =
+                        kt.iter().map(|&(r, c, v)| Triplet::new(r, c, v)).collect();
                     let a = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &entries)
                         .map_err(|e| TrackError::Solver(format!("matrix assembly: {e:?}")))?;
                     f.refactor(a)?;
@@ -324,7 +351,10 @@ impl Passage<'_> {
                 *ui += di;
             }
         }
-        Err(TrackError::NoConvergence { time: 0.0, what: "static equilibrium with the train's weight".into() })
+        Err(TrackError::NoConvergence {
+            time: 0.0,
+            what: "static equilibrium with the train's weight".into(),
+        })
     }
 
     /// Runs the passage from static equilibrium.
@@ -353,10 +383,17 @@ impl Passage<'_> {
             contact_max: static_forces.clone(),
             contact_min: static_forces.clone(),
             lost_steps: vec![0; nw],
-            static_compression: points0.iter().map(|&(pt, p)| pt.compression(&u, p)).collect(),
+            static_compression: points0
+                .iter()
+                .map(|&(pt, p)| pt.compression(&u, p))
+                .collect(),
             static_contact: static_forces.clone(),
             static_rail: rail_w(&u),
-            static_ballast: self.sleepers.iter().map(|&s| self.track.ballast_force(s, &u, &v)).collect(),
+            static_ballast: self
+                .sleepers
+                .iter()
+                .map(|&s| self.track.ballast_force(s, &u, &v))
+                .collect(),
             max_iterations: 0,
             ..Default::default()
         };
@@ -374,14 +411,21 @@ impl Passage<'_> {
         } else {
             indicatif::ProgressBar::hidden()
         };
-        let (mut rhs, mut work, mut work_c, mut u1) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        let (mut rhs, mut work, mut work_c, mut u1) =
+            (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
         let (mut free, mut applied) = (vec![0.0; nw], vec![0.0; nw]);
         let weight_scale = (0.5 * self.vehicle.weight / nw.max(1) as f64).max(1.0);
         for step in 1..=self.steps {
             let t = step as f64 * dt;
             // Newmark predictor: rhs = F + M (a0 u + a2 v + a) + C (a1 u + v).
             self.external(t, &mut rhs);
-            for ((((wm, wc), ui), vi), ai) in work.iter_mut().zip(work_c.iter_mut()).zip(&u).zip(&v).zip(&a) {
+            for ((((wm, wc), ui), vi), ai) in work
+                .iter_mut()
+                .zip(work_c.iter_mut())
+                .zip(&u)
+                .zip(&v)
+                .zip(&a)
+            {
                 *wm = a0 * ui + 2.0 * a1 * vi + ai;
                 *wc = a1 * ui + vi;
             }
@@ -389,8 +433,11 @@ impl Passage<'_> {
             u1.copy_from_slice(&rhs);
             factor.solve(&mut u1);
             let points = self.contact_points(t);
-            let comp: Vec<f64> =
-                points.iter().enumerate().map(|(j, (pt, _))| local.compliance(j, pt)).collect();
+            let comp: Vec<f64> = points
+                .iter()
+                .enumerate()
+                .map(|(j, (pt, _))| local.compliance(j, pt))
+                .collect();
             for j in 0..nw {
                 free[j] = points[j].0.compression(&u1, points[j].1);
                 applied[j] = 0.0;
@@ -418,7 +465,9 @@ impl Passage<'_> {
                 if iterations >= MAX_ITERATIONS {
                     return Err(TrackError::NoConvergence {
                         time: t,
-                        what: format!("wheel/rail contact (force residual {worst:.3e} N); reduce track.time_step"),
+                        what: format!(
+                            "wheel/rail contact (force residual {worst:.3e} N); reduce track.time_step"
+                        ),
                     });
                 }
             }
@@ -433,7 +482,9 @@ impl Passage<'_> {
             for j in 0..nw {
                 let delta = points[j].0.compression(&u, points[j].1);
                 let (f0, f1) = (forces[j], applied[j]);
-                let stored = 0.4 * self.hertz.constant * (delta.max(0.0).powf(2.5) - compressions[j].max(0.0).powf(2.5));
+                let stored = 0.4
+                    * self.hertz.constant
+                    * (delta.max(0.0).powf(2.5) - compressions[j].max(0.0).powf(2.5));
                 let trapezoid = 0.5 * (f0 + f1) * (delta - compressions[j]);
                 energy_error += (stored - trapezoid).abs();
                 energy_flow += trapezoid.abs();
@@ -457,7 +508,11 @@ impl Passage<'_> {
         }
         bar.finish_and_clear();
         h.final_rail = rail_w(&u);
-        h.contact_energy_error = if energy_flow > 0.0 { energy_error / energy_flow } else { 0.0 };
+        h.contact_energy_error = if energy_flow > 0.0 {
+            energy_error / energy_flow
+        } else {
+            0.0
+        };
         Ok(h)
     }
 

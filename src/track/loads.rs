@@ -20,7 +20,11 @@ pub struct SleeperLoads {
 impl SleeperLoads {
     /// Sampling interval in s.
     pub fn time_step(&self) -> f64 {
-        if self.times.len() > 1 { self.times[1] - self.times[0] } else { 0.0 }
+        if self.times.len() > 1 {
+            self.times[1] - self.times[0]
+        } else {
+            0.0
+        }
     }
 
     /// Writes `time_s,sleeper_x=12.600,...` then one row per sample.
@@ -79,7 +83,10 @@ impl SleeperLoads {
                 .collect::<Result<_, _>>()
                 .map_err(|e| bad(i + 2, format!("not a number: {e}")))?;
             if values.len() != x.len() + 1 {
-                return Err(bad(i + 2, format!("{} values, expected {}", values.len(), x.len() + 1)));
+                return Err(bad(
+                    i + 2,
+                    format!("{} values, expected {}", values.len(), x.len() + 1),
+                ));
             }
             if values.iter().any(|v| !v.is_finite()) {
                 return Err(bad(i + 2, "non-finite value".into()));
@@ -94,9 +101,15 @@ impl SleeperLoads {
         }
         let dt = times[1] - times[0];
         let uniform = dt > 0.0
-            && times.iter().enumerate().all(|(n, t)| (t - times[0] - n as f64 * dt).abs() <= 1e-6 * dt);
+            && times
+                .iter()
+                .enumerate()
+                .all(|(n, t)| (t - times[0] - n as f64 * dt).abs() <= 1e-6 * dt);
         if !uniform {
-            return Err(bad(2, "times must be uniformly spaced and increasing".into()));
+            return Err(bad(
+                2,
+                "times must be uniformly spaced and increasing".into(),
+            ));
         }
         Ok(Self { times, x, force })
     }

@@ -42,7 +42,11 @@ pub enum TrackError {
     Io(String, #[source] std::io::Error),
     /// A sleeper-loads file is malformed.
     #[error("{path}, line {line}: {what}")]
-    LoadsFile { path: String, line: usize, what: String },
+    LoadsFile {
+        path: String,
+        line: usize,
+        what: String,
+    },
     /// The sparse factorisation failed.
     #[error("sparse solver: {0}")]
     Solver(String),
@@ -50,7 +54,9 @@ pub enum TrackError {
     #[error("no convergence at t = {time:.6} s: {what}")]
     NoConvergence { time: f64, what: String },
     /// Non-finite values appeared.
-    #[error("the vehicle/track integration became unstable (non-finite values) at t = {time:.6} s; reduce track.time_step")]
+    #[error(
+        "the vehicle/track integration became unstable (non-finite values) at t = {time:.6} s; reduce track.time_step"
+    )]
     Unstable { time: f64 },
 }
 
@@ -169,7 +175,11 @@ struct Setup {
 }
 
 impl Setup {
-    fn new(train: &TrainConfig, track: &TrackConfig, defects: &DefectConfig) -> Result<Self, TrackError> {
+    fn new(
+        train: &TrainConfig,
+        track: &TrackConfig,
+        defects: &DefectConfig,
+    ) -> Result<Self, TrackError> {
         train.validate()?;
         track.validate()?;
         let vehicle = Vehicle::new(&train.consist());
@@ -184,11 +194,24 @@ impl Setup {
             first_axle + travel + track.end_margin,
         );
         let profile = SeenProfile::new(&defects.list, train.wheel_radius);
-        let hertz = Hertz { constant: contact::hertz_constant(&track.contact, train.wheel_radius) };
-        let wheel_mass = vehicle.wheels.iter().map(|w| vehicle.mass[w.dof]).fold(f64::INFINITY, f64::min);
+        let hertz = Hertz {
+            constant: contact::hertz_constant(&track.contact, train.wheel_radius),
+        };
+        let wheel_mass = vehicle
+            .wheels
+            .iter()
+            .map(|w| vehicle.mass[w.dof])
+            .fold(f64::INFINITY, f64::min);
         let wheel_load = 0.5 * vehicle.weight / vehicle.wheels.len() as f64;
         let dt = track.time_step.unwrap_or_else(|| {
-            auto_time_step(&hertz, wheel_load, wheel_mass, track, profile.shortest_feature(), speed)
+            auto_time_step(
+                &hertz,
+                wheel_load,
+                wheel_mass,
+                track,
+                profile.shortest_feature(),
+                speed,
+            )
         });
         let eps = 1e-9;
         let sleepers = (0..mesh.sleeper.len())
@@ -295,7 +318,11 @@ pub fn moving_load(
     let vehicle = Vehicle::new(&[]);
     let profile = SeenProfile::new(&[], 0.46);
     let dt = track.time_step.unwrap_or(1e-4);
-    let steps = if speed > 0.0 { (distance / speed / dt).round() as usize } else { 0 };
+    let steps = if speed > 0.0 {
+        (distance / speed / dt).round() as usize
+    } else {
+        0
+    };
     let passage = Passage {
         track: &mesh,
         vehicle: &vehicle,
@@ -312,7 +339,9 @@ pub fn moving_load(
     };
     let h = passage.run()?;
     Ok(MovingLoadResponse {
-        x: (0..mesh.rail.len()).map(|i| mesh.x0 + i as f64 * mesh.h).collect(),
+        x: (0..mesh.rail.len())
+            .map(|i| mesh.x0 + i as f64 * mesh.h)
+            .collect(),
         static_deflection: h.static_rail,
         final_deflection: h.final_rail,
         load_x: speed * steps as f64 * dt,
@@ -322,12 +351,25 @@ pub fn moving_load(
 fn output(setup: &Setup, h: History, steps: usize, wall: f64) -> StageOutput {
     let sleeper_loads = SleeperLoads {
         times: h.times.clone(),
-        x: setup.sleepers.iter().map(|&k| setup.track.sleeper_x(k)).collect(),
-        force: h.ballast.iter().map(|s| s.iter().map(|f| 2.0 * f).collect()).collect(),
+        x: setup
+            .sleepers
+            .iter()
+            .map(|&k| setup.track.sleeper_x(k))
+            .collect(),
+        force: h
+            .ballast
+            .iter()
+            .map(|s| s.iter().map(|f| 2.0 * f).collect())
+            .collect(),
     };
     let contact = ContactForces {
         times: h.times.clone(),
-        labels: setup.vehicle.wheels.iter().map(|w| w.label.clone()).collect(),
+        labels: setup
+            .vehicle
+            .wheels
+            .iter()
+            .map(|w| w.label.clone())
+            .collect(),
         force: h.contact,
         static_force: h.static_contact,
         static_compression: h.static_compression,
@@ -353,5 +395,10 @@ fn output(setup: &Setup, h: History, steps: usize, wall: f64) -> StageOutput {
         contact_energy_error: h.contact_energy_error,
         wall_seconds: wall,
     };
-    StageOutput { sleeper_loads, contact, vehicle, summary }
+    StageOutput {
+        sleeper_loads,
+        contact,
+        vehicle,
+        summary,
+    }
 }

@@ -30,13 +30,15 @@ impl Foundation {
         let area = f.footprint_length * f.footprint_width;
         let r0 = (area / std::f64::consts::PI).sqrt();
         let stiffness = f.stiffness.unwrap_or(4.0 * g * r0 / (1.0 - f.soil_poisson));
-        let damping = f.damping.unwrap_or(
-            3.4 * r0 * r0 * (f.soil_density * g).sqrt() / (1.0 - f.soil_poisson),
-        );
-        let coupling_stiffness =
-            f.coupling_stiffness.unwrap_or(g * f.footprint_width * r0 / f.footprint_length);
-        let coupling_damping =
-            f.coupling_damping.unwrap_or(coupling_stiffness * damping / stiffness);
+        let damping = f
+            .damping
+            .unwrap_or(3.4 * r0 * r0 * (f.soil_density * g).sqrt() / (1.0 - f.soil_poisson));
+        let coupling_stiffness = f
+            .coupling_stiffness
+            .unwrap_or(g * f.footprint_width * r0 / f.footprint_length);
+        let coupling_damping = f
+            .coupling_damping
+            .unwrap_or(coupling_stiffness * damping / stiffness);
         Self {
             mass: f.mass.unwrap_or(f.soil_density * area * r0),
             stiffness,
@@ -139,9 +141,18 @@ impl Track {
         let xi = t - element as f64;
         let h = self.h;
         let (x2, x3) = (xi * xi, xi * xi * xi);
-        let shape = [1.0 - 3.0 * x2 + 2.0 * x3, h * (xi - 2.0 * x2 + x3), 3.0 * x2 - 2.0 * x3, h * (x3 - x2)];
+        let shape = [
+            1.0 - 3.0 * x2 + 2.0 * x3,
+            h * (xi - 2.0 * x2 + x3),
+            3.0 * x2 - 2.0 * x3,
+            h * (x3 - x2),
+        ];
         let (a, b) = (self.rail[element], self.rail[element + 1]);
-        RailPoint { element, dofs: [a, a + 1, b, b + 1], shape }
+        RailPoint {
+            element,
+            dofs: [a, a + 1, b, b + 1],
+            shape,
+        }
     }
 
     /// Mass, damping and stiffness entries of the track (gravity of the track itself is left

@@ -67,7 +67,12 @@ impl Vehicle {
             let bogie_x = [0.5 * (axle_x[0] + axle_x[1]), 0.5 * (axle_x[2] + axle_x[3])];
             // Body centre of gravity assumed midway between the bogie pivots.
             let body_x = 0.5 * (bogie_x[0] + bogie_x[1]);
-            let body = v.body(&name, "body", 0.5 * car.body_mass, car.body_radius_of_gyration);
+            let body = v.body(
+                &name,
+                "body",
+                0.5 * car.body_mass,
+                car.body_radius_of_gyration,
+            );
             for (b, &bx) in bogie_x.iter().enumerate() {
                 let bogie = v.body(
                     &name,
@@ -82,7 +87,10 @@ impl Vehicle {
                 });
                 for a in 0..2 {
                     let ax = axle_x[2 * b + a];
-                    let dof = v.dof(format!("{name} wheelset {} z", 2 * b + a + 1), 0.5 * car.wheelset_mass);
+                    let dof = v.dof(
+                        format!("{name} wheelset {} z", 2 * b + a + 1),
+                        0.5 * car.wheelset_mass,
+                    );
                     v.links.push(Link {
                         k: 0.5 * car.primary_stiffness,
                         c: 0.5 * car.primary_damping,
