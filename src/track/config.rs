@@ -257,8 +257,8 @@ pub struct TrackConfig {
     /// The first axle starts this far before `export_from`, the last axle stops this far
     /// after `export_to` (m). Default 10.
     pub lead_in: f64,
-    /// Rail beyond the outermost axles at start and end (m): ends far enough not to disturb
-    /// the result. Default 20.
+    /// Rail beyond the outermost axles at start and end (m, at least 5): ends far enough not
+    /// to disturb the result. Default 20.
     pub end_margin: f64,
     /// Time step in s; default: chosen from the contact dynamics and the defect lengths.
     pub time_step: Option<f64>,
@@ -323,7 +323,12 @@ impl TrackConfig {
             )));
         }
         non_negative("track.lead_in", self.lead_in)?;
-        non_negative("track.end_margin", self.end_margin)?;
+        if !(self.end_margin >= 5.0) {
+            return Err(TrackError::Config(format!(
+                "track.end_margin = {}: need at least 5 m of rail beyond the outermost axles",
+                self.end_margin
+            )));
+        }
         if let Some(dt) = self.time_step {
             positive("track.time_step", dt)?;
         }

@@ -5,10 +5,11 @@
 //! matrix K + 2/dt C + 4/dt^2 M, factorised once by faer's sparse Cholesky; the Hertz
 //! contacts enter as external forces on the wheel and, through the beam shape functions of the
 //! element under the wheel, on the rail, so the matrix pattern never changes as wheels move.
-//! Each step solves for the free response, finds every contact force from its scalar Hertz
-//! equation with the contact's own compliance (wheel + rail point, precomputed), solves again
-//! with those forces, and repeats (Newton with the diagonal Schur complement as Jacobian)
-//! until every contact force matches the Hertz law of the final compression.
+//! Each step solves once for the free response (no contact forces), then finds the contact
+//! forces by Newton on the Hertz equations with each contact's own compliance b^T K_eff^-1 b
+//! as Jacobian, adding their response from precomputed local columns of K_eff^-1 (see
+//! `LocalResponse`), until every force matches the Hertz law of its final compression to
+//! 1e-7 of the static wheel load. No NaN is written: non-finite values stop the run.
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::sparse::linalg::cholesky::{LltRef, SymbolicCholesky, factorize_symbolic_cholesky};
