@@ -91,6 +91,17 @@ fn bad_inputs_are_refused_with_the_field_named() {
 }
 
 #[test]
+fn paper_reference_defects_are_valid() {
+    for kind in ["ramp", "step_up", "step_down", "pulse", "gap", "wheel_flat"] {
+        let d = DefectConfig {
+            list: vec![DefectConfig::reference(kind, 0.0).unwrap()],
+        };
+        d.validate(0.46, 24).unwrap();
+    }
+    assert!(DefectConfig::reference("pothole", 0.0).is_none());
+}
+
+#[test]
 fn toml_tables_parse_with_defaults_and_refuse_unknown_fields() {
     #[derive(serde::Deserialize)]
     struct Scenario {
@@ -149,6 +160,7 @@ fn sleeper_loads_csv_round_trip_and_validation() {
     let text = std::fs::read_to_string(&path).unwrap();
     assert!(text.starts_with("time_s,sleeper_x=-0.300,sleeper_x=0.300\n"));
     let back = SleeperLoads::read_csv(&path).unwrap();
+    assert_eq!(back.times.len(), 3);
     assert_eq!(back.x, loads.x);
     for (a, b) in back
         .force

@@ -77,6 +77,28 @@ fn sleeper_forces_sum_to_the_weight_at_constant_speed() {
         out.summary.contact_energy_error
     );
     assert!(out.summary.max_contact_iterations <= 3);
+    // Outputs a user can read: one column per wheel and per vehicle dof.
+    let dir = std::env::temp_dir().join(format!("railvib-track-dyn-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    out.contact
+        .write_csv(&dir.join("contact_forces.csv"))
+        .unwrap();
+    out.vehicle.write_csv(&dir.join("vehicle.csv")).unwrap();
+    let header = std::fs::read_to_string(dir.join("contact_forces.csv")).unwrap();
+    assert!(header.starts_with("time_s,HVB#1 axle 1 [N],HVB#1 axle 2 [N]"));
+    std::fs::remove_dir_all(&dir).unwrap();
+    // The car body stays put on smooth track: accelerations well below 0.1 m/s^2.
+    let body = out
+        .vehicle
+        .labels
+        .iter()
+        .position(|l| l == "HVB#1 body z")
+        .unwrap();
+    let acc = out.vehicle.acceleration[body]
+        .iter()
+        .skip(2000)
+        .fold(0.0f64, |m, a| m.max(a.abs()));
+    assert!(acc < 0.1, "body acceleration {acc}");
 }
 
 #[test]

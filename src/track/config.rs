@@ -323,7 +323,7 @@ impl TrackConfig {
             )));
         }
         non_negative("track.lead_in", self.lead_in)?;
-        if !(self.end_margin >= 5.0) {
+        if self.end_margin.is_nan() || self.end_margin < 5.0 {
             return Err(TrackError::Config(format!(
                 "track.end_margin = {}: need at least 5 m of rail beyond the outermost axles",
                 self.end_margin

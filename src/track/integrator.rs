@@ -211,6 +211,8 @@ pub struct History {
     pub contact: Vec<Vec<f64>>,
     /// Vehicle dof displacements per output time.
     pub vehicle: Vec<Vec<f64>>,
+    /// Vehicle dof accelerations per output time.
+    pub vehicle_acceleration: Vec<Vec<f64>>,
     /// Largest and smallest contact force per wheel over all steps (N).
     pub contact_max: Vec<f64>,
     /// Smallest contact force per wheel over all steps (N).
@@ -381,6 +383,7 @@ impl Passage<'_> {
             ballast: vec![Vec::new(); self.sleepers.len()],
             contact: vec![Vec::new(); nw],
             vehicle: vec![Vec::new(); self.vehicle.dofs()],
+            vehicle_acceleration: vec![Vec::new(); self.vehicle.dofs()],
             contact_max: static_forces.clone(),
             contact_min: static_forces.clone(),
             lost_steps: vec![0; nw],
@@ -400,7 +403,7 @@ impl Passage<'_> {
         };
         let mut forces = static_forces;
         let mut compressions = h.static_compression.clone();
-        self.record(&mut h, 0.0, &u, &v, &forces);
+        self.record(&mut h, 0.0, [&u, &v, &a], &forces);
         let (mut energy_error, mut energy_flow) = (0.0, 0.0);
         let bar = if self.progress {
             indicatif::ProgressBar::new(self.steps as u64).with_style(
@@ -501,7 +504,7 @@ impl Passage<'_> {
                 if u.iter().any(|x| !x.is_finite()) {
                     return Err(TrackError::Unstable { time: t });
                 }
-                self.record(&mut h, t, &u, &v, &forces);
+                self.record(&mut h, t, [&u, &v, &a], &forces);
             }
             if step % 2000 == 0 {
                 bar.set_position(step as u64);
@@ -517,7 +520,9 @@ impl Passage<'_> {
         Ok(h)
     }
 
-    fn record(&self, h: &mut History, t: f64, u: &[f64], v: &[f64], forces: &[f64]) {
+    /// Appends one output sample; `state` = displacement, velocity, acceleration.
+    fn record(&self, h: &mut History, t: f64, state: [&[f64]; 3], forces: &[f64]) {
+        let [u, v, a] = state;
         h.times.push(t);
         for (series, &s) in h.ballast.iter_mut().zip(&self.sleepers) {
             series.push(self.track.ballast_force(s, u, v));
@@ -528,6 +533,9 @@ impl Passage<'_> {
         let off = self.track.dofs;
         for (i, series) in h.vehicle.iter_mut().enumerate() {
             series.push(u[off + i]);
+        }
+        for (i, series) in h.vehicle_acceleration.iter_mut().enumerate() {
+            series.push(a[off + i]);
         }
     }
 }

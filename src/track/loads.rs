@@ -29,19 +29,8 @@ impl SleeperLoads {
 
     /// Writes `time_s,sleeper_x=12.600,...` then one row per sample.
     pub fn write_csv(&self, path: &Path) -> Result<(), TrackError> {
-        let mut out = String::from("time_s");
-        for x in &self.x {
-            write!(out, ",sleeper_x={x:.3}").unwrap();
-        }
-        out.push('\n');
-        for (n, t) in self.times.iter().enumerate() {
-            write!(out, "{t:.9e}").unwrap();
-            for f in &self.force {
-                write!(out, ",{:.9e}", f[n]).unwrap();
-            }
-            out.push('\n');
-        }
-        std::fs::write(path, out).map_err(|e| TrackError::Io(path.display().to_string(), e))
+        let headers: Vec<String> = self.x.iter().map(|x| format!("sleeper_x={x:.3}")).collect();
+        write_columns(path, &headers, &self.times, &self.force)
     }
 
     /// Reads and validates a file written by `write_csv` (uniform times from 0, increasing
@@ -113,4 +102,26 @@ impl SleeperLoads {
         }
         Ok(Self { times, x, force })
     }
+}
+
+/// Writes `time_s,<headers...>` then one row per time: `columns[k][n]` under `headers[k]`.
+pub fn write_columns(
+    path: &Path,
+    headers: &[String],
+    times: &[f64],
+    columns: &[Vec<f64>],
+) -> Result<(), TrackError> {
+    let mut out = String::from("time_s");
+    for h in headers {
+        write!(out, ",{h}").unwrap();
+    }
+    out.push('\n');
+    for (n, t) in times.iter().enumerate() {
+        write!(out, "{t:.9e}").unwrap();
+        for c in columns {
+            write!(out, ",{:.9e}", c[n]).unwrap();
+        }
+        out.push('\n');
+    }
+    std::fs::write(path, out).map_err(|e| TrackError::Io(path.display().to_string(), e))
 }

@@ -81,8 +81,9 @@ pub struct ContactForces {
     pub time_without_contact: Vec<f64>,
 }
 
-/// Vehicle responses: displacement of every vehicle dof (m or rad, from static equilibrium
-/// of the undeformed track, z up).
+/// Vehicle responses: displacement and acceleration of every vehicle dof (m, rad, m/s^2,
+/// rad/s^2; z up; displacements from the unloaded position, so they include the static
+/// deflection).
 #[derive(Debug, Clone)]
 pub struct VehicleResponse {
     /// Output times in s.
@@ -91,6 +92,36 @@ pub struct VehicleResponse {
     pub labels: Vec<String>,
     /// `displacement[i][n]`.
     pub displacement: Vec<Vec<f64>>,
+    /// `acceleration[i][n]`.
+    pub acceleration: Vec<Vec<f64>>,
+}
+
+impl VehicleResponse {
+    /// Writes `vehicle.csv`-style columns: `<label> z` displacement then `<label> acc` for
+    /// every dof, one row per output time.
+    pub fn write_csv(&self, path: &std::path::Path) -> Result<(), TrackError> {
+        let mut headers: Vec<String> = self
+            .labels
+            .iter()
+            .map(|l| format!("{l} [m or rad]"))
+            .collect();
+        headers.extend(self.labels.iter().map(|l| format!("{l} acceleration")));
+        let columns: Vec<Vec<f64>> = self
+            .displacement
+            .iter()
+            .chain(&self.acceleration)
+            .cloned()
+            .collect();
+        loads::write_columns(path, &headers, &self.times, &columns)
+    }
+}
+
+impl ContactForces {
+    /// Writes `time_s` then the contact force of every wheel in N (`contact_forces.csv`).
+    pub fn write_csv(&self, path: &std::path::Path) -> Result<(), TrackError> {
+        let headers: Vec<String> = self.labels.iter().map(|l| format!("{l} [N]")).collect();
+        loads::write_columns(path, &headers, &self.times, &self.force)
+    }
 }
 
 /// Numbers describing a run.
@@ -381,6 +412,7 @@ fn output(setup: &Setup, h: History, steps: usize, wall: f64) -> StageOutput {
         times: h.times,
         labels: setup.vehicle.labels.clone(),
         displacement: h.vehicle,
+        acceleration: h.vehicle_acceleration,
     };
     let summary = StageSummary {
         time_step: setup.dt,
