@@ -99,6 +99,21 @@ fn sleeper_forces_sum_to_the_weight_at_constant_speed() {
         .skip(2000)
         .fold(0.0f64, |m, a| m.max(a.abs()));
     assert!(acc < 0.1, "body acceleration {acc}");
+    // Started from static equilibrium: no start-up transient beyond the +-2 % the sleeper
+    // passing (56 Hz) causes all along the run.
+    let f = &out.contact.force[0];
+    assert_eq!(f[0], out.contact.static_force[0]);
+    let early = f
+        .iter()
+        .take(1000)
+        .fold(0.0f64, |m, x| m.max((x - f[0]).abs()));
+    let late = f
+        .iter()
+        .skip(f.len() / 2)
+        .take(1000)
+        .fold(0.0f64, |m, x| m.max((x - f[0]).abs()));
+    eprintln!("start: early deviation {early:.0} N, mid-run {late:.0} N");
+    assert!(early < 0.03 * f[0] && early < 1.5 * late);
 }
 
 #[test]

@@ -643,3 +643,59 @@ impl LocalResponse {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::track::config::{CarConfig, TrackConfig};
+
+    /// The local columns reproduce a full solve of K_eff^-1 b for a contact anywhere in an
+    /// element (they are truncated at 1e-14 of their peak).
+    #[test]
+    fn local_response_matches_full_solve() {
+        let config = TrackConfig::default();
+        let track = Track::new(&config, -20.0, 20.0);
+        let vehicle = Vehicle::new(&CarConfig::am96_unit()[..1]);
+        let profile = SeenProfile::new(&[], 0.46);
+        let p = Passage {
+            track: &track,
+            vehicle: &vehicle,
+            profile: &profile,
+            hertz: Hertz { constant: 1e11 },
+            speed: 30.0,
+            first_axle: 0.0,
+            loads: Vec::new(),
+            dt: 5e-5,
+            steps: 0,
+            stride: 1,
+            sleepers: Vec::new(),
+            progress: false,
+        };
+        let (m, c, k) = p.matrices();
+        let (a0, a1) = (4.0 / (p.dt * p.dt), 2.0 / p.dt);
+        let mut keff = k;
+        keff.extend(c.iter().map(|&(i, j, x)| (i, j, a1 * x)));
+        keff.extend(m.iter().map(|&(i, j, x)| (i, j, a0 * x)));
+        let mut factor = Factor::new(p.n(), &keff).unwrap();
+        let local = LocalResponse::new(&p, &mut factor);
+        for (j, x) in [(0, -3.37), (2, 5.01), (3, 0.3)] {
+            let pt = ContactPoint {
+                wheel: track.dofs + vehicle.wheels[j].dof,
+                rail: track.locate(x),
+            };
+            let mut full = vec![0.0; p.n()];
+            pt.add_force(1.0, &mut full);
+            factor.solve(&mut full);
+            let mut sum = vec![0.0; p.n()];
+            local.add(j, &pt, 1.0, &mut sum);
+            let peak = full.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+            let err = full
+                .iter()
+                .zip(&sum)
+                .fold(0.0f64, |a, (f, s)| a.max((f - s).abs()));
+            assert!(err < 1e-12 * peak, "x {x}: {err:e} of {peak:e}");
+            let direct = -pt.compression(&full, 0.0);
+            assert!((local.compliance(j, &pt) - direct).abs() < 1e-12 * direct);
+        }
+    }
+}

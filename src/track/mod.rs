@@ -164,6 +164,34 @@ pub struct StageOutput {
     pub summary: StageSummary,
 }
 
+impl StageOutput {
+    /// Writes `sleeper_loads.csv`, `contact_forces.csv`, `vehicle.csv` and `track_summary.json`
+    /// (the summary plus static, largest and smallest contact force and time without contact
+    /// per wheel) into `dir`, which must exist.
+    pub fn write(&self, dir: &std::path::Path) -> Result<(), TrackError> {
+        self.sleeper_loads
+            .write_csv(&dir.join("sleeper_loads.csv"))?;
+        self.contact.write_csv(&dir.join("contact_forces.csv"))?;
+        self.vehicle.write_csv(&dir.join("vehicle.csv"))?;
+        let c = &self.contact;
+        let wheels: Vec<_> = (0..c.labels.len())
+            .map(|j| {
+                serde_json::json!({
+                    "wheel": c.labels[j],
+                    "static_force_n": c.static_force[j],
+                    "max_force_n": c.max[j],
+                    "min_force_n": c.min[j],
+                    "time_without_contact_s": c.time_without_contact[j],
+                })
+            })
+            .collect();
+        let json = serde_json::json!({ "summary": self.summary, "wheels": wheels });
+        let path = dir.join("track_summary.json");
+        std::fs::write(&path, serde_json::to_string_pretty(&json).unwrap())
+            .map_err(|e| TrackError::Io(path.display().to_string(), e))
+    }
+}
+
 /// Static equilibrium of the train on the track at its starting position.
 #[derive(Debug, Clone)]
 pub struct StaticState {
