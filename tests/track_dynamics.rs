@@ -266,3 +266,41 @@ fn step_down_loses_contact_and_dipped_joint_grows_with_gap() {
     );
     assert!(gaps.windows(2).all(|w| w[1] > w[0]), "by gap: {gaps:?}");
 }
+
+#[test]
+fn track_ends_do_not_disturb_the_exported_loads() {
+    let defects = DefectConfig {
+        list: vec![DefectSpec::Gap {
+            x: 0.0,
+            length: 0.02,
+        }],
+    };
+    let run = |end_margin: f64| {
+        let t = TrackConfig {
+            end_margin,
+            ..short_track()
+        };
+        track::run(&one_car(120.0), &t, &defects, true)
+            .unwrap()
+            .sleeper_loads
+    };
+    let (near, far) = (run(10.0), run(20.0));
+    let peak = near
+        .force
+        .iter()
+        .flatten()
+        .fold(0.0f64, |m, f| m.max(f.abs()));
+    let diff = near
+        .force
+        .iter()
+        .flatten()
+        .zip(far.force.iter().flatten())
+        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    eprintln!(
+        "end margin 10 m vs 20 m: {:.2e} of the peak sleeper load",
+        diff / peak
+    );
+    // 1e-4 of the peak (measured 7e-6): waves reflected from the rail ends 10 m beyond the
+    // axles are damped out by the track before they return.
+    assert!(diff < 1e-4 * peak, "{diff} of {peak}");
+}
