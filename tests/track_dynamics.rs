@@ -304,3 +304,49 @@ fn track_ends_do_not_disturb_the_exported_loads() {
     // axles are damped out by the track before they return.
     assert!(diff < 1e-4 * peak, "{diff} of {peak}");
 }
+
+#[test]
+fn wheel_flat_hits_once_per_revolution_on_its_wheel_only() {
+    let train = one_car(120.0);
+    let flat = DefectSpec::WheelFlat {
+        x: 0.0,
+        length: 0.03,
+        wheelset: 1,
+    };
+    let out = track::run(
+        &train,
+        &short_track(),
+        &DefectConfig { list: vec![flat] },
+        true,
+    )
+    .unwrap();
+    let c = &out.contact;
+    let threshold = 1.5 * c.static_force[1];
+    // Starts of the impacts: samples above 1.5 x static more than 20 ms after the previous one.
+    let mut starts: Vec<f64> = Vec::new();
+    for (t, f) in c.times.iter().zip(&c.force[1]) {
+        if *f > threshold && starts.last().is_none_or(|s| t - s > 0.02) {
+            starts.push(*t);
+        }
+    }
+    let period = 2.0 * std::f64::consts::PI * train.wheel_radius / train.speed();
+    assert!(starts.len() >= 5, "{starts:?}");
+    for w in starts.windows(2) {
+        // Within two output samples (0.2 ms) of one revolution (86.7 ms).
+        assert!(
+            (w[1] - w[0] - period).abs() < 2e-4,
+            "{} vs {period}",
+            w[1] - w[0]
+        );
+    }
+    // The other bogie's wheels hardly notice; the neighbour on the same bogie feels the
+    // impacts through the rail and the bogie, far less than the flat wheel itself.
+    for j in [2, 3] {
+        assert!(
+            c.max[j] < 1.1 * c.static_force[j],
+            "wheel {j}: {}",
+            c.max[j]
+        );
+    }
+    assert!(c.max[0] < 0.6 * c.max[1], "{} vs {}", c.max[0], c.max[1]);
+}
