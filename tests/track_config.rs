@@ -47,6 +47,13 @@ fn bad_inputs_are_refused_with_the_field_named() {
     };
     assert!(run_static(&train, &massless, &none).contains("track.rail_mass"));
 
+    let no_sleeper = TrackConfig {
+        export_from: 0.0,
+        export_to: 0.1,
+        ..track_c.clone()
+    };
+    assert!(run_static(&train, &no_sleeper, &none).contains("no sleeper"));
+
     let negative_height = DefectConfig {
         list: vec![DefectSpec::StepUp {
             x: 0.0,

@@ -278,7 +278,13 @@ impl Setup {
                 let x = mesh.sleeper_x(k);
                 x >= track.export_from - eps && x <= track.export_to + eps
             })
-            .collect();
+            .collect::<Vec<_>>();
+        if sleepers.is_empty() {
+            return Err(TrackError::Config(format!(
+                "track.export_from = {}, track.export_to = {}: no sleeper in between (sleepers at {} + k * {} m)",
+                track.export_from, track.export_to, track.sleeper_origin, track.sleeper_spacing
+            )));
+        }
         Ok(Self {
             track: mesh,
             vehicle,
