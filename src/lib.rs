@@ -11,3 +11,4 @@ pub mod metrics;
 pub mod report;
 pub mod soil;
 pub mod sweep;
+pub mod track;
