@@ -1,3 +1,9 @@
 //! The ground: mesh, materials, elements and the assembled finite-element soil model.
 
+pub mod element;
+pub mod face;
+pub mod material;
 pub mod mesh;
+pub mod model;
+pub mod loads;
+pub mod receivers;

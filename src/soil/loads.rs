@@ -1,0 +1,211 @@
+//! External loads: point forces and uniform tractions over rectangular surface footprints,
+//! each with a time function, turned into the contract's load entries (dof, load, weight) and
+//! histories resampled at the model's time step.
+
+use crate::soil::element::{inverse_map, shape};
+use crate::soil::face::{face_coords, face_quadrature, FacePoint};
+use crate::soil::mesh::HEX8_FACES;
+use crate::soil::model::SoilModel;
+
+/// The time dependence of one load (force in N, or total footprint force in N).
+#[derive(Debug, Clone, PartialEq)]
+pub enum TimeFunction {
+    /// Ricker wavelet amplitude * (1 - 2a) exp(-a), a = (pi f0 (t - t0))^2.
+    Ricker { f0: f64, t0: f64, amplitude: f64 },
+    /// Tabulated samples (strictly increasing times), linear interpolation, 0 outside.
+    Table { time: Vec<f64>, value: Vec<f64> },
+}
+
+impl TimeFunction {
+    /// Value at time `t`.
+    pub fn value(&self, t: f64) -> f64 {
+        match self {
+            TimeFunction::Ricker { f0, t0, amplitude } => {
+                let a = (std::f64::consts::PI * f0 * (t - t0)).powi(2);
+                amplitude * (1.0 - 2.0 * a) * (-a).exp()
+            }
+            TimeFunction::Table { time, value } => {
+                if time.is_empty() || t < time[0] || t > time[time.len() - 1] {
+                    return 0.0;
+                }
+                let i = time.partition_point(|&x| x <= t).clamp(1, time.len() - 1);
+                let (t0, t1) = (time[i - 1], time[i]);
+                if t1 == t0 {
+                    return value[i];
+                }
+                let s = (t - t0) / (t1 - t0);
+                value[i - 1] + s * (value[i] - value[i - 1])
+            }
+        }
+    }
+}
+
+/// A rectangle [x0, x1] x [y0, y1] in plan view on the top surface (a sleeper footprint).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Footprint {
+    pub x: [f64; 2],
+    pub y: [f64; 2],
+}
+
+/// One term of f_ext[dof] += weight * history[load][step].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LoadEntry {
+    pub dof: u32,
+    pub load: u32,
+    pub weight: f32,
+}
+
+/// Why a load cannot be placed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum LoadError {
+    #[error("{field}: point ({x}, {y}, {z}) is outside the mesh")]
+    PointOutside { field: String, x: f64, y: f64, z: f64 },
+    #[error("{field}: footprint x {x:?} y {y:?} covers no surface face")]
+    FootprintOutside { field: String, x: [f64; 2], y: [f64; 2] },
+    #[error("{field}: footprint x {x:?} y {y:?} must have x0 < x1 and y0 < y1")]
+    FootprintEmpty { field: String, x: [f64; 2], y: [f64; 2] },
+}
+
+/// All loads of a run.
+#[derive(Debug, Clone, Default)]
+pub struct LoadSet {
+    pub entries: Vec<LoadEntry>,
+    /// history[load][step]: the load's value at t = step * dt (filled by `resample`).
+    pub histories: Vec<Vec<f32>>,
+    functions: Vec<TimeFunction>,
+}
+
+impl LoadSet {
+    /// A point force `direction` * f(t) at physical point `x` (consistent nodal forces from the
+    /// shape functions of the element containing it). `field` names it in errors.
+    pub fn add_point(&mut self, model: &SoilModel, x: [f64; 3], direction: [f64; 3], f: TimeFunction, field: &str) -> Result<usize, LoadError> {
+        let (e, p) = locate(model, x).ok_or(LoadError::PointOutside { field: field.into(), x: x[0], y: x[1], z: x[2] })?;
+        let n = shape(p);
+        let nodes = model.connectivity[e];
+        let load = self.functions.len() as u32;
+        for a in 0..8 {
+            self.push(model, nodes[a], load, n[a], direction);
+        }
+        self.functions.push(f);
+        Ok(load as usize)
+    }
+
+    /// A uniform traction over `fp` whose resultant is `direction` * f(t) (N): consistent nodal
+    /// forces integrated over the parts of the surface faces the rectangle covers, scaled so
+    /// the resultant is exact.
+    pub fn add_footprint(&mut self, model: &SoilModel, fp: Footprint, direction: [f64; 3], f: TimeFunction, field: &str) -> Result<usize, LoadError> {
+        if !(fp.x[0] < fp.x[1] && fp.y[0] < fp.y[1]) {
+            return Err(LoadError::FootprintEmpty { field: field.into(), x: fp.x, y: fp.y });
+        }
+        let mut weights: Vec<(u32, f64)> = Vec::new();
+        for sf in &model.surface_faces {
+            let xf = face_coords(&model.element_coords(sf.element as usize), sf.face as usize);
+            let nodes = HEX8_FACES[sf.face as usize].map(|a| model.connectivity[sf.element as usize][a]);
+            for p in covered_points(&xf, &fp) {
+                for q in 0..4 {
+                    weights.push((nodes[q], p.area * p.shape[q]));
+                }
+            }
+        }
+        let total: f64 = weights.iter().map(|w| w.1).sum();
+        if total <= 0.0 {
+            return Err(LoadError::FootprintOutside { field: field.into(), x: fp.x, y: fp.y });
+        }
+        let load = self.functions.len() as u32;
+        for (node, w) in weights {
+            self.push(model, node, load, w / total, direction);
+        }
+        self.functions.push(f);
+        Ok(load as usize)
+    }
+
+    fn push(&mut self, model: &SoilModel, node: u32, load: u32, w: f64, direction: [f64; 3]) {
+        for (c, d) in direction.iter().enumerate() {
+            let weight = (w * d) as f32;
+            if weight == 0.0 {
+                continue;
+            }
+            let dof = (c * model.n_nodes) as u32 + node;
+            match self.entries.iter_mut().find(|e| e.dof == dof && e.load == load) {
+                Some(e) => e.weight += weight,
+                None => self.entries.push(LoadEntry { dof, load, weight }),
+            }
+        }
+    }
+
+    /// Number of loads.
+    pub fn len(&self) -> usize {
+        self.functions.len()
+    }
+
+    /// True when there are no loads.
+    pub fn is_empty(&self) -> bool {
+        self.functions.is_empty()
+    }
+
+    /// Samples every time function at t = step * dt for `n_steps` steps.
+    pub fn resample(&mut self, dt: f64, n_steps: usize) {
+        self.histories = self.functions.iter().map(|f| (0..n_steps).map(|s| f.value(s as f64 * dt) as f32).collect()).collect();
+    }
+}
+
+/// Model element containing `x` and the reference coordinates there.
+pub fn locate(model: &SoilModel, x: [f64; 3]) -> Option<(usize, [f64; 3])> {
+    const TOL: f64 = 1e-9;
+    (0..model.connectivity.len()).find_map(|e| {
+        let xe = model.element_coords(e);
+        let pad = 1e-9 * (xe[6][0] - xe[0][0]).abs().max((xe[6][2] - xe[0][2]).abs());
+        for i in 0..3 {
+            let lo = xe.iter().map(|p| p[i]).fold(f64::INFINITY, f64::min);
+            let hi = xe.iter().map(|p| p[i]).fold(f64::NEG_INFINITY, f64::max);
+            if x[i] < lo - pad || x[i] > hi + pad {
+                return None;
+            }
+        }
+        let p = inverse_map(&xe, x)?;
+        p.iter().all(|v| v.abs() <= 1.0 + TOL).then(|| (e, p.map(|v| v.clamp(-1.0, 1.0))))
+    })
+}
+
+/// Quadrature points of the part of the face (corner coordinates `xf`) under footprint `fp`
+/// in plan view. Faces whose plan view is an axis-aligned rectangle are clipped exactly;
+/// others use 16 x 16 sub-cells tested at their centres.
+fn covered_points(xf: &[[f64; 3]; 4], fp: &Footprint) -> Vec<FacePoint> {
+    let lo = [0, 1].map(|i| xf.iter().map(|p| p[i]).fold(f64::INFINITY, f64::min));
+    let hi = [0, 1].map(|i| xf.iter().map(|p| p[i]).fold(f64::NEG_INFINITY, f64::max));
+    let fr = [fp.x, fp.y];
+    if (0..2).any(|i| fr[i][1] <= lo[i] || fr[i][0] >= hi[i]) {
+        return Vec::new();
+    }
+    let eps = 1e-9 * (hi[0] - lo[0]).max(hi[1] - lo[1]);
+    let along = |a: usize, b: usize| -> Option<usize> {
+        let d = [xf[b][0] - xf[a][0], xf[b][1] - xf[a][1]];
+        if d[1].abs() <= eps { Some(0) } else if d[0].abs() <= eps { Some(1) } else { None }
+    };
+    // s runs from node 0 to node 1, t from node 0 to node 3.
+    if let (Some(ax_s), Some(ax_t)) = (along(0, 1), along(0, 3)) {
+        if ax_s != ax_t && along(3, 2) == Some(ax_s) && along(1, 2) == Some(ax_t) {
+            let range = |ax: usize, b: usize| -> [f64; 2] {
+                let (c0, c1) = (xf[0][ax], xf[b][ax]);
+                let s0 = -1.0 + 2.0 * (fr[ax][0] - c0) / (c1 - c0);
+                let s1 = -1.0 + 2.0 * (fr[ax][1] - c0) / (c1 - c0);
+                [s0.min(s1).max(-1.0), s0.max(s1).min(1.0)]
+            };
+            let (sr, tr) = (range(ax_s, 1), range(ax_t, 3));
+            return if sr[0] < sr[1] && tr[0] < tr[1] { face_quadrature(xf, 2, sr, tr) } else { Vec::new() };
+        }
+    }
+    let n = 16;
+    let mut out = Vec::new();
+    for i in 0..n {
+        for j in 0..n {
+            let s = [-1.0 + 2.0 * i as f64 / n as f64, -1.0 + 2.0 * (i + 1) as f64 / n as f64];
+            let t = [-1.0 + 2.0 * j as f64 / n as f64, -1.0 + 2.0 * (j + 1) as f64 / n as f64];
+            let c = face_quadrature(xf, 1, s, t)[0];
+            if c.x[0] >= fp.x[0] && c.x[0] <= fp.x[1] && c.x[1] >= fp.y[0] && c.x[1] <= fp.y[1] {
+                out.push(c);
+            }
+        }
+    }
+    out
+}

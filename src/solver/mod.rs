@@ -1,0 +1,92 @@
+//! The explicit soil stage: central difference on a [`SoilModel`], one backend per module.
+//!
+//! One time step is five passes, with the same names on every backend:
+//! 1. `internal_forces`: f_int = sum_e K_kind w_e, colour by colour, with
+//!    w = u_n + (beta/dt)(u_n - u_{n-1}) (stiffness-proportional damping, lagged velocity);
+//! 2. `apply_loads`: f_ext[dof] = sum of weight * history[load][step] over the load entries;
+//! 3. `update`: u_{n+1} = a u_n - b u_{n-1} + c (f_ext - f_int), then the buffers rotate;
+//! 4. `record_receivers`: v = (u_{n+1} - u_n) / dt interpolated with the receiver weights;
+//!    this central-difference velocity belongs to t_{n+1/2} = (n + 1/2) dt, the time written
+//!    in the traces;
+//! 5. `accumulate_ppv`: ppv[node] = max(ppv[node], |v|) over the surface nodes.
+//!
+//! Loads are applied at t_n = n dt (history sample `step`) to advance from u_n to u_{n+1}.
+
+pub mod cpu;
+
+use crate::soil::model::SoilModel;
+
+/// Receiver velocities of a run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Traces {
+    pub names: Vec<String>,
+    /// Time of each recorded sample (s): (n + 1/2) dt.
+    pub time: Vec<f64>,
+    /// Velocity (m/s), step-major: `data[step * names.len() + receiver] = [vx, vy, vz]`.
+    pub data: Vec<[f32; 3]>,
+}
+
+impl Traces {
+    /// The component `c` (0..3) history of receiver `r`.
+    pub fn component(&self, r: usize, c: usize) -> Vec<f64> {
+        let n = self.names.len();
+        (0..self.time.len()).map(|s| self.data[s * n + r][c] as f64).collect()
+    }
+
+    /// CSV with header `time_s,<name>.vx,<name>.vy,<name>.vz,...`, velocities in m/s.
+    pub fn to_csv(&self) -> String {
+        let mut s = String::from("time_s");
+        for n in &self.names {
+            s.push_str(&format!(",{n}.vx,{n}.vy,{n}.vz"));
+        }
+        s.push('\n');
+        let n = self.names.len();
+        for (i, t) in self.time.iter().enumerate() {
+            s.push_str(&format!("{t:.9e}"));
+            for v in &self.data[i * n..(i + 1) * n] {
+                s.push_str(&format!(",{:.6e},{:.6e},{:.6e}", v[0], v[1], v[2]));
+            }
+            s.push('\n');
+        }
+        s
+    }
+}
+
+/// Peak particle velocity (vector form, max |v|) at the model's surface nodes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PpvMap {
+    /// Node indices (the model's `surface_nodes`).
+    pub nodes: Vec<u32>,
+    /// Peak |v| (m/s) per node.
+    pub ppv: Vec<f32>,
+}
+
+impl PpvMap {
+    /// CSV `x,y,ppv` (m, m, m/s), one line per surface node.
+    pub fn to_csv(&self, model: &SoilModel) -> String {
+        let mut s = String::from("x,y,ppv\n");
+        for (n, v) in self.nodes.iter().zip(&self.ppv) {
+            let p = model.coords[*n as usize];
+            s.push_str(&format!("{:.6},{:.6},{:.6e}\n", p[0], p[1], v));
+        }
+        s
+    }
+}
+
+/// The results of a run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunOutput {
+    pub traces: Traces,
+    pub ppv: PpvMap,
+    pub dt: f64,
+    pub steps: usize,
+}
+
+/// A run that had to stop.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SolverError {
+    #[error("the solution became non-finite or exploded at step {step} (t = {time:.6} s): the time step is too large for the mesh or a parameter is invalid")]
+    Unstable { step: usize, time: f64 },
+    #[error("load histories hold {have} samples but the run needs {need}: call LoadSet::resample(dt, steps)")]
+    Histories { have: usize, need: usize },
+}
