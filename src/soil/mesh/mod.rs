@@ -60,3 +60,5 @@ pub struct Mesh {
     pub regions: Vec<String>,
     pub boundary: Vec<BoundaryFace>,
 }
+
+pub mod structured;

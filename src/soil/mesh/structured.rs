@@ -1,0 +1,329 @@
+//! Structured hex8 mesh generator: track along x, y across, z up, z = 0 at the free-field
+//! surface. Uniform elements of `element_size` in the region of interest, growing by
+//! `grading` per element (up to `max_element_size`) toward the outer faces along x, y and
+//! depth; any number of layers with plane interfaces inclined across the track
+//! (z = -(depth + y tan(dip)), material assigned by element centroid, so an inclined
+//! interface is resolved as a staircase of element size); an optional trapezoidal embankment
+//! of mapped hexes on top. Outer faces are tagged `Absorbing`, the planes x = 0 (quarter
+//! models) and y = 0 (half models) `Symmetry`, the top `FreeSurface`.
+
+use serde::{Deserialize, Serialize};
+
+use crate::soil::mesh::{BoundaryFace, FaceKind, Mesh};
+
+fn default_true() -> bool {
+    true
+}
+fn default_grading() -> f64 {
+    1.1
+}
+fn default_per_wavelength() -> f64 {
+    10.0
+}
+fn default_slope() -> f64 {
+    1.5
+}
+
+/// The `[mesh]` table.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MeshSpec {
+    /// Model only y >= 0 with a symmetry plane at y = 0 (default true).
+    #[serde(default = "default_true")]
+    pub half_model: bool,
+    /// Also model only x >= 0 with a symmetry plane at x = 0 (for point sources; default false).
+    #[serde(default)]
+    pub x_symmetry: bool,
+    /// Extent along x (m): [-length/2, length/2], or [0, length] with `x_symmetry`.
+    pub length: f64,
+    /// Extent across the track from the centre line (m).
+    pub width: f64,
+    /// Depth below the surface (m).
+    pub depth: f64,
+    /// Element size in the region of interest (m).
+    pub element_size: f64,
+    /// Largest element size reached by grading (m); default `element_size` (no grading).
+    #[serde(default)]
+    pub max_element_size: Option<f64>,
+    /// Size ratio between neighbouring elements outside the region of interest (default 1.1).
+    #[serde(default = "default_grading")]
+    pub grading: f64,
+    /// Region of interest: |x| (or x) up to this is uniformly meshed; default all.
+    #[serde(default)]
+    pub roi_length: Option<f64>,
+    /// Region of interest across the track (m from the centre line); default all.
+    #[serde(default)]
+    pub roi_width: Option<f64>,
+    /// Region of interest in depth (m); default all.
+    #[serde(default)]
+    pub roi_depth: Option<f64>,
+    /// Elements per S wavelength used for the resolved-frequency statistic (default 10).
+    #[serde(default = "default_per_wavelength")]
+    pub elements_per_wavelength: f64,
+}
+
+/// One soil layer (`[[soil.layers]]`), listed from the top down.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Layer {
+    /// Material name.
+    pub material: String,
+    /// Depth of this layer's lower interface under the track centre line (m); omit for the
+    /// last layer (it extends to the bottom).
+    #[serde(default)]
+    pub depth: Option<f64>,
+    /// Dip of the lower interface (degrees, deepening with y; default 0).
+    #[serde(default)]
+    pub dip_deg: f64,
+}
+
+/// The trapezoidal embankment (`[embankment]`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Embankment {
+    pub material: String,
+    /// Height above the free-field surface (m).
+    pub height: f64,
+    /// Crest width (m, full width centred on the track).
+    pub crest_width: f64,
+    /// Side slope, horizontal per vertical (default 1.5).
+    #[serde(default = "default_slope")]
+    pub side_slope: f64,
+}
+
+/// An invalid generator parameter, naming the scenario field.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{field} = {value}: {what}")]
+pub struct SpecError {
+    pub field: String,
+    pub value: String,
+    pub what: String,
+}
+
+fn err(field: &str, value: impl ToString, what: &str) -> SpecError {
+    SpecError { field: field.into(), value: value.to_string(), what: what.into() }
+}
+
+/// Node positions along one axis from 0 to `extent`: uniform pieces of about `h` between
+/// consecutive `breaks` (all within [0, roi]), then sizes growing by `ratio` up to `hmax`.
+fn axis(extent: f64, roi: f64, h: f64, hmax: f64, ratio: f64, breaks: &[f64]) -> Vec<f64> {
+    let mut pts = vec![0.0];
+    let mut marks: Vec<f64> = breaks.iter().copied().filter(|&b| b > 0.0 && b < roi.min(extent)).collect();
+    marks.push(roi.min(extent));
+    marks.sort_by(f64::total_cmp);
+    marks.dedup();
+    let mut x0 = 0.0;
+    for m in marks {
+        let n = ((m - x0) / h - 1e-9).ceil().max(1.0) as usize;
+        for i in 1..=n {
+            pts.push(x0 + (m - x0) * i as f64 / n as f64);
+        }
+        x0 = m;
+    }
+    let mut s = h;
+    while extent - x0 > 1e-9 * extent {
+        s = (s * ratio).min(hmax);
+        if extent - x0 < 1.5 * s {
+            pts.push(extent);
+            break;
+        }
+        x0 += s;
+        pts.push(x0);
+    }
+    pts
+}
+
+/// Generates the mesh. `layers` from the top down, each naming a material.
+pub fn generate(spec: &MeshSpec, layers: &[Layer], embankment: Option<&Embankment>) -> Result<Mesh, SpecError> {
+    for (f, v) in [("mesh.length", spec.length), ("mesh.width", spec.width), ("mesh.depth", spec.depth), ("mesh.element_size", spec.element_size)] {
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(err(f, v, "must be a positive length (m)"));
+        }
+    }
+    let h = spec.element_size;
+    let hmax = spec.max_element_size.unwrap_or(h);
+    if hmax < h {
+        return Err(err("mesh.max_element_size", hmax, "must be >= mesh.element_size"));
+    }
+    if !(spec.grading >= 1.0 && spec.grading <= 2.0) {
+        return Err(err("mesh.grading", spec.grading, "must be in [1, 2]"));
+    }
+    if layers.is_empty() {
+        return Err(err("soil.layers", "[]", "at least one layer is needed"));
+    }
+    for (i, l) in layers.iter().enumerate() {
+        let last = i + 1 == layers.len();
+        match l.depth {
+            Some(d) if last => return Err(err(&format!("soil.layers[{i}].depth"), d, "the last layer extends to the bottom: omit its depth")),
+            None if !last => return Err(err(&format!("soil.layers[{i}].depth"), "missing", "every layer but the last needs the depth of its lower interface")),
+            Some(d) if !(d > 0.0) => return Err(err(&format!("soil.layers[{i}].depth"), d, "must be positive (m)")),
+            _ => {}
+        }
+        if !(l.dip_deg.abs() < 80.0) {
+            return Err(err(&format!("soil.layers[{i}].dip_deg"), l.dip_deg, "must be within (-80, 80) degrees"));
+        }
+    }
+    let half_base = match embankment {
+        Some(e) => {
+            for (f, v) in [("embankment.height", e.height), ("embankment.crest_width", e.crest_width)] {
+                if !(v > 0.0 && v.is_finite()) {
+                    return Err(err(f, v, "must be a positive length (m)"));
+                }
+            }
+            if !(e.side_slope >= 0.0) {
+                return Err(err("embankment.side_slope", e.side_slope, "must be >= 0 (horizontal per vertical)"));
+            }
+            let b = 0.5 * e.crest_width + e.height * e.side_slope;
+            if b >= spec.width {
+                return Err(err("embankment.crest_width", e.crest_width, "the embankment base must fit inside mesh.width"));
+            }
+            Some(b)
+        }
+        None => None,
+    };
+
+    // Axes.
+    let roi_x = spec.roi_length.unwrap_or(spec.length);
+    let xs: Vec<f64> = if spec.x_symmetry {
+        axis(spec.length, roi_x, h, hmax, spec.grading, &[])
+    } else {
+        mirror(&axis(0.5 * spec.length, 0.5 * roi_x, h, hmax, spec.grading, &[]))
+    };
+    let roi_y = spec.roi_width.unwrap_or(spec.width).max(half_base.unwrap_or(0.0));
+    let crest = embankment.map(|e| 0.5 * e.crest_width);
+    let breaks: Vec<f64> = half_base.into_iter().chain(crest).collect();
+    let ypos = axis(spec.width, roi_y, h, hmax, spec.grading, &breaks);
+    let ys: Vec<f64> = if spec.half_model { ypos } else { mirror(&ypos) };
+    let zs: Vec<f64> = axis(spec.depth, spec.roi_depth.unwrap_or(spec.depth), h, hmax, spec.grading, &[]).iter().rev().map(|z| -z).collect();
+    let (nx, ny, nz) = (xs.len(), ys.len(), zs.len());
+
+    // Regions: layer materials, then the embankment's.
+    let mut regions: Vec<String> = Vec::new();
+    let mut region = |name: &str| -> u16 {
+        if let Some(i) = regions.iter().position(|r| r == name) {
+            return i as u16;
+        }
+        regions.push(name.into());
+        (regions.len() - 1) as u16
+    };
+    let layer_region: Vec<u16> = layers.iter().map(|l| region(&l.material)).collect();
+    let emb_region = embankment.map(|e| region(&e.material));
+
+    let mut mesh = Mesh::default();
+    let gid = |i: usize, j: usize, k: usize| (k * ny + j) * nx + i;
+    for &z in &zs {
+        for &y in &ys {
+            for &x in &xs {
+                mesh.nodes.push([x, y, z]);
+            }
+        }
+    }
+    let sym_x = spec.x_symmetry;
+    let sym_y = spec.half_model;
+    let tag = |mesh: &mut Mesh, face: u8, kind: FaceKind| {
+        let element = mesh.elements.len() as u32 - 1;
+        mesh.boundary.push(BoundaryFace { element, face, kind });
+    };
+    let side = |sym: bool| if sym { FaceKind::Symmetry } else { FaceKind::Absorbing };
+    // Embankment footprint in y index range (columns whose both nodes are within the base).
+    let under_emb = |j: usize| half_base.is_some_and(|b| ys[j] >= -b - 1e-9 && ys[j + 1] <= b + 1e-9);
+    for k in 0..nz - 1 {
+        for j in 0..ny - 1 {
+            for i in 0..nx - 1 {
+                let n0 = [gid(i, j, k), gid(i + 1, j, k), gid(i + 1, j + 1, k), gid(i, j + 1, k)];
+                let n1 = [gid(i, j, k + 1), gid(i + 1, j, k + 1), gid(i + 1, j + 1, k + 1), gid(i, j + 1, k + 1)];
+                let el: [u32; 8] = [n0[0], n0[1], n0[2], n0[3], n1[0], n1[1], n1[2], n1[3]].map(|n| n as u32);
+                let c = [0.5 * (xs[i] + xs[i + 1]), 0.5 * (ys[j] + ys[j + 1]), 0.5 * (zs[k] + zs[k + 1])];
+                let li = layers
+                    .iter()
+                    .position(|l| l.depth.is_none_or(|d| c[2] > -(d + c[1] * l.dip_deg.to_radians().tan())))
+                    .unwrap_or(layers.len() - 1);
+                mesh.elements.push(el);
+                mesh.element_region.push(layer_region[li]);
+                if i == 0 {
+                    tag(&mut mesh, 0, side(sym_x));
+                }
+                if i == nx - 2 {
+                    tag(&mut mesh, 1, FaceKind::Absorbing);
+                }
+                if j == 0 {
+                    tag(&mut mesh, 2, side(sym_y));
+                }
+                if j == ny - 2 {
+                    tag(&mut mesh, 3, FaceKind::Absorbing);
+                }
+                if k == 0 {
+                    tag(&mut mesh, 4, FaceKind::Absorbing);
+                }
+                if k == nz - 2 && !under_emb(j) {
+                    tag(&mut mesh, 5, FaceKind::FreeSurface);
+                }
+            }
+        }
+    }
+    if let (Some(e), Some(b)) = (embankment, half_base) {
+        let nk = (e.height / h - 1e-9).ceil().max(1.0) as usize;
+        let cols: Vec<usize> = (0..ny).filter(|&j| ys[j].abs() <= b + 1e-9).collect();
+        let (j0, j1) = (cols[0], *cols.last().unwrap());
+        // Node ids of embankment level kk >= 1 (level 0 is the ground surface).
+        let base = mesh.nodes.len();
+        let eid = |i: usize, j: usize, kk: usize| if kk == 0 { gid(i, j, nz - 1) } else { base + ((kk - 1) * (j1 - j0 + 1) + (j - j0)) * nx + i };
+        for kk in 1..=nk {
+            let z = e.height * kk as f64 / nk as f64;
+            let bk = 0.5 * e.crest_width + (e.height - z) * e.side_slope;
+            for &y in &ys[j0..=j1] {
+                for &x in &xs {
+                    mesh.nodes.push([x, y * bk / b, z]);
+                }
+            }
+        }
+        for kk in 0..nk {
+            for j in j0..j1 {
+                for i in 0..nx - 1 {
+                    let el = [eid(i, j, kk), eid(i + 1, j, kk), eid(i + 1, j + 1, kk), eid(i, j + 1, kk), eid(i, j, kk + 1), eid(i + 1, j, kk + 1), eid(i + 1, j + 1, kk + 1), eid(i, j + 1, kk + 1)]
+                        .map(|n| n as u32);
+                    mesh.elements.push(el);
+                    mesh.element_region.push(emb_region.unwrap());
+                    if i == 0 {
+                        tag(&mut mesh, 0, side(sym_x));
+                    }
+                    if i == nx - 2 {
+                        tag(&mut mesh, 1, FaceKind::Absorbing);
+                    }
+                    if j == j0 {
+                        tag(&mut mesh, 2, if sym_y { FaceKind::Symmetry } else { FaceKind::FreeSurface });
+                    }
+                    if j == j1 - 1 {
+                        tag(&mut mesh, 3, FaceKind::FreeSurface);
+                    }
+                    if kk == nk - 1 {
+                        tag(&mut mesh, 5, FaceKind::FreeSurface);
+                    }
+                }
+            }
+        }
+    }
+    mesh.regions = regions;
+    Ok(mesh)
+}
+
+/// [-p_n, ..., -p_1, 0, p_1, ..., p_n] from [0, p_1, ..., p_n].
+fn mirror(p: &[f64]) -> Vec<f64> {
+    p.iter().rev().map(|x| -x).chain(p[1..].iter().copied()).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn axis_is_uniform_in_roi_then_graded() {
+        let a = axis(20.0, 5.0, 1.0, 3.0, 1.5, &[2.5]);
+        assert_eq!(a[0], 0.0);
+        assert!((a.last().unwrap() - 20.0).abs() < 1e-12);
+        assert!(a.contains(&2.5) && a.contains(&5.0));
+        for w in a.windows(2) {
+            assert!(w[1] - w[0] > 0.0 && w[1] - w[0] <= 1.5 * 3.0 + 1e-12);
+        }
+    }
+}
