@@ -136,10 +136,15 @@ pub struct SoilModel {
     pub materials: Vec<Material>,
     /// Lumped nodal mass (kg).
     pub mass: Vec<f32>,
+    /// Diagonal damping per dof (N s/m): alpha M + absorbing layers + dashpots; NaN marks a
+    /// constrained (symmetry) dof.
+    pub damping: Vec<f32>,
     pub update_a: Vec<f32>,
     pub update_b: Vec<f32>,
     pub update_c: Vec<f32>,
+    /// Time step (s).
     pub dt: f64,
+    /// Stability limit of the step (s).
     pub dt_limit: f64,
     pub surface_faces: Vec<SurfaceFace>,
     /// Sorted, deduplicated nodes of the surface faces (the PPV map's nodes).
@@ -305,18 +310,10 @@ impl SoilModel {
                 _ => {}
             }
         }
-        let mut update_a = vec![0.0f32; 3 * n_nodes];
-        let mut update_b = vec![0.0f32; 3 * n_nodes];
-        let mut update_c = vec![0.0f32; 3 * n_nodes];
-        for i in 0..3 * n_nodes {
-            let m = mass[i % n_nodes];
-            if fixed[i] || m == 0.0 {
-                continue;
+        for (i, d) in damp.iter_mut().enumerate() {
+            if fixed[i] {
+                *d = f64::NAN; // marks a constrained dof for `set_coefficients`
             }
-            let den = m + 0.5 * damp[i] * dt;
-            update_a[i] = (2.0 * m / den) as f32;
-            update_b[i] = ((m - 0.5 * damp[i] * dt) / den) as f32;
-            update_c[i] = (dt * dt / den) as f32;
         }
 
         // Colour, then order by (colour, kind, mesh index).
@@ -358,7 +355,7 @@ impl SoilModel {
             max_frequency,
             elements_per_wavelength: per_wavelength,
         };
-        Ok(SoilModel {
+        let mut model = SoilModel {
             n_nodes,
             coords: mesh.nodes.clone(),
             connectivity: order.iter().map(|&e| mesh.elements[e as usize]).collect(),
@@ -368,15 +365,49 @@ impl SoilModel {
             kinds,
             materials: materials.to_vec(),
             mass: mass.iter().map(|&m| m as f32).collect(),
-            update_a,
-            update_b,
-            update_c,
+            damping: damp.iter().map(|&d| d as f32).collect(),
+            update_a: vec![0.0; 3 * n_nodes],
+            update_b: vec![0.0; 3 * n_nodes],
+            update_c: vec![0.0; 3 * n_nodes],
             dt,
             dt_limit,
             surface_faces,
             surface_nodes,
             stats,
-        })
+        };
+        model.set_coefficients(dt);
+        Ok(model)
+    }
+
+    /// Changes the time step (refused above the stability limit).
+    pub fn set_time_step(&mut self, dt: f64) -> Result<(), ModelError> {
+        if !(dt > 0.0 && dt <= self.dt_limit) {
+            return Err(ModelError::StepAboveLimit { dt, limit: self.dt_limit });
+        }
+        self.set_coefficients(dt);
+        Ok(())
+    }
+
+    /// Sets dt and the update coefficients without the stability check (for experiments on
+    /// the stability limit itself).
+    pub fn set_time_step_unchecked(&mut self, dt: f64) {
+        self.set_coefficients(dt);
+    }
+
+    fn set_coefficients(&mut self, dt: f64) {
+        self.dt = dt;
+        for i in 0..3 * self.n_nodes {
+            let (m, d) = (self.mass[i % self.n_nodes] as f64, self.damping[i] as f64);
+            let (a, b, c) = if d.is_nan() || m == 0.0 {
+                (0.0, 0.0, 0.0)
+            } else {
+                let den = m + 0.5 * d * dt;
+                (2.0 * m / den, (m - 0.5 * d * dt) / den, dt * dt / den)
+            };
+            self.update_a[i] = a as f32;
+            self.update_b[i] = b as f32;
+            self.update_c[i] = c as f32;
+        }
     }
 
     /// Corner coordinates of model element `e`.
