@@ -7,3 +7,5 @@
 
 pub mod soil;
 pub mod solver;
+pub mod scenario;
+pub mod cli;

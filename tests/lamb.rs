@@ -100,6 +100,7 @@ fn lamb_errors(h: f64) -> Vec<f64> {
         roi_width: Some(roi),
         roi_depth: Some(6.0),
         elements_per_wavelength: 10.0,
+        frequency_max: None,
     };
     let mesh = generate(&spec, &[Layer { material: "soil".into(), depth: None, dip_deg: 0.0 }], None).unwrap();
     let opts = ModelOptions {

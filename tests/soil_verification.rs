@@ -24,6 +24,7 @@ fn box_mesh(n: usize, h: f64) -> Mesh {
         roi_width: None,
         roi_depth: None,
         elements_per_wavelength: 10.0,
+        frequency_max: None,
     };
     generate(&spec, &[Layer { material: "soil".into(), depth: None, dip_deg: 0.0 }], None).unwrap()
 }

@@ -60,6 +60,10 @@ pub struct MeshSpec {
     /// Elements per S wavelength used for the resolved-frequency statistic (default 10).
     #[serde(default = "default_per_wavelength")]
     pub elements_per_wavelength: f64,
+    /// Highest frequency the run must resolve (Hz); a warning is given when the mesh is too
+    /// coarse for it. Default: none.
+    #[serde(default)]
+    pub frequency_max: Option<f64>,
 }
 
 /// One soil layer (`[[soil.layers]]`), listed from the top down.

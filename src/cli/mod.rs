@@ -1,0 +1,27 @@
+//! The command line: one subcommand per task, each in its own module.
+
+pub mod run;
+
+use clap::{Parser, Subcommand};
+
+/// railvib: ground-borne vibration from trains over local rail and wheel defects.
+#[derive(Debug, Parser)]
+#[command(name = "railvib", version, about)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Run a scenario file and write its results to a new run folder.
+    Run(run::RunArgs),
+}
+
+/// Runs the parsed command line.
+pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
+    match cli.command {
+        Command::Run(args) => run::run(&args),
+    }
+}

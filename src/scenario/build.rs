@@ -1,0 +1,91 @@
+//! From a validated scenario to the soil stage's inputs: mesh, model, loads, receivers.
+
+use crate::scenario::{History, LoadKind, Scenario};
+use crate::soil::loads::{Footprint, LoadError, LoadSet, TimeFunction};
+use crate::soil::mesh::structured::{generate, SpecError};
+use crate::soil::model::{AbsorbingLayers, ModelError, ModelOptions, SoilModel};
+use crate::soil::receivers::{Receiver, ReceiverOutside};
+
+/// Everything the soil stage needs, plus the scenario with all defaults resolved.
+#[derive(Debug, Clone)]
+pub struct Built {
+    pub resolved: Scenario,
+    pub model: SoilModel,
+    /// Loads, resampled at `model.dt` for `n_steps`.
+    pub loads: LoadSet,
+    pub receivers: Vec<Receiver>,
+    pub n_steps: usize,
+    /// Non-fatal problems (e.g. elements too coarse for `mesh.frequency_max`).
+    pub warnings: Vec<String>,
+}
+
+/// Why the soil stage cannot be built.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum BuildError {
+    #[error(transparent)]
+    Mesh(#[from] SpecError),
+    #[error(transparent)]
+    Model(#[from] ModelError),
+    #[error(transparent)]
+    Load(#[from] LoadError),
+    #[error(transparent)]
+    Receiver(#[from] ReceiverOutside),
+}
+
+impl Scenario {
+    /// Generates the mesh, assembles the model, places loads and receivers, and resolves
+    /// every default (mesh sizes, absorbing damping, Ricker delays, the time step).
+    pub fn build(&self) -> Result<Built, BuildError> {
+        let mut r = self.clone();
+        let m = &mut r.mesh;
+        m.max_element_size.get_or_insert(m.element_size);
+        m.roi_length.get_or_insert(m.length);
+        m.roi_width.get_or_insert(m.width);
+        m.roi_depth.get_or_insert(m.depth);
+        let cs_min = r.soil.materials.iter().map(|m| m.cs()).fold(f64::INFINITY, f64::min);
+        let mut absorbing = None;
+        if r.absorbing.thickness > 0.0 {
+            let a = *r.absorbing.alpha_max.get_or_insert(2.0 * std::f64::consts::PI * cs_min / r.absorbing.thickness);
+            absorbing = Some(AbsorbingLayers { thickness: r.absorbing.thickness, alpha_max: a });
+        }
+        for l in &mut r.loads {
+            if let History::Ricker { f0, t0, .. } = &mut l.history {
+                t0.get_or_insert(1.5 / *f0);
+            }
+        }
+        let mesh = generate(&r.mesh, &r.soil.layers, r.embankment.as_ref())?;
+        let opts = ModelOptions { dashpots: r.absorbing.dashpots, absorbing, dt: r.solver.dt, safety: r.solver.safety };
+        let model = SoilModel::assemble(&mesh, &r.soil.materials, &opts)?;
+        r.solver.dt = Some(model.dt);
+        let mut warnings = Vec::new();
+        if let Some(f) = r.mesh.frequency_max {
+            let n = r.mesh.elements_per_wavelength;
+            let resolved = model.resolved_frequency(n);
+            if resolved < f {
+                warnings.push(format!(
+                    "mesh.element_size = {} m is too coarse for mesh.frequency_max = {f} Hz: with {n} elements per S wavelength the mesh resolves {resolved:.1} Hz (largest element {:.3} m)",
+                    r.mesh.element_size, model.stats.max_edge
+                ));
+            }
+        }
+        let n_steps = (r.solver.duration / model.dt).ceil() as usize;
+        let mut loads = LoadSet::default();
+        for (i, l) in r.loads.iter().enumerate() {
+            let field = format!("loads[{i}]");
+            let f = match &l.history {
+                History::Ricker { f0, amplitude, t0 } => TimeFunction::Ricker { f0: *f0, t0: t0.unwrap_or(1.5 / f0), amplitude: *amplitude },
+                History::Table { time, value } => TimeFunction::Table { time: time.clone(), value: value.clone() },
+            };
+            match l.kind {
+                LoadKind::Point => loads.add_point(&model, l.position.unwrap_or_default(), l.direction, f, &format!("{field}.position"))?,
+                LoadKind::Footprint => {
+                    let fp = Footprint { x: l.x_range.unwrap_or_default(), y: l.y_range.unwrap_or_default() };
+                    loads.add_footprint(&model, fp, l.direction, f, &format!("{field}.x_range"))?
+                }
+            };
+        }
+        loads.resample(model.dt, n_steps);
+        let receivers = r.receivers.iter().map(|s| Receiver::on_surface(&model, &s.name, s.x, s.y)).collect::<Result<Vec<_>, _>>()?;
+        Ok(Built { resolved: r, model, loads, receivers, n_steps, warnings })
+    }
+}

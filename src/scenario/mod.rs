@@ -1,0 +1,268 @@
+//! Scenario files (TOML): the schema, validation with messages naming the field, default
+//! resolution (the resolved scenario is written with every run so it can be repeated
+//! exactly) and the construction of the soil stage from it (`build`).
+//!
+//! Top level: `title`, `[soil]` (materials, layers), `[embankment]`, `[mesh]`,
+//! `[absorbing]`, `[[loads]]`, `[[receivers]]`, `[solver]`, `[output]`. Further optional
+//! tables (`[train]`, `[track]`, `[defects]`, `[assessment]`) are added as
+//! `#[serde(default, skip_serializing_if = "Option::is_none")] Option<...>` fields.
+
+mod build;
+
+pub use build::{Built, BuildError};
+
+use serde::{Deserialize, Serialize};
+
+pub use crate::soil::material::Material;
+pub use crate::soil::mesh::structured::{Embankment, Layer, MeshSpec};
+
+/// A complete scenario.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// Free text shown in the run summary.
+    #[serde(default)]
+    pub title: String,
+    pub soil: Soil,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub embankment: Option<Embankment>,
+    pub mesh: MeshSpec,
+    #[serde(default)]
+    pub absorbing: Absorbing,
+    #[serde(default)]
+    pub loads: Vec<LoadSpec>,
+    #[serde(default)]
+    pub receivers: Vec<ReceiverSpec>,
+    pub solver: SolverSettings,
+    #[serde(default)]
+    pub output: OutputSettings,
+}
+
+/// `[soil]`: the materials and the layering (top down).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Soil {
+    pub materials: Vec<Material>,
+    pub layers: Vec<Layer>,
+}
+
+fn default_true() -> bool {
+    true
+}
+
+/// `[absorbing]`: non-reflecting boundary treatment of the outer faces.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Absorbing {
+    /// Lysmer-Kuhlemeyer dashpots on the outer faces (default true).
+    #[serde(default = "default_true")]
+    pub dashpots: bool,
+    /// Thickness of the absorbing layers inside the outer faces (m); 0 = none (default).
+    #[serde(default)]
+    pub thickness: f64,
+    /// Mass-proportional damping at the outer faces (1/s); default resolved to
+    /// 2 pi f_ref (damping ratio 1 at f_ref = the softest material's c_s / thickness).
+    #[serde(default)]
+    pub alpha_max: Option<f64>,
+}
+
+impl Default for Absorbing {
+    fn default() -> Self {
+        Absorbing { dashpots: true, thickness: 0.0, alpha_max: None }
+    }
+}
+
+/// Where a load acts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LoadKind {
+    /// Point force at (x, y, z).
+    Point,
+    /// Uniform traction over the plan rectangle x_range x y_range on the top surface.
+    Footprint,
+}
+
+fn default_down() -> [f64; 3] {
+    [0.0, 0.0, -1.0]
+}
+
+/// `[[loads]]`: one load. Force = direction * history(t) (N; for a footprint, the resultant).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LoadSpec {
+    pub kind: LoadKind,
+    /// Point position (m); z defaults to 0 (the free-field surface).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub position: Option<[f64; 3]>,
+    /// Footprint extent along x (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub x_range: Option<[f64; 2]>,
+    /// Footprint extent along y (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub y_range: Option<[f64; 2]>,
+    /// Unit-free direction multiplying the history (default [0, 0, -1], downward).
+    #[serde(default = "default_down")]
+    pub direction: [f64; 3],
+    pub history: History,
+}
+
+/// A load's time history.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase", deny_unknown_fields)]
+pub enum History {
+    /// Ricker wavelet: amplitude (N), central frequency f0 (Hz), delay t0 (s, default 1.5/f0).
+    Ricker { f0: f64, amplitude: f64, t0: Option<f64> },
+    /// Samples (s, N) with linear interpolation, zero outside.
+    Table { time: Vec<f64>, value: Vec<f64> },
+}
+
+/// `[[receivers]]`: a surface point (plan position).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReceiverSpec {
+    pub name: String,
+    pub x: f64,
+    pub y: f64,
+}
+
+fn default_safety() -> f64 {
+    0.9
+}
+
+/// `[solver]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SolverSettings {
+    /// Simulated time (s).
+    pub duration: f64,
+    /// Time step (s); default: safety * stability limit (resolved value written out).
+    #[serde(default)]
+    pub dt: Option<f64>,
+    /// Fraction of the stability limit (default 0.9).
+    #[serde(default = "default_safety")]
+    pub safety: f64,
+}
+
+/// `[output]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputSettings {
+    /// Write the surface PPV map `ppv_map.csv` (default true).
+    #[serde(default = "default_true")]
+    pub ppv_map: bool,
+}
+
+impl Default for OutputSettings {
+    fn default() -> Self {
+        OutputSettings { ppv_map: true }
+    }
+}
+
+/// A scenario that cannot be read.
+#[derive(Debug, thiserror::Error)]
+pub enum ScenarioError {
+    #[error("{path}: {source}")]
+    Io { path: String, source: std::io::Error },
+    /// Malformed TOML or a schema mismatch; toml's message names the key and the line.
+    #[error("{0}")]
+    Parse(#[from] toml::de::Error),
+    #[error("{field}: {what}")]
+    Invalid { field: String, what: String },
+    #[error(transparent)]
+    Material(#[from] crate::soil::material::MaterialError),
+}
+
+fn invalid(field: impl Into<String>, what: impl Into<String>) -> ScenarioError {
+    ScenarioError::Invalid { field: field.into(), what: what.into() }
+}
+
+impl Scenario {
+    /// Parses and validates TOML text.
+    pub fn from_toml_str(text: &str) -> Result<Self, ScenarioError> {
+        let s: Scenario = toml::from_str(text)?;
+        s.validate()?;
+        Ok(s)
+    }
+
+    /// Reads, parses and validates a scenario file.
+    pub fn load(path: &std::path::Path) -> Result<Self, ScenarioError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io { path: path.display().to_string(), source })?;
+        Self::from_toml_str(&text)
+    }
+
+    /// Checks every value that the mesh generator and the model do not check themselves.
+    pub fn validate(&self) -> Result<(), ScenarioError> {
+        if self.soil.materials.is_empty() {
+            return Err(invalid("soil.materials", "at least one material is needed"));
+        }
+        for (i, m) in self.soil.materials.iter().enumerate() {
+            m.validate(&format!("soil.materials[{i}]"))?;
+            if self.soil.materials[..i].iter().any(|o| o.name == m.name) {
+                return Err(invalid(format!("soil.materials[{i}].name"), format!("'{}' is defined twice", m.name)));
+            }
+        }
+        let known = |name: &str| self.soil.materials.iter().any(|m| m.name == name);
+        for (i, l) in self.soil.layers.iter().enumerate() {
+            if !known(&l.material) {
+                return Err(invalid(format!("soil.layers[{i}].material"), format!("'{}' is not in soil.materials", l.material)));
+            }
+        }
+        if let Some(e) = &self.embankment {
+            if !known(&e.material) {
+                return Err(invalid("embankment.material", format!("'{}' is not in soil.materials", e.material)));
+            }
+        }
+        if !(self.absorbing.thickness >= 0.0 && self.absorbing.thickness.is_finite()) {
+            return Err(invalid("absorbing.thickness", format!("{} must be >= 0 (m)", self.absorbing.thickness)));
+        }
+        if let Some(a) = self.absorbing.alpha_max {
+            if !(a >= 0.0 && a.is_finite()) {
+                return Err(invalid("absorbing.alpha_max", format!("{a} must be >= 0 (1/s)")));
+            }
+        }
+        for (i, l) in self.loads.iter().enumerate() {
+            let f = |k: &str| format!("loads[{i}].{k}");
+            match l.kind {
+                LoadKind::Point if l.position.is_none() => return Err(invalid(f("position"), "a point load needs position = [x, y, z]")),
+                LoadKind::Footprint if l.x_range.is_none() || l.y_range.is_none() => {
+                    return Err(invalid(f("x_range"), "a footprint load needs x_range = [x0, x1] and y_range = [y0, y1]"));
+                }
+                _ => {}
+            }
+            match &l.history {
+                History::Ricker { f0, .. } if !(*f0 > 0.0) => return Err(invalid(f("history.ricker.f0"), format!("{f0} must be positive (Hz)"))),
+                History::Table { time, value } => {
+                    if time.len() != value.len() || time.len() < 2 {
+                        return Err(invalid(f("history.table"), "time and value need the same length, at least 2"));
+                    }
+                    if time.windows(2).any(|w| !(w[1] > w[0])) {
+                        return Err(invalid(f("history.table.time"), "times must increase strictly"));
+                    }
+                }
+                _ => {}
+            }
+        }
+        for (i, r) in self.receivers.iter().enumerate() {
+            if r.name.is_empty() || r.name.contains([',', '"', '\n']) {
+                return Err(invalid(format!("receivers[{i}].name"), "must be non-empty without commas or quotes"));
+            }
+            if self.receivers[..i].iter().any(|o| o.name == r.name) {
+                return Err(invalid(format!("receivers[{i}].name"), format!("'{}' is used twice", r.name)));
+            }
+        }
+        if !(self.solver.duration > 0.0 && self.solver.duration.is_finite()) {
+            return Err(invalid("solver.duration", format!("{} must be positive (s)", self.solver.duration)));
+        }
+        if let Some(dt) = self.solver.dt {
+            if !(dt > 0.0) {
+                return Err(invalid("solver.dt", format!("{dt} must be positive (s)")));
+            }
+        }
+        Ok(())
+    }
+
+    /// The scenario as TOML (every default written out once resolved by `build`).
+    pub fn to_toml(&self) -> String {
+        toml::to_string_pretty(self).expect("a scenario always serialises")
+    }
+}

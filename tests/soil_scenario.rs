@@ -1,0 +1,78 @@
+//! Scenario files: the example runs through `build`, and bad input gives messages that
+//! name the field (and, for TOML errors, the line).
+
+use railvib::scenario::{BuildError, Scenario, ScenarioError};
+
+const EXAMPLE: &str = include_str!("../examples/lamb.toml");
+
+fn with(from: &str, to: &str) -> String {
+    assert!(EXAMPLE.contains(from), "{from}");
+    EXAMPLE.replacen(from, to, 1)
+}
+
+fn parse_err(text: &str) -> String {
+    Scenario::from_toml_str(text).unwrap_err().to_string()
+}
+
+#[test]
+fn example_builds_and_resolves_every_default() {
+    let s = Scenario::from_toml_str(EXAMPLE).unwrap();
+    let b = s.build().unwrap();
+    assert!(b.warnings.is_empty(), "{:?}", b.warnings);
+    assert_eq!(b.resolved.solver.dt, Some(b.model.dt));
+    // The resolved scenario reads back to itself and builds the same model.
+    let again = Scenario::from_toml_str(&b.resolved.to_toml()).unwrap();
+    assert_eq!(again, b.resolved);
+    assert_eq!(again.build().unwrap().model.dt, b.model.dt);
+    assert_eq!(b.receivers.len(), 2);
+}
+
+#[test]
+fn malformed_toml_names_the_line() {
+    let e = parse_err(&with("grading = 1.1", "grading = = 1.1"));
+    assert!(e.contains("line"), "{e}");
+}
+
+#[test]
+fn unknown_key_names_key_and_line() {
+    let text = with("grading = 1.1", "grading = 1.1\ngradnig = 1.2");
+    let line = text.lines().position(|l| l.starts_with("gradnig")).unwrap() + 1;
+    let e = parse_err(&text);
+    assert!(e.contains("gradnig") && e.contains(&format!("line {line}")), "{e}");
+}
+
+#[test]
+fn negative_modulus_names_the_field() {
+    let e = parse_err(&with("young = 5.0e7", "young = -5.0e7"));
+    assert!(e.contains("soil.materials[0].young"), "{e}");
+}
+
+#[test]
+fn poisson_at_half_names_the_field() {
+    let e = parse_err(&with("poisson = 0.25", "poisson = 0.5"));
+    assert!(e.contains("soil.materials[0].poisson") && e.contains("(-1, 0.5)"), "{e}");
+}
+
+#[test]
+fn user_step_above_limit_is_refused_with_the_limit() {
+    let s = Scenario::from_toml_str(&with("duration = 0.45", "duration = 0.45\ndt = 0.01")).unwrap();
+    let e = s.build().unwrap_err();
+    assert!(matches!(e, BuildError::Model(_)));
+    let msg = e.to_string();
+    assert!(msg.contains("solver.dt") && msg.contains("stability limit"), "{msg}");
+}
+
+#[test]
+fn too_coarse_mesh_warns_naming_the_field() {
+    let s = Scenario::from_toml_str(&with("frequency_max = 10.0", "frequency_max = 40.0")).unwrap();
+    let b = s.build().unwrap();
+    assert_eq!(b.warnings.len(), 1);
+    assert!(b.warnings[0].contains("mesh.element_size") && b.warnings[0].contains("mesh.frequency_max"), "{}", b.warnings[0]);
+}
+
+#[test]
+fn unknown_material_in_layer_names_the_field() {
+    let e = Scenario::from_toml_str(&with("layers = [{ material = \"soil\" }]", "layers = [{ material = \"clay\" }]")).unwrap_err();
+    assert!(matches!(e, ScenarioError::Invalid { .. }));
+    assert!(e.to_string().contains("soil.layers[0].material"), "{e}");
+}
