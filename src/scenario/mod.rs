@@ -164,7 +164,7 @@ pub enum ScenarioError {
     #[error("{path}: {source}")]
     Io { path: String, source: std::io::Error },
     /// Malformed TOML or a schema mismatch; toml's message names the key and the line.
-    #[error("{0}")]
+    #[error(transparent)]
     Parse(#[from] toml::de::Error),
     #[error("{field}: {what}")]
     Invalid { field: String, what: String },

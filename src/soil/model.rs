@@ -6,7 +6,7 @@
 //! coefficients `update_a/b/c` fold in the diagonal damping D = alpha M + C_dashpot.
 //!
 //! Additions to the contract (no deviation from it): `mass` (lumped nodal mass, for energy
-//! checks), `mesh_element` (the mesh index of each model element), `surface_faces` and
+//! checks), `damping` (the diagonal D, so the step can be changed), `materials`, `mesh_element` (the mesh index of each model element), `surface_faces` and
 //! `surface_nodes` (for receivers, footprint loads and the PPV map), and `stats`.
 //! The stable step uses each kind's exact highest element frequency (power iteration on
 //! M_e^-1 K_e) in place of design.md's estimate omega_max ~ 2 c_p / h; with
@@ -418,14 +418,6 @@ impl SoilModel {
     /// Highest frequency (Hz) resolved with `n` elements per S wavelength (outside the layers).
     pub fn resolved_frequency(&self, n: f64) -> f64 {
         self.stats.max_frequency * self.stats.elements_per_wavelength / n
-    }
-
-    /// Bytes held per element by the arrays the time loop touches (model + solver state).
-    pub fn bytes_per_element(&self) -> f64 {
-        let per_node = 3 * 4 * (3 + 3) + 4; // a, b, c + u, u_prev, f_int (f32, 3 dofs) + mass
-        let per_el = 8 * 4 + 4; // connectivity + kind
-        let kinds = self.kinds.len() * std::mem::size_of::<ElementKind>();
-        (self.n_nodes * per_node + self.connectivity.len() * per_el + kinds) as f64 / self.connectivity.len() as f64
     }
 }
 

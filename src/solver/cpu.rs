@@ -3,7 +3,15 @@
 //! contributions in the same order whatever the thread count. Nothing is allocated inside
 //! the time loop.
 //!
-//! Hot loop: elements of one colour and one kind are taken `LANES` at a time; their inputs
+//! Schedule: the CPU does not sweep the model's fine colours (8 sweeps over all the nodes
+//! per step would stream the state from memory 8 times on large meshes). It cuts the domain
+//! into cells of about 2k elements (by element centroid; the cell is at least as wide as
+//! any element along each axis) and colours the cells by the parity of their indices: cells
+//! of one colour share no node, each cell runs on one thread in a fixed order, so the sum
+//! at every node has the same order whatever the thread count, and a cell's nodes stay in
+//! cache while its elements are processed.
+//!
+//! Hot loop: elements of one cell and one kind are taken `LANES` at a time; their inputs
 //! are gathered into a [24][LANES] block so the 24x24 kind matrix is applied with the inner
 //! loop over lanes (auto-vectorised; an AVX2+FMA copy is chosen at run time where present).
 
@@ -16,13 +24,16 @@ use crate::soil::receivers::Receiver;
 use crate::solver::{PpvMap, RunOutput, SolverError, Traces};
 
 /// Elements processed together by the element kernel.
-pub const LANES: usize = 8;
-/// Batches per rayon task.
-const BATCHES_PER_TASK: usize = 64;
+pub const LANES: usize = 16;
+/// Target number of elements per cache cell of the CPU schedule.
+const CELL_ELEMENTS: f64 = 2048.0;
 /// Dofs per rayon task in the update pass.
 const DOFS_PER_TASK: usize = 16 * 1024;
 /// Steps between checks for a non-finite or exploding solution.
 const CHECK_EVERY: usize = 64;
+/// Displacements below this (m) are set to zero: ahead of a wave front the explicit scheme
+/// leaves values decaying toward f32 subnormals, whose arithmetic is ~100x slower on x86.
+const FLUSH: f32 = 1.0e-30;
 /// Displacement magnitude (m) taken as a blow-up.
 const BLOW_UP: f32 = 1.0e3;
 
@@ -57,15 +68,18 @@ pub struct CpuSolver<'a> {
     model: &'a SoilModel,
     loads: &'a LoadSet,
     receivers: &'a [Receiver],
+    /// Connectivity in the CPU schedule's element order.
+    conn: Vec<[u32; 8]>,
     batches: Vec<Batch>,
-    colour_batches: Vec<std::ops::Range<usize>>,
+    /// Per cell colour, the batch range of each cell of that colour.
+    colour_cells: Vec<Vec<std::ops::Range<usize>>>,
     kernel: ChunkKernel,
     /// u_n, component-major.
     u: Vec<f32>,
     /// u_{n-1}.
     u_prev: Vec<f32>,
+    /// f_int - f_ext: the loads are subtracted in place (no dense f_ext array).
     f_int: Vec<f32>,
-    f_ext: Vec<f32>,
     step: usize,
     n_steps: usize,
     traces: Vec<[f32; 3]>,
@@ -81,34 +95,19 @@ impl<'a> CpuSolver<'a> {
         if loads.histories.len() < loads.len() {
             return Err(SolverError::Histories { have: 0, need: n_steps });
         }
-        let mut batches = Vec::new();
-        let mut colour_batches = Vec::new();
-        for r in &model.colour_ranges {
-            let first = batches.len();
-            let mut e = r.start;
-            while e < r.end {
-                let kind = model.element_kind[e as usize];
-                let mut len = 0;
-                while e + len < r.end && len < LANES as u32 && model.element_kind[(e + len) as usize] == kind {
-                    len += 1;
-                }
-                batches.push(Batch { start: e, len, kind });
-                e += len;
-            }
-            colour_batches.push(first..batches.len());
-        }
+        let (conn, batches, colour_cells) = schedule(model);
         let n3 = 3 * model.n_nodes;
         Ok(CpuSolver {
             model,
             loads,
             receivers,
+            conn,
             batches,
-            colour_batches,
+            colour_cells,
             kernel: select_kernel(),
             u: vec![0.0; n3],
             u_prev: vec![0.0; n3],
             f_int: vec![0.0; n3],
-            f_ext: vec![0.0; n3],
             step: 0,
             n_steps,
             traces: vec![[0.0; 3]; n_steps * receivers.len()],
@@ -151,25 +150,24 @@ impl<'a> CpuSolver<'a> {
     }
 
     fn element_pass(&self, u: *const f32, u_prev: *const f32, f: *mut f32, inv_dt: f32) {
-        let ctx = Ctx { kinds: &self.model.kinds, conn: &self.model.connectivity, u, u_prev, f, n_nodes: self.model.n_nodes, inv_dt };
+        let ctx = Ctx { kinds: &self.model.kinds, conn: &self.conn, u, u_prev, f, n_nodes: self.model.n_nodes, inv_dt };
         let kernel = self.kernel;
-        for r in &self.colour_batches {
-            self.batches[r.clone()].par_chunks(BATCHES_PER_TASK).for_each(|chunk| {
+        for cells in &self.colour_cells {
+            cells.par_iter().for_each(|r| {
                 let ctx = ctx;
-                // SAFETY: batches of one colour touch disjoint nodes; indices come from the
-                // model's connectivity, all < n_nodes; the kernel matches the CPU features.
-                unsafe { kernel(&ctx, chunk) }
+                // SAFETY: cells of one colour touch disjoint nodes and each cell runs on one
+                // thread; indices come from the model's connectivity, all < n_nodes; the
+                // kernel matches the CPU features.
+                unsafe { kernel(&ctx, &self.batches[r.clone()]) }
             });
         }
     }
 
-    /// Pass 2: f_ext from the load entries at history sample `step`.
+    /// Pass 2: the load entries at history sample `step`, subtracted from f_int in place
+    /// (the update needs only f_ext - f_int).
     pub fn apply_loads(&mut self) {
         for e in &self.loads.entries {
-            self.f_ext[e.dof as usize] = 0.0;
-        }
-        for e in &self.loads.entries {
-            self.f_ext[e.dof as usize] += e.weight * self.loads.histories[e.load as usize][self.step];
+            self.f_int[e.dof as usize] -= e.weight * self.loads.histories[e.load as usize][self.step];
         }
     }
 
@@ -177,14 +175,15 @@ impl<'a> CpuSolver<'a> {
     /// buffers rotate so `u` holds u_{n+1} and `u_prev` holds u_n.
     pub fn update(&mut self) {
         let m = self.model;
-        let (u, fi, fe) = (&self.u, &self.f_int, &self.f_ext);
+        let (u, fi) = (&self.u, &self.f_int);
         self.u_prev.par_chunks_mut(DOFS_PER_TASK).enumerate().for_each(|(ci, up)| {
             let o = ci * DOFS_PER_TASK;
             let r = o..o + up.len();
-            let it = up.iter_mut().zip(&u[r.clone()]).zip(&fi[r.clone()]).zip(&fe[r.clone()]);
+            let it = up.iter_mut().zip(&u[r.clone()]).zip(&fi[r.clone()]);
             let co = m.update_a[r.clone()].iter().zip(&m.update_b[r.clone()]).zip(&m.update_c[r]);
-            for ((((p, &un), &fint), &fext), ((&a, &b), &c)) in it.zip(co) {
-                *p = a * un - b * *p + c * (fext - fint);
+            for (((p, &un), &net), ((&a, &b), &c)) in it.zip(co) {
+                let next = a * un - b * *p - c * net;
+                *p = if next.abs() < FLUSH { 0.0 } else { next };
             }
         });
         std::mem::swap(&mut self.u, &mut self.u_prev);
@@ -219,6 +218,19 @@ impl<'a> CpuSolver<'a> {
             let v = self.node_velocity(self.model.surface_nodes[i] as usize, inv_dt);
             self.ppv[i] = self.ppv[i].max((v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt());
         }
+    }
+
+    /// Bytes per element held by the model and this solver together (all arrays).
+    pub fn bytes_per_element(&self) -> f64 {
+        let m = self.model;
+        let v = |bytes: usize| bytes as f64;
+        let model = v(m.coords.len() * 24 + m.connectivity.len() * 32 + m.element_kind.len() * 4 + m.mesh_element.len() * 4)
+            + v(m.kinds.len() * std::mem::size_of::<ElementKind>())
+            + v((m.mass.len() + m.damping.len() + m.update_a.len() + m.update_b.len() + m.update_c.len()) * 4)
+            + v(m.surface_nodes.len() * 4 + m.surface_faces.len() * 8);
+        let solver = v(self.conn.len() * 32 + self.batches.len() * std::mem::size_of::<Batch>())
+            + v((self.u.len() + self.u_prev.len() + self.f_int.len() + self.ppv.len()) * 4 + self.traces.len() * 12);
+        (model + solver) / m.connectivity.len() as f64
     }
 
     /// One time step: the five passes.
@@ -279,9 +291,69 @@ pub fn run(model: &SoilModel, loads: &LoadSet, receivers: &[Receiver], n_steps: 
     Ok(s.finish())
 }
 
+/// The CPU element order: (cell colour, cell, kind, model order); batches of up to `LANES`
+/// elements of one kind; and per colour the batch range of each cell.
+fn schedule(model: &SoilModel) -> (Vec<[u32; 8]>, Vec<Batch>, Vec<Vec<std::ops::Range<usize>>>) {
+    let ne = model.connectivity.len();
+    let centroid = |e: usize| -> [f64; 3] {
+        let x = model.element_coords(e);
+        [0, 1, 2].map(|i| x.iter().map(|p| p[i]).sum::<f64>() / 8.0)
+    };
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    let mut extent = [0.0f64; 3];
+    for e in 0..ne {
+        let x = model.element_coords(e);
+        for i in 0..3 {
+            let (a, b) = x.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p[i]), b.max(p[i])));
+            extent[i] = extent[i].max(b - a);
+            lo[i] = lo[i].min(a);
+            hi[i] = hi[i].max(b);
+        }
+    }
+    let volume: f64 = (0..3).map(|i| (hi[i] - lo[i]).max(1e-12)).product();
+    let side = (volume * CELL_ELEMENTS / ne as f64).cbrt();
+    let cell_size: [f64; 3] = [0, 1, 2].map(|i| side.max(1.0001 * extent[i]));
+    let cells_along: [usize; 3] = [0, 1, 2].map(|i| ((hi[i] - lo[i]) / cell_size[i]).floor() as usize + 1);
+    let cell_of = |e: usize| -> [usize; 3] {
+        let c = centroid(e);
+        [0, 1, 2].map(|i| (((c[i] - lo[i]) / cell_size[i]) as usize).min(cells_along[i] - 1))
+    };
+    let key = |e: usize| {
+        let c = cell_of(e);
+        let colour = (c[0] % 2) + 2 * (c[1] % 2) + 4 * (c[2] % 2);
+        let cell = (c[2] * cells_along[1] + c[1]) * cells_along[0] + c[0];
+        (colour, cell, model.element_kind[e], e)
+    };
+    let mut order: Vec<(usize, usize, u32, usize)> = (0..ne).map(key).collect();
+    order.sort_unstable();
+    let conn: Vec<[u32; 8]> = order.iter().map(|o| model.connectivity[o.3]).collect();
+    let mut batches = Vec::new();
+    let mut colour_cells: Vec<Vec<std::ops::Range<usize>>> = vec![Vec::new(); 8];
+    let mut i = 0;
+    while i < ne {
+        let (colour, cell) = (order[i].0, order[i].1);
+        let first = batches.len();
+        while i < ne && order[i].0 == colour && order[i].1 == cell {
+            let kind = order[i].2;
+            let mut len = 0;
+            while i + len < ne && len < LANES && order[i + len].0 == colour && order[i + len].1 == cell && order[i + len].2 == kind {
+                len += 1;
+            }
+            batches.push(Batch { start: i as u32, len: len as u32, kind });
+            i += len;
+        }
+        colour_cells[colour].push(first..batches.len());
+    }
+    (conn, batches, colour_cells)
+}
+
 fn select_kernel() -> ChunkKernel {
     #[cfg(target_arch = "x86_64")]
     {
+        if std::is_x86_feature_detected!("avx512f") {
+            return chunk_avx512;
+        }
         if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
             return chunk_avx2;
         }
@@ -300,6 +372,14 @@ unsafe fn chunk_portable(ctx: &Ctx, batches: &[Batch]) {
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 unsafe fn chunk_avx2(ctx: &Ctx, batches: &[Batch]) {
+    unsafe { chunk_body::<true>(ctx, batches) }
+}
+
+/// # Safety
+/// See [`chunk_body`]; the CPU must support AVX-512F.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx2,fma")]
+unsafe fn chunk_avx512(ctx: &Ctx, batches: &[Batch]) {
     unsafe { chunk_body::<true>(ctx, batches) }
 }
 

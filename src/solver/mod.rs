@@ -3,7 +3,8 @@
 //! One time step is five passes, with the same names on every backend:
 //! 1. `internal_forces`: f_int = sum_e K_kind w_e, colour by colour, with
 //!    w = u_n + (beta/dt)(u_n - u_{n-1}) (stiffness-proportional damping, lagged velocity);
-//! 2. `apply_loads`: f_ext[dof] = sum of weight * history[load][step] over the load entries;
+//! 2. `apply_loads`: f_ext[dof] = sum of weight * history[load][step] over the load entries
+//!    (the CPU subtracts these from f_int in place instead of keeping a dense f_ext);
 //! 3. `update`: u_{n+1} = a u_n - b u_{n-1} + c (f_ext - f_int), then the buffers rotate;
 //! 4. `record_receivers`: v = (u_{n+1} - u_n) / dt interpolated with the receiver weights;
 //!    this central-difference velocity belongs to t_{n+1/2} = (n + 1/2) dt, the time written
