@@ -2,10 +2,10 @@
 //! meshes of about 100k and 1M hex8 elements, reported as element-steps per second.
 //! `cargo bench --bench soil_step -- --warm-up-time 1 --measurement-time 3`
 
-use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use railvib::soil::loads::{LoadSet, TimeFunction};
 use railvib::soil::material::Material;
-use railvib::soil::mesh::structured::{generate, Layer, MeshSpec};
+use railvib::soil::mesh::structured::{Layer, MeshSpec, generate};
 use railvib::soil::model::{ModelOptions, SoilModel};
 use railvib::soil::receivers::Receiver;
 use railvib::solver::cpu::CpuSolver;
@@ -27,24 +27,56 @@ fn model(n: usize) -> SoilModel {
         elements_per_wavelength: 10.0,
         frequency_max: None,
     };
-    let mesh = generate(&spec, &[Layer { material: "soil".into(), depth: None, dip_deg: 0.0 }], None).unwrap();
-    let mat = Material { beta: 4e-4, ..Material::from_wave_speed("soil", 171.0, 0.3, 1600.0) };
+    let mesh = generate(
+        &spec,
+        &[Layer {
+            material: "soil".into(),
+            depth: None,
+            dip_deg: 0.0,
+        }],
+        None,
+    )
+    .unwrap();
+    let mat = Material {
+        beta: 4e-4,
+        ..Material::from_wave_speed("soil", 171.0, 0.3, 1600.0)
+    };
     SoilModel::assemble(&mesh, &[mat], &ModelOptions::default()).unwrap()
 }
 
 fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("soil_step");
     g.sample_size(10);
-    for n in std::env::var("SOIL_BENCH_N").map(|v| vec![v.parse().unwrap()]).unwrap_or(vec![46usize, 100]) {
+    for n in std::env::var("SOIL_BENCH_N")
+        .map(|v| vec![v.parse().unwrap()])
+        .unwrap_or(vec![46usize, 100])
+    {
         let m = model(n);
         let steps = 2_000;
         let mut loads = LoadSet::default();
-        loads.add_point(&m, [0.0, 0.0, 0.0], [0.0, 0.0, -1e5], TimeFunction::Ricker { f0: 20.0, t0: 0.06, amplitude: 1.0 }, "p").unwrap();
+        loads
+            .add_point(
+                &m,
+                [0.0, 0.0, 0.0],
+                [0.0, 0.0, -1e5],
+                TimeFunction::Ricker {
+                    f0: 20.0,
+                    t0: 0.06,
+                    amplitude: 1.0,
+                },
+                "p",
+            )
+            .unwrap();
         loads.resample(m.dt, steps);
         let receivers = vec![Receiver::on_surface(&m, "r", 3.3, 2.1).unwrap()];
         let mut s = CpuSolver::new(&m, &loads, &receivers, steps).unwrap();
         let ne = m.connectivity.len();
-        println!("{ne} elements, {} nodes, {} kinds, {:.0} bytes/element", m.n_nodes, m.kinds.len(), s.bytes_per_element());
+        println!(
+            "{ne} elements, {} nodes, {} kinds, {:.0} bytes/element",
+            m.n_nodes,
+            m.kinds.len(),
+            s.bytes_per_element()
+        );
         g.throughput(Throughput::Elements(ne as u64));
         g.bench_function(format!("{}k_elements", ne / 1000), |b| {
             b.iter(|| {

@@ -5,7 +5,7 @@
 //! soil stage (`soil` model, `solver` backends) -> receiver velocities and fields ->
 //! indicators (`metrics`) -> report (`report`).
 
+pub mod cli;
+pub mod scenario;
 pub mod soil;
 pub mod solver;
-pub mod scenario;
-pub mod cli;

@@ -4,7 +4,7 @@
 
 use railvib::soil::loads::{LoadSet, TimeFunction};
 use railvib::soil::material::Material;
-use railvib::soil::mesh::structured::{generate, Layer, MeshSpec};
+use railvib::soil::mesh::structured::{Layer, MeshSpec, generate};
 use railvib::soil::model::{ModelOptions, SoilModel};
 use railvib::soil::receivers::Receiver;
 use railvib::solver::cpu;
@@ -69,7 +69,9 @@ fn exact_velocity(r: f64, t: f64) -> f64 {
     let tt = r / CS;
     let g = pekeris::gamma();
     let n = 4000;
-    let i1 = simpson(n, pekeris::TAU_P, 1.0, |tau| pekeris::g1(tau) * ricker_d2(t - tau * tt));
+    let i1 = simpson(n, pekeris::TAU_P, 1.0, |tau| {
+        pekeris::g1(tau) * ricker_d2(t - tau * tt)
+    });
     let regular = simpson(n, 1.0, g, |tau| 6.0 / 16.0 * ricker_d2(t - tau * tt));
     // int_1^gamma f''(t - tau T) / sqrt(gamma^2 - tau^2) dtau with tau = gamma - u^2.
     let umax = (g - 1.0).sqrt();
@@ -102,7 +104,16 @@ fn lamb_errors(h: f64) -> Vec<f64> {
         elements_per_wavelength: 10.0,
         frequency_max: None,
     };
-    let mesh = generate(&spec, &[Layer { material: "soil".into(), depth: None, dip_deg: 0.0 }], None).unwrap();
+    let mesh = generate(
+        &spec,
+        &[Layer {
+            material: "soil".into(),
+            depth: None,
+            dip_deg: 0.0,
+        }],
+        None,
+    )
+    .unwrap();
     let opts = ModelOptions {
         dashpots: true,
         // Dashpots only: the Rayleigh wave reaches about one wavelength (11 m at f0) deep, so
@@ -116,12 +127,25 @@ fn lamb_errors(h: f64) -> Vec<f64> {
     let theta = 20f64.to_radians();
     let receivers: Vec<Receiver> = DISTANCES
         .iter()
-        .map(|&r| Receiver::on_surface(&model, &format!("r{r}"), r * theta.cos(), r * theta.sin()).unwrap())
+        .map(|&r| {
+            Receiver::on_surface(&model, &format!("r{r}"), r * theta.cos(), r * theta.sin())
+                .unwrap()
+        })
         .collect();
     let mut loads = LoadSet::default();
     // A quarter of the force acts on the quarter model.
     loads
-        .add_point(&model, [0.0, 0.0, 0.0], [0.0, 0.0, -0.25 * P], TimeFunction::Ricker { f0: F0, t0: T0, amplitude: 1.0 }, "load")
+        .add_point(
+            &model,
+            [0.0, 0.0, 0.0],
+            [0.0, 0.0, -0.25 * P],
+            TimeFunction::Ricker {
+                f0: F0,
+                t0: T0,
+                amplitude: 1.0,
+            },
+            "load",
+        )
         .unwrap();
     let t_end = T0 + pekeris::gamma() * DISTANCES[2] / CS + 1.2 / F0;
     let n_steps = (t_end / model.dt).ceil() as usize;
@@ -132,7 +156,12 @@ fn lamb_errors(h: f64) -> Vec<f64> {
         .enumerate()
         .map(|(i, &r)| {
             let fe = out.traces.component(i, 2);
-            let ex: Vec<f64> = out.traces.time.iter().map(|&t| exact_velocity(r, t)).collect();
+            let ex: Vec<f64> = out
+                .traces
+                .time
+                .iter()
+                .map(|&t| exact_velocity(r, t))
+                .collect();
             let num: f64 = fe.iter().zip(&ex).map(|(a, b)| (a - b).powi(2)).sum();
             let den: f64 = ex.iter().map(|b| b * b).sum();
             (num / den).sqrt()

@@ -38,7 +38,10 @@ fn unknown_key_names_key_and_line() {
     let text = with("grading = 1.1", "grading = 1.1\ngradnig = 1.2");
     let line = text.lines().position(|l| l.starts_with("gradnig")).unwrap() + 1;
     let e = parse_err(&text);
-    assert!(e.contains("gradnig") && e.contains(&format!("line {line}")), "{e}");
+    assert!(
+        e.contains("gradnig") && e.contains(&format!("line {line}")),
+        "{e}"
+    );
 }
 
 #[test]
@@ -50,16 +53,23 @@ fn negative_modulus_names_the_field() {
 #[test]
 fn poisson_at_half_names_the_field() {
     let e = parse_err(&with("poisson = 0.25", "poisson = 0.5"));
-    assert!(e.contains("soil.materials[0].poisson") && e.contains("(-1, 0.5)"), "{e}");
+    assert!(
+        e.contains("soil.materials[0].poisson") && e.contains("(-1, 0.5)"),
+        "{e}"
+    );
 }
 
 #[test]
 fn user_step_above_limit_is_refused_with_the_limit() {
-    let s = Scenario::from_toml_str(&with("duration = 0.45", "duration = 0.45\ndt = 0.01")).unwrap();
+    let s =
+        Scenario::from_toml_str(&with("duration = 0.45", "duration = 0.45\ndt = 0.01")).unwrap();
     let e = s.build().unwrap_err();
     assert!(matches!(e, BuildError::Model(_)));
     let msg = e.to_string();
-    assert!(msg.contains("solver.dt") && msg.contains("stability limit"), "{msg}");
+    assert!(
+        msg.contains("solver.dt") && msg.contains("stability limit"),
+        "{msg}"
+    );
 }
 
 #[test]
@@ -67,12 +77,20 @@ fn too_coarse_mesh_warns_naming_the_field() {
     let s = Scenario::from_toml_str(&with("frequency_max = 10.0", "frequency_max = 40.0")).unwrap();
     let b = s.build().unwrap();
     assert_eq!(b.warnings.len(), 1);
-    assert!(b.warnings[0].contains("mesh.element_size") && b.warnings[0].contains("mesh.frequency_max"), "{}", b.warnings[0]);
+    assert!(
+        b.warnings[0].contains("mesh.element_size") && b.warnings[0].contains("mesh.frequency_max"),
+        "{}",
+        b.warnings[0]
+    );
 }
 
 #[test]
 fn unknown_material_in_layer_names_the_field() {
-    let e = Scenario::from_toml_str(&with("layers = [{ material = \"soil\" }]", "layers = [{ material = \"clay\" }]")).unwrap_err();
+    let e = Scenario::from_toml_str(&with(
+        "layers = [{ material = \"soil\" }]",
+        "layers = [{ material = \"clay\" }]",
+    ))
+    .unwrap_err();
     assert!(matches!(e, ScenarioError::Invalid { .. }));
     assert!(e.to_string().contains("soil.layers[0].material"), "{e}");
 }

@@ -4,8 +4,8 @@
 use railvib::soil::element::integrate;
 use railvib::soil::loads::{Footprint, LoadSet, TimeFunction};
 use railvib::soil::material::Material;
-use railvib::soil::mesh::structured::{generate, Layer, MeshSpec};
 use railvib::soil::mesh::Mesh;
+use railvib::soil::mesh::structured::{Layer, MeshSpec, generate};
 use railvib::soil::model::{ModelError, ModelOptions, SoilModel};
 use railvib::soil::receivers::Receiver;
 use railvib::solver::cpu::{self, CpuSolver};
@@ -26,26 +26,46 @@ fn box_mesh(n: usize, h: f64) -> Mesh {
         elements_per_wavelength: 10.0,
         frequency_max: None,
     };
-    generate(&spec, &[Layer { material: "soil".into(), depth: None, dip_deg: 0.0 }], None).unwrap()
+    generate(
+        &spec,
+        &[Layer {
+            material: "soil".into(),
+            depth: None,
+            dip_deg: 0.0,
+        }],
+        None,
+    )
+    .unwrap()
 }
 
 fn soil(beta: f64) -> Material {
-    Material { beta, ..Material::from_wave_speed("soil", 100.0, 0.3, 1800.0) }
+    Material {
+        beta,
+        ..Material::from_wave_speed("soil", 100.0, 0.3, 1800.0)
+    }
 }
 
 fn free(dt: Option<f64>) -> ModelOptions {
-    ModelOptions { dashpots: false, absorbing: None, dt, safety: 0.9 }
+    ModelOptions {
+        dashpots: false,
+        absorbing: None,
+        dt,
+        safety: 0.9,
+    }
 }
 
 /// Interior nodes moved by a deterministic pseudo-random 15 % of h.
 fn distort(mesh: &mut Mesh, h: f64) {
-    let (lo, hi) = mesh.nodes.iter().fold(([f64::MAX; 3], [f64::MIN; 3]), |(mut lo, mut hi), p| {
-        for i in 0..3 {
-            lo[i] = lo[i].min(p[i]);
-            hi[i] = hi[i].max(p[i]);
-        }
-        (lo, hi)
-    });
+    let (lo, hi) = mesh
+        .nodes
+        .iter()
+        .fold(([f64::MAX; 3], [f64::MIN; 3]), |(mut lo, mut hi), p| {
+            for i in 0..3 {
+                lo[i] = lo[i].min(p[i]);
+                hi[i] = hi[i].max(p[i]);
+            }
+            (lo, hi)
+        });
     for (k, p) in mesh.nodes.iter_mut().enumerate() {
         if (0..3).all(|i| p[i] > lo[i] + 1e-9 && p[i] < hi[i] - 1e-9) {
             for (i, v) in p.iter_mut().enumerate() {
@@ -63,7 +83,11 @@ fn patch_test_uniform_strain() {
     let h = 0.5;
     let mut mesh = box_mesh(4, h);
     distort(&mut mesh, h);
-    let strain = [[1e-3, 2e-4, -3e-4], [2e-4, -5e-4, 1e-4], [-3e-4, 1e-4, 8e-4]];
+    let strain = [
+        [1e-3, 2e-4, -3e-4],
+        [2e-4, -5e-4, 1e-4],
+        [-3e-4, 1e-4, 8e-4],
+    ];
     let u_of = |p: &[f64; 3]| [0, 1, 2].map(|i| (0..3).map(|j| strain[i][j] * p[j]).sum::<f64>());
     let n = mesh.nodes.len();
     let interior: Vec<bool> = {
@@ -82,14 +106,22 @@ fn patch_test_uniform_strain() {
         let e = integrate(&x).unwrap();
         let ue: Vec<f64> = x.iter().flat_map(u_of).collect();
         for i in 0..24 {
-            let fi: f64 = (0..24).map(|j| (mat.lambda() * e.k_lambda[i * 24 + j] + mat.mu() * e.k_mu[i * 24 + j]) * ue[j]).sum();
+            let fi: f64 = (0..24)
+                .map(|j| {
+                    (mat.lambda() * e.k_lambda[i * 24 + j] + mat.mu() * e.k_mu[i * 24 + j]) * ue[j]
+                })
+                .sum();
             f[3 * el[i / 3] as usize + i % 3] += fi;
         }
     }
     let scale = f.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     for k in (0..n).filter(|&k| interior[k]) {
         for c in 0..3 {
-            assert!(f[3 * k + c].abs() < 1e-10 * scale, "f64 node {k}: {}", f[3 * k + c]);
+            assert!(
+                f[3 * k + c].abs() < 1e-10 * scale,
+                "f64 node {k}: {}",
+                f[3 * k + c]
+            );
         }
     }
     let model = SoilModel::assemble(&mesh, &[mat], &free(None)).unwrap();
@@ -107,7 +139,11 @@ fn patch_test_uniform_strain() {
     let scale = f32s.iter().fold(0.0f32, |m, v| m.max(v.abs()));
     for k in (0..n).filter(|&k| interior[k]) {
         for c in 0..3 {
-            assert!(f32s[c * n + k].abs() < 1e-5 * scale, "f32 node {k}: {}", f32s[c * n + k]);
+            assert!(
+                f32s[c * n + k].abs() < 1e-5 * scale,
+                "f32 node {k}: {}",
+                f32s[c * n + k]
+            );
         }
     }
 }
@@ -165,7 +201,9 @@ fn undamped_energy_is_conserved() {
 fn stable_step_rule() {
     let h = 0.5;
     let mesh = Mesh {
-        nodes: railvib::soil::mesh::HEX8_REFERENCE.map(|r| r.map(|v| 0.5 * h * v)).to_vec(),
+        nodes: railvib::soil::mesh::HEX8_REFERENCE
+            .map(|r| r.map(|v| 0.5 * h * v))
+            .to_vec(),
         elements: vec![[0, 1, 2, 3, 4, 5, 6, 7]],
         element_region: vec![0],
         regions: vec!["soil".into()],
@@ -180,7 +218,9 @@ fn stable_step_rule() {
         let n = model.n_nodes;
         let loads = LoadSet::default();
         let mut s = CpuSolver::new(&model, &loads, &[], 3000).unwrap();
-        let u0: Vec<f32> = (0..3 * n).map(|i| 1e-6 * (((i * 7919) % 101) as f32 / 50.0 - 1.0)).collect();
+        let u0: Vec<f32> = (0..3 * n)
+            .map(|i| 1e-6 * (((i * 7919) % 101) as f32 / 50.0 - 1.0))
+            .collect();
         s.set_state(&u0, &u0);
         s.run(None).is_ok()
     };
@@ -193,13 +233,22 @@ fn stable_step_rule() {
     let n = model.n_nodes;
     let loads = LoadSet::default();
     let mut s = CpuSolver::new(&model, &loads, &[], 2000).unwrap();
-    let u0: Vec<f32> = (0..3 * n).map(|i| 1e-6 * (((i * 7919) % 101) as f32 / 50.0 - 1.0)).collect();
+    let u0: Vec<f32> = (0..3 * n)
+        .map(|i| 1e-6 * (((i * 7919) % 101) as f32 / 50.0 - 1.0))
+        .collect();
     s.set_state(&u0, &u0);
-    assert!(s.run(None).is_ok(), "uniform mesh unstable at 1.3 x the element bound");
+    assert!(
+        s.run(None).is_ok(),
+        "uniform mesh unstable at 1.3 x the element bound"
+    );
     let model = SoilModel::assemble(&mesh, &[soil(beta)], &free(None)).unwrap();
-    let err = SoilModel::assemble(&mesh, &[soil(beta)], &free(Some(1.01 * model.dt_limit))).unwrap_err();
+    let err =
+        SoilModel::assemble(&mesh, &[soil(beta)], &free(Some(1.01 * model.dt_limit))).unwrap_err();
     assert!(matches!(err, ModelError::StepAboveLimit { .. }));
-    assert!(err.to_string().contains("solver.dt") && err.to_string().contains(&format!("{:e}", model.dt_limit)));
+    assert!(
+        err.to_string().contains("solver.dt")
+            && err.to_string().contains(&format!("{:e}", model.dt_limit))
+    );
 }
 
 fn point_load_run() -> Vec<[f32; 3]> {
@@ -207,16 +256,39 @@ fn point_load_run() -> Vec<[f32; 3]> {
     let model = SoilModel::assemble(&mesh, &[soil(2e-4)], &ModelOptions::default()).unwrap();
     let receivers = vec![Receiver::on_surface(&model, "a", 1.13, 0.71).unwrap()];
     let mut loads = LoadSet::default();
-    loads.add_point(&model, [0.0, 0.0, 0.0], [0.0, 0.0, -1e5], TimeFunction::Ricker { f0: 20.0, t0: 0.06, amplitude: 1.0 }, "p").unwrap();
+    loads
+        .add_point(
+            &model,
+            [0.0, 0.0, 0.0],
+            [0.0, 0.0, -1e5],
+            TimeFunction::Ricker {
+                f0: 20.0,
+                t0: 0.06,
+                amplitude: 1.0,
+            },
+            "p",
+        )
+        .unwrap();
     loads.resample(model.dt, 200);
-    cpu::run(&model, &loads, &receivers, 200, None).unwrap().traces.data
+    cpu::run(&model, &loads, &receivers, 200, None)
+        .unwrap()
+        .traces
+        .data
 }
 
 /// Same result, bit for bit, on 1 and 2 threads (colour-by-colour accumulation).
 #[test]
 fn deterministic_across_thread_counts() {
-    let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap().install(point_load_run);
-    let two = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap().install(point_load_run);
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap()
+        .install(point_load_run);
+    let two = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap()
+        .install(point_load_run);
     assert!(one.iter().any(|v| v[2] != 0.0));
     assert_eq!(one, two);
 }
@@ -229,8 +301,22 @@ fn footprint_resultant_and_receiver_weights() {
     let mesh = box_mesh(8, 0.5);
     let model = SoilModel::assemble(&mesh, &[soil(0.0)], &free(None)).unwrap();
     let mut loads = LoadSet::default();
-    let fp = Footprint { x: [-0.7, 0.65], y: [0.2, 0.9] };
-    loads.add_footprint(&model, fp, [0.0, 0.0, -1.0], TimeFunction::Table { time: vec![0.0, 1.0], value: vec![1.0, 1.0] }, "fp").unwrap();
+    let fp = Footprint {
+        x: [-0.7, 0.65],
+        y: [0.2, 0.9],
+    };
+    loads
+        .add_footprint(
+            &model,
+            fp,
+            [0.0, 0.0, -1.0],
+            TimeFunction::Table {
+                time: vec![0.0, 1.0],
+                value: vec![1.0, 1.0],
+            },
+            "fp",
+        )
+        .unwrap();
     let n = model.n_nodes as u32;
     let (mut total, mut mx, mut my) = (0.0f64, 0.0f64, 0.0f64);
     for e in &loads.entries {
@@ -241,7 +327,10 @@ fn footprint_resultant_and_receiver_weights() {
         my += e.weight as f64 * p[1];
     }
     assert!((total + 1.0).abs() < 1e-6, "{total}");
-    assert!((mx / total + 0.025).abs() < 1e-6 && (my / total - 0.55).abs() < 1e-6, "{mx} {my}");
+    assert!(
+        (mx / total + 0.025).abs() < 1e-6 && (my / total - 0.55).abs() < 1e-6,
+        "{mx} {my}"
+    );
     let r = Receiver::on_surface(&model, "r", 1.13, -0.71).unwrap();
     let x = model.element_coords(r.element as usize);
     for i in 0..3 {

@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use anyhow::{bail, Context};
+use anyhow::{Context, bail};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
@@ -31,18 +31,30 @@ pub struct RunArgs {
 fn run_folder(requested: Option<&Path>, scenario: &Path) -> anyhow::Result<PathBuf> {
     if let Some(p) = requested {
         if p.exists() {
-            bail!("--output {}: the folder exists; choose a new one (runs are never overwritten)", p.display());
+            bail!(
+                "--output {}: the folder exists; choose a new one (runs are never overwritten)",
+                p.display()
+            );
         }
         return Ok(p.to_path_buf());
     }
-    let stem = scenario.file_stem().and_then(|s| s.to_str()).unwrap_or("run");
-    (1..10_000).map(|i| PathBuf::from("runs").join(format!("{stem}-{i:03}"))).find(|p| !p.exists()).context("no free run folder name under runs/")
+    let stem = scenario
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or("run");
+    (1..10_000)
+        .map(|i| PathBuf::from("runs").join(format!("{stem}-{i:03}")))
+        .find(|p| !p.exists())
+        .context("no free run folder name under runs/")
 }
 
 /// Executes `railvib run`.
 pub fn run(args: &RunArgs) -> anyhow::Result<()> {
     if let Some(n) = args.threads {
-        rayon::ThreadPoolBuilder::new().num_threads(n).build_global().context("--threads")?;
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global()
+            .context("--threads")?;
     }
     let scenario = Scenario::load(&args.scenario)?;
     let built = scenario.build()?;
@@ -52,14 +64,27 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
     let model = &built.model;
     if !args.quiet {
         println!("{}", model.stats);
-        println!("time step {:.4e} s (stability limit {:.4e} s), {} steps", model.dt, model.dt_limit, built.n_steps);
+        println!(
+            "time step {:.4e} s (stability limit {:.4e} s), {} steps",
+            model.dt, model.dt_limit, built.n_steps
+        );
     }
     let folder = run_folder(args.output.as_deref(), &args.scenario)?;
     std::fs::create_dir_all(&folder).with_context(|| format!("creating {}", folder.display()))?;
-    std::fs::write(folder.join("scenario.resolved.toml"), built.resolved.to_toml())?;
+    std::fs::write(
+        folder.join("scenario.resolved.toml"),
+        built.resolved.to_toml(),
+    )?;
 
-    let pb = if args.quiet { ProgressBar::hidden() } else { ProgressBar::with_draw_target(Some(built.n_steps as u64), ProgressDrawTarget::stderr()) };
-    pb.set_style(ProgressStyle::with_template("{bar:40} {pos}/{len} steps  {elapsed} elapsed, ETA {eta}").expect("valid template"));
+    let pb = if args.quiet {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::with_draw_target(Some(built.n_steps as u64), ProgressDrawTarget::stderr())
+    };
+    pb.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} steps  {elapsed} elapsed, ETA {eta}")
+            .expect("valid template"),
+    );
     let start = Instant::now();
     let mut solver = CpuSolver::new(model, &built.loads, &built.receivers, built.n_steps)?;
     solver.run(Some(&pb))?;
@@ -74,7 +99,11 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
     let rate = (model.connectivity.len() * out.steps) as f64 / wall;
     let mut summary = format!(
         "{}\n{}\ndt = {:e} s, {} steps, wall {wall:.2} s ({:.1} M element-steps/s)\n",
-        built.resolved.title, model.stats, out.dt, out.steps, rate / 1e6
+        built.resolved.title,
+        model.stats,
+        out.dt,
+        out.steps,
+        rate / 1e6
     );
     for (i, name) in out.traces.names.iter().enumerate() {
         let peak = (0..out.traces.time.len())

@@ -2,7 +2,7 @@
 
 use crate::scenario::{History, LoadKind, Scenario};
 use crate::soil::loads::{Footprint, LoadError, LoadSet, TimeFunction};
-use crate::soil::mesh::structured::{generate, SpecError};
+use crate::soil::mesh::structured::{SpecError, generate};
 use crate::soil::model::{AbsorbingLayers, ModelError, ModelOptions, SoilModel};
 use crate::soil::receivers::{Receiver, ReceiverOutside};
 
@@ -42,11 +42,22 @@ impl Scenario {
         m.roi_length.get_or_insert(m.length);
         m.roi_width.get_or_insert(m.width);
         m.roi_depth.get_or_insert(m.depth);
-        let cs_min = r.soil.materials.iter().map(|m| m.cs()).fold(f64::INFINITY, f64::min);
+        let cs_min = r
+            .soil
+            .materials
+            .iter()
+            .map(|m| m.cs())
+            .fold(f64::INFINITY, f64::min);
         let mut absorbing = None;
         if r.absorbing.thickness > 0.0 {
-            let a = *r.absorbing.alpha_max.get_or_insert(2.0 * std::f64::consts::PI * cs_min / r.absorbing.thickness);
-            absorbing = Some(AbsorbingLayers { thickness: r.absorbing.thickness, alpha_max: a });
+            let a = *r
+                .absorbing
+                .alpha_max
+                .get_or_insert(std::f64::consts::PI * cs_min / r.absorbing.thickness);
+            absorbing = Some(AbsorbingLayers {
+                thickness: r.absorbing.thickness,
+                alpha_max: a,
+            });
         }
         for l in &mut r.loads {
             if let History::Ricker { f0, t0, .. } = &mut l.history {
@@ -54,7 +65,12 @@ impl Scenario {
             }
         }
         let mesh = generate(&r.mesh, &r.soil.layers, r.embankment.as_ref())?;
-        let opts = ModelOptions { dashpots: r.absorbing.dashpots, absorbing, dt: r.solver.dt, safety: r.solver.safety };
+        let opts = ModelOptions {
+            dashpots: r.absorbing.dashpots,
+            absorbing,
+            dt: r.solver.dt,
+            safety: r.solver.safety,
+        };
         let model = SoilModel::assemble(&mesh, &r.soil.materials, &opts)?;
         r.solver.dt = Some(model.dt);
         let mut warnings = Vec::new();
@@ -73,19 +89,46 @@ impl Scenario {
         for (i, l) in r.loads.iter().enumerate() {
             let field = format!("loads[{i}]");
             let f = match &l.history {
-                History::Ricker { f0, amplitude, t0 } => TimeFunction::Ricker { f0: *f0, t0: t0.unwrap_or(1.5 / f0), amplitude: *amplitude },
-                History::Table { time, value } => TimeFunction::Table { time: time.clone(), value: value.clone() },
+                History::Ricker { f0, amplitude, t0 } => TimeFunction::Ricker {
+                    f0: *f0,
+                    t0: t0.unwrap_or(1.5 / f0),
+                    amplitude: *amplitude,
+                },
+                History::Table { time, value } => TimeFunction::Table {
+                    time: time.clone(),
+                    value: value.clone(),
+                },
             };
             match l.kind {
-                LoadKind::Point => loads.add_point(&model, l.position.unwrap_or_default(), l.direction, f, &format!("{field}.position"))?,
+                LoadKind::Point => loads.add_point(
+                    &model,
+                    l.position.unwrap_or_default(),
+                    l.direction,
+                    f,
+                    &format!("{field}.position"),
+                )?,
                 LoadKind::Footprint => {
-                    let fp = Footprint { x: l.x_range.unwrap_or_default(), y: l.y_range.unwrap_or_default() };
+                    let fp = Footprint {
+                        x: l.x_range.unwrap_or_default(),
+                        y: l.y_range.unwrap_or_default(),
+                    };
                     loads.add_footprint(&model, fp, l.direction, f, &format!("{field}.x_range"))?
                 }
             };
         }
         loads.resample(model.dt, n_steps);
-        let receivers = r.receivers.iter().map(|s| Receiver::on_surface(&model, &s.name, s.x, s.y)).collect::<Result<Vec<_>, _>>()?;
-        Ok(Built { resolved: r, model, loads, receivers, n_steps, warnings })
+        let receivers = r
+            .receivers
+            .iter()
+            .map(|s| Receiver::on_surface(&model, &s.name, s.x, s.y))
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(Built {
+            resolved: r,
+            model,
+            loads,
+            receivers,
+            n_steps,
+            warnings,
+        })
     }
 }

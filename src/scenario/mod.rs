@@ -9,7 +9,7 @@
 
 mod build;
 
-pub use build::{Built, BuildError};
+pub use build::{BuildError, Built};
 
 use serde::{Deserialize, Serialize};
 
@@ -61,14 +61,19 @@ pub struct Absorbing {
     #[serde(default)]
     pub thickness: f64,
     /// Mass-proportional damping at the outer faces (1/s); default resolved to
-    /// 2 pi f_ref (damping ratio 1 at f_ref = the softest material's c_s / thickness).
+    /// pi c_s / thickness (c_s of the softest material: damping ratio 0.5 at the frequency
+    /// whose S wavelength is the thickness). Strong values reflect low frequencies.
     #[serde(default)]
     pub alpha_max: Option<f64>,
 }
 
 impl Default for Absorbing {
     fn default() -> Self {
-        Absorbing { dashpots: true, thickness: 0.0, alpha_max: None }
+        Absorbing {
+            dashpots: true,
+            thickness: 0.0,
+            alpha_max: None,
+        }
     }
 }
 
@@ -111,7 +116,11 @@ pub struct LoadSpec {
 #[serde(rename_all = "lowercase", deny_unknown_fields)]
 pub enum History {
     /// Ricker wavelet: amplitude (N), central frequency f0 (Hz), delay t0 (s, default 1.5/f0).
-    Ricker { f0: f64, amplitude: f64, t0: Option<f64> },
+    Ricker {
+        f0: f64,
+        amplitude: f64,
+        t0: Option<f64>,
+    },
     /// Samples (s, N) with linear interpolation, zero outside.
     Table { time: Vec<f64>, value: Vec<f64> },
 }
@@ -162,7 +171,10 @@ impl Default for OutputSettings {
 #[derive(Debug, thiserror::Error)]
 pub enum ScenarioError {
     #[error("{path}: {source}")]
-    Io { path: String, source: std::io::Error },
+    Io {
+        path: String,
+        source: std::io::Error,
+    },
     /// Malformed TOML or a schema mismatch; toml's message names the key and the line.
     #[error(transparent)]
     Parse(#[from] toml::de::Error),
@@ -173,7 +185,10 @@ pub enum ScenarioError {
 }
 
 fn invalid(field: impl Into<String>, what: impl Into<String>) -> ScenarioError {
-    ScenarioError::Invalid { field: field.into(), what: what.into() }
+    ScenarioError::Invalid {
+        field: field.into(),
+        what: what.into(),
+    }
 }
 
 impl Scenario {
@@ -186,7 +201,10 @@ impl Scenario {
 
     /// Reads, parses and validates a scenario file.
     pub fn load(path: &std::path::Path) -> Result<Self, ScenarioError> {
-        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io { path: path.display().to_string(), source })?;
+        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
+            path: path.display().to_string(),
+            source,
+        })?;
         Self::from_toml_str(&text)
     }
 
@@ -198,45 +216,79 @@ impl Scenario {
         for (i, m) in self.soil.materials.iter().enumerate() {
             m.validate(&format!("soil.materials[{i}]"))?;
             if self.soil.materials[..i].iter().any(|o| o.name == m.name) {
-                return Err(invalid(format!("soil.materials[{i}].name"), format!("'{}' is defined twice", m.name)));
+                return Err(invalid(
+                    format!("soil.materials[{i}].name"),
+                    format!("'{}' is defined twice", m.name),
+                ));
             }
         }
         let known = |name: &str| self.soil.materials.iter().any(|m| m.name == name);
         for (i, l) in self.soil.layers.iter().enumerate() {
             if !known(&l.material) {
-                return Err(invalid(format!("soil.layers[{i}].material"), format!("'{}' is not in soil.materials", l.material)));
+                return Err(invalid(
+                    format!("soil.layers[{i}].material"),
+                    format!("'{}' is not in soil.materials", l.material),
+                ));
             }
         }
         if let Some(e) = &self.embankment {
             if !known(&e.material) {
-                return Err(invalid("embankment.material", format!("'{}' is not in soil.materials", e.material)));
+                return Err(invalid(
+                    "embankment.material",
+                    format!("'{}' is not in soil.materials", e.material),
+                ));
             }
         }
         if !(self.absorbing.thickness >= 0.0 && self.absorbing.thickness.is_finite()) {
-            return Err(invalid("absorbing.thickness", format!("{} must be >= 0 (m)", self.absorbing.thickness)));
+            return Err(invalid(
+                "absorbing.thickness",
+                format!("{} must be >= 0 (m)", self.absorbing.thickness),
+            ));
         }
         if let Some(a) = self.absorbing.alpha_max {
             if !(a >= 0.0 && a.is_finite()) {
-                return Err(invalid("absorbing.alpha_max", format!("{a} must be >= 0 (1/s)")));
+                return Err(invalid(
+                    "absorbing.alpha_max",
+                    format!("{a} must be >= 0 (1/s)"),
+                ));
             }
         }
         for (i, l) in self.loads.iter().enumerate() {
             let f = |k: &str| format!("loads[{i}].{k}");
             match l.kind {
-                LoadKind::Point if l.position.is_none() => return Err(invalid(f("position"), "a point load needs position = [x, y, z]")),
+                LoadKind::Point if l.position.is_none() => {
+                    return Err(invalid(
+                        f("position"),
+                        "a point load needs position = [x, y, z]",
+                    ));
+                }
                 LoadKind::Footprint if l.x_range.is_none() || l.y_range.is_none() => {
-                    return Err(invalid(f("x_range"), "a footprint load needs x_range = [x0, x1] and y_range = [y0, y1]"));
+                    return Err(invalid(
+                        f("x_range"),
+                        "a footprint load needs x_range = [x0, x1] and y_range = [y0, y1]",
+                    ));
                 }
                 _ => {}
             }
             match &l.history {
-                History::Ricker { f0, .. } if !(*f0 > 0.0) => return Err(invalid(f("history.ricker.f0"), format!("{f0} must be positive (Hz)"))),
+                History::Ricker { f0, .. } if !(*f0 > 0.0) => {
+                    return Err(invalid(
+                        f("history.ricker.f0"),
+                        format!("{f0} must be positive (Hz)"),
+                    ));
+                }
                 History::Table { time, value } => {
                     if time.len() != value.len() || time.len() < 2 {
-                        return Err(invalid(f("history.table"), "time and value need the same length, at least 2"));
+                        return Err(invalid(
+                            f("history.table"),
+                            "time and value need the same length, at least 2",
+                        ));
                     }
                     if time.windows(2).any(|w| !(w[1] > w[0])) {
-                        return Err(invalid(f("history.table.time"), "times must increase strictly"));
+                        return Err(invalid(
+                            f("history.table.time"),
+                            "times must increase strictly",
+                        ));
                     }
                 }
                 _ => {}
@@ -244,14 +296,23 @@ impl Scenario {
         }
         for (i, r) in self.receivers.iter().enumerate() {
             if r.name.is_empty() || r.name.contains([',', '"', '\n']) {
-                return Err(invalid(format!("receivers[{i}].name"), "must be non-empty without commas or quotes"));
+                return Err(invalid(
+                    format!("receivers[{i}].name"),
+                    "must be non-empty without commas or quotes",
+                ));
             }
             if self.receivers[..i].iter().any(|o| o.name == r.name) {
-                return Err(invalid(format!("receivers[{i}].name"), format!("'{}' is used twice", r.name)));
+                return Err(invalid(
+                    format!("receivers[{i}].name"),
+                    format!("'{}' is used twice", r.name),
+                ));
             }
         }
         if !(self.solver.duration > 0.0 && self.solver.duration.is_finite()) {
-            return Err(invalid("solver.duration", format!("{} must be positive (s)", self.solver.duration)));
+            return Err(invalid(
+                "solver.duration",
+                format!("{} must be positive (s)", self.solver.duration),
+            ));
         }
         if let Some(dt) = self.solver.dt {
             if !(dt > 0.0) {

@@ -56,7 +56,8 @@ fn jacobian(x: &[[f64; 3]; 8], d: &[[f64; 3]; 8]) -> [[f64; 3]; 3] {
 }
 
 fn det3(m: &[[f64; 3]; 3]) -> f64 {
-    m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+    m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+        - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
         + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
 }
 
@@ -131,7 +132,11 @@ pub struct DegenerateElement {
 
 /// Integrates the element with corner coordinates `x` (2x2x2 Gauss).
 pub fn integrate(x: &[[f64; 3]; 8]) -> Result<ElementIntegrals, DegenerateElement> {
-    let mut out = ElementIntegrals { k_lambda: [0.0; 576], k_mu: [0.0; 576], volume_share: [0.0; 8] };
+    let mut out = ElementIntegrals {
+        k_lambda: [0.0; 576],
+        k_mu: [0.0; 576],
+        volume_share: [0.0; 8],
+    };
     for p in gauss_points() {
         let d = shape_derivatives(p);
         let j = jacobian(x, &d);
@@ -205,7 +210,13 @@ mod tests {
     use super::*;
 
     fn cube(h: f64) -> [[f64; 3]; 8] {
-        HEX8_REFERENCE.map(|r| [0.5 * h * (r[0] + 1.0), 0.5 * h * (r[1] + 1.0), 0.5 * h * (r[2] + 1.0)])
+        HEX8_REFERENCE.map(|r| {
+            [
+                0.5 * h * (r[0] + 1.0),
+                0.5 * h * (r[1] + 1.0),
+                0.5 * h * (r[2] + 1.0),
+            ]
+        })
     }
 
     #[test]

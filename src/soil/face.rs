@@ -36,17 +36,37 @@ pub fn face_point(x: &[[f64; 3]; 4], s: f64, t: f64) -> FacePoint {
             xt[i] += 0.25 * FACE_REF[q][1] * (1.0 + FACE_REF[q][0] * s) * x[q][i];
         }
     }
-    let c = [xs[1] * xt[2] - xs[2] * xt[1], xs[2] * xt[0] - xs[0] * xt[2], xs[0] * xt[1] - xs[1] * xt[0]];
+    let c = [
+        xs[1] * xt[2] - xs[2] * xt[1],
+        xs[2] * xt[0] - xs[0] * xt[2],
+        xs[0] * xt[1] - xs[1] * xt[0],
+    ];
     let a = (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt();
-    FacePoint { shape: n, x: p, area: a, normal: [c[0] / a, c[1] / a, c[2] / a] }
+    FacePoint {
+        shape: n,
+        x: p,
+        area: a,
+        normal: [c[0] / a, c[1] / a, c[2] / a],
+    }
 }
 
 /// Gauss points (n x n) over the sub-rectangle [s0, s1] x [t0, t1] of the face.
-pub fn face_quadrature(x: &[[f64; 3]; 4], n: usize, s_range: [f64; 2], t_range: [f64; 2]) -> Vec<FacePoint> {
+pub fn face_quadrature(
+    x: &[[f64; 3]; 4],
+    n: usize,
+    s_range: [f64; 2],
+    t_range: [f64; 2],
+) -> Vec<FacePoint> {
     let (pts, wts): (&[f64], &[f64]) = match n {
         1 => (&[0.0], &[2.0]),
-        2 => (&[-0.577_350_269_189_625_8, 0.577_350_269_189_625_8], &[1.0, 1.0]),
-        _ => (&[-0.774_596_669_241_483_4, 0.0, 0.774_596_669_241_483_4], &[5.0 / 9.0, 8.0 / 9.0, 5.0 / 9.0]),
+        2 => (
+            &[-0.577_350_269_189_625_8, 0.577_350_269_189_625_8],
+            &[1.0, 1.0],
+        ),
+        _ => (
+            &[-0.774_596_669_241_483_4, 0.0, 0.774_596_669_241_483_4],
+            &[5.0 / 9.0, 8.0 / 9.0, 5.0 / 9.0],
+        ),
     };
     let hs = 0.5 * (s_range[1] - s_range[0]);
     let ht = 0.5 * (t_range[1] - t_range[0]);

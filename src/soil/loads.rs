@@ -3,7 +3,7 @@
 //! histories resampled at the model's time step.
 
 use crate::soil::element::{inverse_map, shape};
-use crate::soil::face::{face_coords, face_quadrature, FacePoint};
+use crate::soil::face::{FacePoint, face_coords, face_quadrature};
 use crate::soil::mesh::HEX8_FACES;
 use crate::soil::model::SoilModel;
 
@@ -59,11 +59,24 @@ pub struct LoadEntry {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum LoadError {
     #[error("{field}: point ({x}, {y}, {z}) is outside the mesh")]
-    PointOutside { field: String, x: f64, y: f64, z: f64 },
+    PointOutside {
+        field: String,
+        x: f64,
+        y: f64,
+        z: f64,
+    },
     #[error("{field}: footprint x {x:?} y {y:?} covers no surface face")]
-    FootprintOutside { field: String, x: [f64; 2], y: [f64; 2] },
+    FootprintOutside {
+        field: String,
+        x: [f64; 2],
+        y: [f64; 2],
+    },
     #[error("{field}: footprint x {x:?} y {y:?} must have x0 < x1 and y0 < y1")]
-    FootprintEmpty { field: String, x: [f64; 2], y: [f64; 2] },
+    FootprintEmpty {
+        field: String,
+        x: [f64; 2],
+        y: [f64; 2],
+    },
 }
 
 /// All loads of a run.
@@ -78,8 +91,20 @@ pub struct LoadSet {
 impl LoadSet {
     /// A point force `direction` * f(t) at physical point `x` (consistent nodal forces from the
     /// shape functions of the element containing it). `field` names it in errors.
-    pub fn add_point(&mut self, model: &SoilModel, x: [f64; 3], direction: [f64; 3], f: TimeFunction, field: &str) -> Result<usize, LoadError> {
-        let (e, p) = locate(model, x).ok_or(LoadError::PointOutside { field: field.into(), x: x[0], y: x[1], z: x[2] })?;
+    pub fn add_point(
+        &mut self,
+        model: &SoilModel,
+        x: [f64; 3],
+        direction: [f64; 3],
+        f: TimeFunction,
+        field: &str,
+    ) -> Result<usize, LoadError> {
+        let (e, p) = locate(model, x).ok_or(LoadError::PointOutside {
+            field: field.into(),
+            x: x[0],
+            y: x[1],
+            z: x[2],
+        })?;
         let n = shape(p);
         let nodes = model.connectivity[e];
         let load = self.functions.len() as u32;
@@ -93,14 +118,26 @@ impl LoadSet {
     /// A uniform traction over `fp` whose resultant is `direction` * f(t) (N): consistent nodal
     /// forces integrated over the parts of the surface faces the rectangle covers, scaled so
     /// the resultant is exact.
-    pub fn add_footprint(&mut self, model: &SoilModel, fp: Footprint, direction: [f64; 3], f: TimeFunction, field: &str) -> Result<usize, LoadError> {
+    pub fn add_footprint(
+        &mut self,
+        model: &SoilModel,
+        fp: Footprint,
+        direction: [f64; 3],
+        f: TimeFunction,
+        field: &str,
+    ) -> Result<usize, LoadError> {
         if !(fp.x[0] < fp.x[1] && fp.y[0] < fp.y[1]) {
-            return Err(LoadError::FootprintEmpty { field: field.into(), x: fp.x, y: fp.y });
+            return Err(LoadError::FootprintEmpty {
+                field: field.into(),
+                x: fp.x,
+                y: fp.y,
+            });
         }
         let mut weights: Vec<(u32, f64)> = Vec::new();
         for sf in &model.surface_faces {
             let xf = face_coords(&model.element_coords(sf.element as usize), sf.face as usize);
-            let nodes = HEX8_FACES[sf.face as usize].map(|a| model.connectivity[sf.element as usize][a]);
+            let nodes =
+                HEX8_FACES[sf.face as usize].map(|a| model.connectivity[sf.element as usize][a]);
             for p in covered_points(&xf, &fp) {
                 for q in 0..4 {
                     weights.push((nodes[q], p.area * p.shape[q]));
@@ -109,7 +146,11 @@ impl LoadSet {
         }
         let total: f64 = weights.iter().map(|w| w.1).sum();
         if total <= 0.0 {
-            return Err(LoadError::FootprintOutside { field: field.into(), x: fp.x, y: fp.y });
+            return Err(LoadError::FootprintOutside {
+                field: field.into(),
+                x: fp.x,
+                y: fp.y,
+            });
         }
         let load = self.functions.len() as u32;
         for (node, w) in weights {
@@ -126,7 +167,11 @@ impl LoadSet {
                 continue;
             }
             let dof = (c * model.n_nodes) as u32 + node;
-            match self.entries.iter_mut().find(|e| e.dof == dof && e.load == load) {
+            match self
+                .entries
+                .iter_mut()
+                .find(|e| e.dof == dof && e.load == load)
+            {
                 Some(e) => e.weight += weight,
                 None => self.entries.push(LoadEntry { dof, load, weight }),
             }
@@ -145,7 +190,15 @@ impl LoadSet {
 
     /// Samples every time function at t = step * dt for `n_steps` steps.
     pub fn resample(&mut self, dt: f64, n_steps: usize) {
-        self.histories = self.functions.iter().map(|f| (0..n_steps).map(|s| f.value(s as f64 * dt) as f32).collect()).collect();
+        self.histories = self
+            .functions
+            .iter()
+            .map(|f| {
+                (0..n_steps)
+                    .map(|s| f.value(s as f64 * dt) as f32)
+                    .collect()
+            })
+            .collect();
     }
 }
 
@@ -163,7 +216,9 @@ pub fn locate(model: &SoilModel, x: [f64; 3]) -> Option<(usize, [f64; 3])> {
             }
         }
         let p = inverse_map(&xe, x)?;
-        p.iter().all(|v| v.abs() <= 1.0 + TOL).then(|| (e, p.map(|v| v.clamp(-1.0, 1.0))))
+        p.iter()
+            .all(|v| v.abs() <= 1.0 + TOL)
+            .then(|| (e, p.map(|v| v.clamp(-1.0, 1.0))))
     })
 }
 
@@ -180,7 +235,13 @@ fn covered_points(xf: &[[f64; 3]; 4], fp: &Footprint) -> Vec<FacePoint> {
     let eps = 1e-9 * (hi[0] - lo[0]).max(hi[1] - lo[1]);
     let along = |a: usize, b: usize| -> Option<usize> {
         let d = [xf[b][0] - xf[a][0], xf[b][1] - xf[a][1]];
-        if d[1].abs() <= eps { Some(0) } else if d[0].abs() <= eps { Some(1) } else { None }
+        if d[1].abs() <= eps {
+            Some(0)
+        } else if d[0].abs() <= eps {
+            Some(1)
+        } else {
+            None
+        }
     };
     // s runs from node 0 to node 1, t from node 0 to node 3.
     if let (Some(ax_s), Some(ax_t)) = (along(0, 1), along(0, 3)) {
@@ -192,15 +253,25 @@ fn covered_points(xf: &[[f64; 3]; 4], fp: &Footprint) -> Vec<FacePoint> {
                 [s0.min(s1).max(-1.0), s0.max(s1).min(1.0)]
             };
             let (sr, tr) = (range(ax_s, 1), range(ax_t, 3));
-            return if sr[0] < sr[1] && tr[0] < tr[1] { face_quadrature(xf, 2, sr, tr) } else { Vec::new() };
+            return if sr[0] < sr[1] && tr[0] < tr[1] {
+                face_quadrature(xf, 2, sr, tr)
+            } else {
+                Vec::new()
+            };
         }
     }
     let n = 16;
     let mut out = Vec::new();
     for i in 0..n {
         for j in 0..n {
-            let s = [-1.0 + 2.0 * i as f64 / n as f64, -1.0 + 2.0 * (i + 1) as f64 / n as f64];
-            let t = [-1.0 + 2.0 * j as f64 / n as f64, -1.0 + 2.0 * (j + 1) as f64 / n as f64];
+            let s = [
+                -1.0 + 2.0 * i as f64 / n as f64,
+                -1.0 + 2.0 * (i + 1) as f64 / n as f64,
+            ];
+            let t = [
+                -1.0 + 2.0 * j as f64 / n as f64,
+                -1.0 + 2.0 * (j + 1) as f64 / n as f64,
+            ];
             let c = face_quadrature(xf, 1, s, t)[0];
             if c.x[0] >= fp.x[0] && c.x[0] <= fp.x[1] && c.x[1] >= fp.y[0] && c.x[1] <= fp.y[1] {
                 out.push(c);

@@ -40,17 +40,29 @@ impl Material {
     pub fn validate(&self, path: &str) -> Result<(), MaterialError> {
         let f = |name: &str| format!("{path}.{name}");
         if !(self.young > 0.0 && self.young.is_finite()) {
-            return Err(MaterialError::Young { field: f("young"), value: self.young });
+            return Err(MaterialError::Young {
+                field: f("young"),
+                value: self.young,
+            });
         }
         if !(self.poisson > -1.0 && self.poisson < 0.5) {
-            return Err(MaterialError::Poisson { field: f("poisson"), value: self.poisson });
+            return Err(MaterialError::Poisson {
+                field: f("poisson"),
+                value: self.poisson,
+            });
         }
         if !(self.density > 0.0 && self.density.is_finite()) {
-            return Err(MaterialError::Density { field: f("density"), value: self.density });
+            return Err(MaterialError::Density {
+                field: f("density"),
+                value: self.density,
+            });
         }
         for (name, v) in [("beta", self.beta), ("alpha", self.alpha)] {
             if !(v >= 0.0 && v.is_finite()) {
-                return Err(MaterialError::Damping { field: f(name), value: v });
+                return Err(MaterialError::Damping {
+                    field: f(name),
+                    value: v,
+                });
             }
         }
         Ok(())
@@ -79,6 +91,13 @@ impl Material {
     /// The material with S-wave speed `cs`, Poisson's ratio `poisson` and density `density`.
     pub fn from_wave_speed(name: &str, cs: f64, poisson: f64, density: f64) -> Self {
         let mu = density * cs * cs;
-        Material { name: name.into(), young: 2.0 * mu * (1.0 + poisson), poisson, density, beta: 0.0, alpha: 0.0 }
+        Material {
+            name: name.into(),
+            young: 2.0 * mu * (1.0 + poisson),
+            poisson,
+            density,
+            beta: 0.0,
+            alpha: 0.0,
+        }
     }
 }

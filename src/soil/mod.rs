@@ -2,8 +2,8 @@
 
 pub mod element;
 pub mod face;
+pub mod loads;
 pub mod material;
 pub mod mesh;
 pub mod model;
-pub mod loads;
 pub mod receivers;

@@ -19,7 +19,7 @@ use std::ops::Range;
 use crate::soil::element::{self, DegenerateElement};
 use crate::soil::face::{face_coords, face_quadrature};
 use crate::soil::material::Material;
-use crate::soil::mesh::{FaceKind, Mesh, HEX8_FACES};
+use crate::soil::mesh::{FaceKind, HEX8_FACES, Mesh};
 
 /// One deduplicated element geometry x material.
 #[derive(Debug, Clone)]
@@ -44,14 +44,6 @@ pub struct AbsorbingLayers {
     pub alpha_max: f64,
 }
 
-impl AbsorbingLayers {
-    /// The alpha_max for which a wave of speed `c` crossing the layer twice is attenuated to
-    /// `reflection` (high-frequency limit: amplitude decays as exp(-int alpha / 2c dx)).
-    pub fn for_reflection(thickness: f64, c: f64, reflection: f64) -> Self {
-        AbsorbingLayers { thickness, alpha_max: 3.0 * c * (1.0 / reflection).ln() / thickness }
-    }
-}
-
 /// How to assemble the model.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ModelOptions {
@@ -67,7 +59,12 @@ pub struct ModelOptions {
 
 impl Default for ModelOptions {
     fn default() -> Self {
-        ModelOptions { dashpots: true, absorbing: None, dt: None, safety: 0.9 }
+        ModelOptions {
+            dashpots: true,
+            absorbing: None,
+            dt: None,
+            safety: 0.9,
+        }
     }
 }
 
@@ -101,8 +98,14 @@ impl std::fmt::Display for ModelStats {
             f,
             "mesh: {} elements, {} nodes, {} element kinds, {} colours; edges {:.3} m .. {:.3} m; \
              resolves up to {:.1} Hz at {} elements per S wavelength",
-            self.elements, self.nodes, self.kinds, self.colours, self.min_edge, self.max_edge,
-            self.max_frequency, self.elements_per_wavelength
+            self.elements,
+            self.nodes,
+            self.kinds,
+            self.colours,
+            self.min_edge,
+            self.max_edge,
+            self.max_frequency,
+            self.elements_per_wavelength
         )
     }
 }
@@ -113,8 +116,13 @@ pub enum ModelError {
     #[error("mesh region '{0}' has no material of that name")]
     UnknownMaterial(String),
     #[error("mesh element {element}: {source}")]
-    Degenerate { element: usize, source: DegenerateElement },
-    #[error("solver.dt = {dt:e} s is above the stability limit {limit:e} s (use at most the limit; the automatic choice is safety * limit)")]
+    Degenerate {
+        element: usize,
+        source: DegenerateElement,
+    },
+    #[error(
+        "solver.dt = {dt:e} s is above the stability limit {limit:e} s (use at most the limit; the automatic choice is safety * limit)"
+    )]
     StepAboveLimit { dt: f64, limit: f64 },
     #[error("solver.safety = {0}: must be in (0, 1]")]
     Safety(f64),
@@ -154,7 +162,11 @@ pub struct SoilModel {
 
 impl SoilModel {
     /// Assembles `mesh` with `materials` (matched to mesh regions by name).
-    pub fn assemble(mesh: &Mesh, materials: &[Material], opts: &ModelOptions) -> Result<Self, ModelError> {
+    pub fn assemble(
+        mesh: &Mesh,
+        materials: &[Material],
+        opts: &ModelOptions,
+    ) -> Result<Self, ModelError> {
         if mesh.elements.is_empty() {
             return Err(ModelError::Empty);
         }
@@ -165,7 +177,11 @@ impl SoilModel {
             .regions
             .iter()
             .map(|r| {
-                materials.iter().position(|m| &m.name == r).map(|i| i as u16).ok_or_else(|| ModelError::UnknownMaterial(r.clone()))
+                materials
+                    .iter()
+                    .position(|m| &m.name == r)
+                    .map(|i| i as u16)
+                    .ok_or_else(|| ModelError::UnknownMaterial(r.clone()))
             })
             .collect::<Result<_, _>>()?;
         let n_nodes = mesh.nodes.len();
@@ -176,7 +192,11 @@ impl SoilModel {
         let (lo, hi) = bounding_box(&mesh.nodes);
         let tol = 1e-9 * (0..3).map(|i| hi[i] - lo[i]).fold(0.0, f64::max);
         let mut absorbing_side = [[false; 2]; 3];
-        for bf in mesh.boundary.iter().filter(|b| b.kind == FaceKind::Absorbing) {
+        for bf in mesh
+            .boundary
+            .iter()
+            .filter(|b| b.kind == FaceKind::Absorbing)
+        {
             let x = face_coords(&element_x(bf.element as usize), bf.face as usize);
             for i in 0..3 {
                 if x.iter().all(|p| (p[i] - lo[i]).abs() <= tol) {
@@ -220,7 +240,8 @@ impl SoilModel {
             let next = kinds.len() as u32;
             let k = *kind_of.entry((key, mat)).or_insert(next);
             if k == next {
-                let ints = element::integrate(&x).map_err(|source| ModelError::Degenerate { element: e, source })?;
+                let ints = element::integrate(&x)
+                    .map_err(|source| ModelError::Degenerate { element: e, source })?;
                 let m = &materials[mat as usize];
                 let (lam, mu) = (m.lambda(), m.mu());
                 let mut k64 = [0.0f64; 576];
@@ -248,7 +269,12 @@ impl SoilModel {
             })
             .fold(f64::INFINITY, f64::min);
         let dt = match opts.dt {
-            Some(dt) if dt > dt_limit => return Err(ModelError::StepAboveLimit { dt, limit: dt_limit }),
+            Some(dt) if dt > dt_limit => {
+                return Err(ModelError::StepAboveLimit {
+                    dt,
+                    limit: dt_limit,
+                });
+            }
             Some(dt) => dt,
             None => opts.safety * dt_limit,
         };
@@ -295,14 +321,17 @@ impl SoilModel {
                                 // Diagonal Lysmer dashpot: rho c_p along the normal, rho c_s
                                 // across it (exact for axis-aligned faces).
                                 let nn = p.normal[c] * p.normal[c];
-                                damp[c * n_nodes + nodes[q]] += p.area * p.shape[q] * (zs + (zp - zs) * nn);
+                                damp[c * n_nodes + nodes[q]] +=
+                                    p.area * p.shape[q] * (zs + (zp - zs) * nn);
                             }
                         }
                     }
                 }
                 FaceKind::Symmetry => {
                     let p = crate::soil::face::face_point(&xf, 0.0, 0.0);
-                    let c = (0..3).max_by(|&i, &j| p.normal[i].abs().total_cmp(&p.normal[j].abs())).unwrap();
+                    let c = (0..3)
+                        .max_by(|&i, &j| p.normal[i].abs().total_cmp(&p.normal[j].abs()))
+                        .unwrap();
                     for n in nodes {
                         fixed[c * n_nodes + n] = true;
                     }
@@ -336,11 +365,17 @@ impl SoilModel {
             .boundary
             .iter()
             .filter(|b| matches!(b.kind, FaceKind::FreeSurface | FaceKind::Loaded(_)))
-            .map(|b| SurfaceFace { element: new_index[b.element as usize], face: b.face })
+            .map(|b| SurfaceFace {
+                element: new_index[b.element as usize],
+                face: b.face,
+            })
             .collect();
         let mut surface_nodes: Vec<u32> = surface_faces
             .iter()
-            .flat_map(|f| HEX8_FACES[f.face as usize].map(|a| mesh.elements[order[f.element as usize] as usize][a]))
+            .flat_map(|f| {
+                HEX8_FACES[f.face as usize]
+                    .map(|a| mesh.elements[order[f.element as usize] as usize][a])
+            })
             .collect();
         surface_nodes.sort_unstable();
         surface_nodes.dedup();
@@ -382,7 +417,10 @@ impl SoilModel {
     /// Changes the time step (refused above the stability limit).
     pub fn set_time_step(&mut self, dt: f64) -> Result<(), ModelError> {
         if !(dt > 0.0 && dt <= self.dt_limit) {
-            return Err(ModelError::StepAboveLimit { dt, limit: self.dt_limit });
+            return Err(ModelError::StepAboveLimit {
+                dt,
+                limit: self.dt_limit,
+            });
         }
         self.set_coefficients(dt);
         Ok(())
@@ -435,11 +473,26 @@ fn bounding_box(nodes: &[[f64; 3]]) -> ([f64; 3], [f64; 3]) {
 
 /// Shortest and longest of the 12 edges.
 fn edge_range(x: &[[f64; 3]; 8]) -> (f64, f64) {
-    const EDGES: [[usize; 2]; 12] =
-        [[0, 1], [1, 2], [2, 3], [3, 0], [4, 5], [5, 6], [6, 7], [7, 4], [0, 4], [1, 5], [2, 6], [3, 7]];
+    const EDGES: [[usize; 2]; 12] = [
+        [0, 1],
+        [1, 2],
+        [2, 3],
+        [3, 0],
+        [4, 5],
+        [5, 6],
+        [6, 7],
+        [7, 4],
+        [0, 4],
+        [1, 5],
+        [2, 6],
+        [3, 7],
+    ];
     let mut r = (f64::INFINITY, 0.0f64);
     for [a, b] in EDGES {
-        let l = ((x[a][0] - x[b][0]).powi(2) + (x[a][1] - x[b][1]).powi(2) + (x[a][2] - x[b][2]).powi(2)).sqrt();
+        let l = ((x[a][0] - x[b][0]).powi(2)
+            + (x[a][1] - x[b][1]).powi(2)
+            + (x[a][2] - x[b][2]).powi(2))
+        .sqrt();
         r = (r.0.min(l), r.1.max(l));
     }
     r

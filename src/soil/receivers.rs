@@ -28,16 +28,30 @@ pub struct ReceiverOutside {
 
 impl Receiver {
     /// The receiver on the top surface at plan position (x, y).
-    pub fn on_surface(model: &SoilModel, name: &str, x: f64, y: f64) -> Result<Self, ReceiverOutside> {
+    pub fn on_surface(
+        model: &SoilModel,
+        name: &str,
+        x: f64,
+        y: f64,
+    ) -> Result<Self, ReceiverOutside> {
         for sf in &model.surface_faces {
             let xf = face_coords(&model.element_coords(sf.element as usize), sf.face as usize);
             if let Some((s, t)) = invert_plan(&xf, x, y) {
                 let p = face_to_reference(sf.face as usize, s, t);
                 let position = face_point(&xf, s, t).x;
-                return Ok(Receiver { name: name.into(), position, element: sf.element, weights: shape(p).map(|w| w as f32) });
+                return Ok(Receiver {
+                    name: name.into(),
+                    position,
+                    element: sf.element,
+                    weights: shape(p).map(|w| w as f32),
+                });
             }
         }
-        Err(ReceiverOutside { name: name.into(), x, y })
+        Err(ReceiverOutside {
+            name: name.into(),
+            x,
+            y,
+        })
     }
 }
 
@@ -75,7 +89,8 @@ fn invert_plan(xf: &[[f64; 3]; 4], x: f64, y: f64) -> Option<(f64, f64)> {
         t -= dt;
         if ds.abs().max(dt.abs()) < 1e-12 {
             let tol = 1e-9;
-            return (s.abs() <= 1.0 + tol && t.abs() <= 1.0 + tol).then_some((s.clamp(-1.0, 1.0), t.clamp(-1.0, 1.0)));
+            return (s.abs() <= 1.0 + tol && t.abs() <= 1.0 + tol)
+                .then_some((s.clamp(-1.0, 1.0), t.clamp(-1.0, 1.0)));
         }
     }
     None

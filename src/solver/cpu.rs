@@ -88,12 +88,23 @@ pub struct CpuSolver<'a> {
 
 impl<'a> CpuSolver<'a> {
     /// Prepares a run of `n_steps` steps from rest; `loads` must be resampled at `model.dt`.
-    pub fn new(model: &'a SoilModel, loads: &'a LoadSet, receivers: &'a [Receiver], n_steps: usize) -> Result<Self, SolverError> {
+    pub fn new(
+        model: &'a SoilModel,
+        loads: &'a LoadSet,
+        receivers: &'a [Receiver],
+        n_steps: usize,
+    ) -> Result<Self, SolverError> {
         if let Some(h) = loads.histories.iter().find(|h| h.len() < n_steps) {
-            return Err(SolverError::Histories { have: h.len(), need: n_steps });
+            return Err(SolverError::Histories {
+                have: h.len(),
+                need: n_steps,
+            });
         }
         if loads.histories.len() < loads.len() {
-            return Err(SolverError::Histories { have: 0, need: n_steps });
+            return Err(SolverError::Histories {
+                have: 0,
+                need: n_steps,
+            });
         }
         let (conn, batches, colour_cells) = schedule(model);
         let n3 = 3 * model.n_nodes;
@@ -146,11 +157,24 @@ impl<'a> CpuSolver<'a> {
     pub fn internal_forces(&mut self) {
         self.f_int.fill(0.0);
         let f = self.f_int.as_mut_ptr();
-        self.element_pass(self.u.as_ptr(), self.u_prev.as_ptr(), f, (1.0 / self.model.dt) as f32);
+        self.element_pass(
+            self.u.as_ptr(),
+            self.u_prev.as_ptr(),
+            f,
+            (1.0 / self.model.dt) as f32,
+        );
     }
 
     fn element_pass(&self, u: *const f32, u_prev: *const f32, f: *mut f32, inv_dt: f32) {
-        let ctx = Ctx { kinds: &self.model.kinds, conn: &self.conn, u, u_prev, f, n_nodes: self.model.n_nodes, inv_dt };
+        let ctx = Ctx {
+            kinds: &self.model.kinds,
+            conn: &self.conn,
+            u,
+            u_prev,
+            f,
+            n_nodes: self.model.n_nodes,
+            inv_dt,
+        };
         let kernel = self.kernel;
         for cells in &self.colour_cells {
             cells.par_iter().for_each(|r| {
@@ -167,7 +191,8 @@ impl<'a> CpuSolver<'a> {
     /// (the update needs only f_ext - f_int).
     pub fn apply_loads(&mut self) {
         for e in &self.loads.entries {
-            self.f_int[e.dof as usize] -= e.weight * self.loads.histories[e.load as usize][self.step];
+            self.f_int[e.dof as usize] -=
+                e.weight * self.loads.histories[e.load as usize][self.step];
         }
     }
 
@@ -176,16 +201,22 @@ impl<'a> CpuSolver<'a> {
     pub fn update(&mut self) {
         let m = self.model;
         let (u, fi) = (&self.u, &self.f_int);
-        self.u_prev.par_chunks_mut(DOFS_PER_TASK).enumerate().for_each(|(ci, up)| {
-            let o = ci * DOFS_PER_TASK;
-            let r = o..o + up.len();
-            let it = up.iter_mut().zip(&u[r.clone()]).zip(&fi[r.clone()]);
-            let co = m.update_a[r.clone()].iter().zip(&m.update_b[r.clone()]).zip(&m.update_c[r]);
-            for (((p, &un), &net), ((&a, &b), &c)) in it.zip(co) {
-                let next = a * un - b * *p - c * net;
-                *p = if next.abs() < FLUSH { 0.0 } else { next };
-            }
-        });
+        self.u_prev
+            .par_chunks_mut(DOFS_PER_TASK)
+            .enumerate()
+            .for_each(|(ci, up)| {
+                let o = ci * DOFS_PER_TASK;
+                let r = o..o + up.len();
+                let it = up.iter_mut().zip(&u[r.clone()]).zip(&fi[r.clone()]);
+                let co = m.update_a[r.clone()]
+                    .iter()
+                    .zip(&m.update_b[r.clone()])
+                    .zip(&m.update_c[r]);
+                for (((p, &un), &net), ((&a, &b), &c)) in it.zip(co) {
+                    let next = a * un - b * *p - c * net;
+                    *p = if next.abs() < FLUSH { 0.0 } else { next };
+                }
+            });
         std::mem::swap(&mut self.u, &mut self.u_prev);
     }
 
@@ -224,12 +255,23 @@ impl<'a> CpuSolver<'a> {
     pub fn bytes_per_element(&self) -> f64 {
         let m = self.model;
         let v = |bytes: usize| bytes as f64;
-        let model = v(m.coords.len() * 24 + m.connectivity.len() * 32 + m.element_kind.len() * 4 + m.mesh_element.len() * 4)
+        let model = v(m.coords.len() * 24
+            + m.connectivity.len() * 32
+            + m.element_kind.len() * 4
+            + m.mesh_element.len() * 4)
             + v(m.kinds.len() * std::mem::size_of::<ElementKind>())
-            + v((m.mass.len() + m.damping.len() + m.update_a.len() + m.update_b.len() + m.update_c.len()) * 4)
+            + v((m.mass.len()
+                + m.damping.len()
+                + m.update_a.len()
+                + m.update_b.len()
+                + m.update_c.len())
+                * 4)
             + v(m.surface_nodes.len() * 4 + m.surface_faces.len() * 8);
         let solver = v(self.conn.len() * 32 + self.batches.len() * std::mem::size_of::<Batch>())
-            + v((self.u.len() + self.u_prev.len() + self.f_int.len() + self.ppv.len()) * 4 + self.traces.len() * 12);
+            + v(
+                (self.u.len() + self.u_prev.len() + self.f_int.len() + self.ppv.len()) * 4
+                    + self.traces.len() * 12,
+            );
         (model + solver) / m.connectivity.len() as f64
     }
 
@@ -261,9 +303,15 @@ impl<'a> CpuSolver<'a> {
     }
 
     fn check(&self) -> Result<(), SolverError> {
-        let bad = self.u.par_iter().any(|x| !x.is_finite() || x.abs() > BLOW_UP);
+        let bad = self
+            .u
+            .par_iter()
+            .any(|x| !x.is_finite() || x.abs() > BLOW_UP);
         if bad || self.ppv.iter().any(|x| !x.is_finite()) {
-            return Err(SolverError::Unstable { step: self.step, time: self.step as f64 * self.model.dt });
+            return Err(SolverError::Unstable {
+                step: self.step,
+                time: self.step as f64 * self.model.dt,
+            });
         }
         Ok(())
     }
@@ -277,7 +325,10 @@ impl<'a> CpuSolver<'a> {
                 time: (0..self.step).map(|s| (s as f64 + 0.5) * dt).collect(),
                 data: self.traces[..self.step * self.receivers.len()].to_vec(),
             },
-            ppv: PpvMap { nodes: self.model.surface_nodes.clone(), ppv: self.ppv },
+            ppv: PpvMap {
+                nodes: self.model.surface_nodes.clone(),
+                ppv: self.ppv,
+            },
             dt,
             steps: self.step,
         }
@@ -285,7 +336,13 @@ impl<'a> CpuSolver<'a> {
 }
 
 /// Runs `n_steps` steps from rest on the CPU and returns traces and PPV map.
-pub fn run(model: &SoilModel, loads: &LoadSet, receivers: &[Receiver], n_steps: usize, progress: Option<&ProgressBar>) -> Result<RunOutput, SolverError> {
+pub fn run(
+    model: &SoilModel,
+    loads: &LoadSet,
+    receivers: &[Receiver],
+    n_steps: usize,
+    progress: Option<&ProgressBar>,
+) -> Result<RunOutput, SolverError> {
     let mut s = CpuSolver::new(model, loads, receivers, n_steps)?;
     s.run(progress)?;
     Ok(s.finish())
@@ -305,7 +362,11 @@ fn schedule(model: &SoilModel) -> (Vec<[u32; 8]>, Vec<Batch>, Vec<Vec<std::ops::
     for e in 0..ne {
         let x = model.element_coords(e);
         for i in 0..3 {
-            let (a, b) = x.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p[i]), b.max(p[i])));
+            let (a, b) = x
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+                    (a.min(p[i]), b.max(p[i]))
+                });
             extent[i] = extent[i].max(b - a);
             lo[i] = lo[i].min(a);
             hi[i] = hi[i].max(b);
@@ -314,7 +375,8 @@ fn schedule(model: &SoilModel) -> (Vec<[u32; 8]>, Vec<Batch>, Vec<Vec<std::ops::
     let volume: f64 = (0..3).map(|i| (hi[i] - lo[i]).max(1e-12)).product();
     let side = (volume * CELL_ELEMENTS / ne as f64).cbrt();
     let cell_size: [f64; 3] = [0, 1, 2].map(|i| side.max(1.0001 * extent[i]));
-    let cells_along: [usize; 3] = [0, 1, 2].map(|i| ((hi[i] - lo[i]) / cell_size[i]).floor() as usize + 1);
+    let cells_along: [usize; 3] =
+        [0, 1, 2].map(|i| ((hi[i] - lo[i]) / cell_size[i]).floor() as usize + 1);
     let cell_of = |e: usize| -> [usize; 3] {
         let c = centroid(e);
         [0, 1, 2].map(|i| (((c[i] - lo[i]) / cell_size[i]) as usize).min(cells_along[i] - 1))
@@ -337,10 +399,19 @@ fn schedule(model: &SoilModel) -> (Vec<[u32; 8]>, Vec<Batch>, Vec<Vec<std::ops::
         while i < ne && order[i].0 == colour && order[i].1 == cell {
             let kind = order[i].2;
             let mut len = 0;
-            while i + len < ne && len < LANES && order[i + len].0 == colour && order[i + len].1 == cell && order[i + len].2 == kind {
+            while i + len < ne
+                && len < LANES
+                && order[i + len].0 == colour
+                && order[i + len].1 == cell
+                && order[i + len].2 == kind
+            {
                 len += 1;
             }
-            batches.push(Batch { start: i as u32, len: len as u32, kind });
+            batches.push(Batch {
+                start: i as u32,
+                len: len as u32,
+                kind,
+            });
             i += len;
         }
         colour_cells[colour].push(first..batches.len());
@@ -398,7 +469,10 @@ unsafe fn chunk_body<const FMA: bool>(ctx: &Ctx, batches: &[Batch]) {
         let k = &kind.stiffness;
         let r = kind.beta * ctx.inv_dt;
         let len = b.len as usize;
-        let conn = unsafe { ctx.conn.get_unchecked(b.start as usize..b.start as usize + len) };
+        let conn = unsafe {
+            ctx.conn
+                .get_unchecked(b.start as usize..b.start as usize + len)
+        };
         for (l, nodes) in conn.iter().enumerate() {
             for (a, &node) in nodes.iter().enumerate() {
                 for c in 0..3 {
@@ -418,7 +492,11 @@ unsafe fn chunk_body<const FMA: bool>(ctx: &Ctx, batches: &[Batch]) {
                 for (rr, accr) in acc.iter_mut().enumerate() {
                     let kij = k[(ib + rr) * 24 + j];
                     for l in 0..LANES {
-                        accr[l] = if FMA { kij.mul_add(wj[l], accr[l]) } else { accr[l] + kij * wj[l] };
+                        accr[l] = if FMA {
+                            kij.mul_add(wj[l], accr[l])
+                        } else {
+                            accr[l] + kij * wj[l]
+                        };
                     }
                 }
             }

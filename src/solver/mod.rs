@@ -31,7 +31,9 @@ impl Traces {
     /// The component `c` (0..3) history of receiver `r`.
     pub fn component(&self, r: usize, c: usize) -> Vec<f64> {
         let n = self.names.len();
-        (0..self.time.len()).map(|s| self.data[s * n + r][c] as f64).collect()
+        (0..self.time.len())
+            .map(|s| self.data[s * n + r][c] as f64)
+            .collect()
     }
 
     /// CSV with header `time_s,<name>.vx,<name>.vy,<name>.vz,...`, velocities in m/s.
@@ -86,8 +88,12 @@ pub struct RunOutput {
 /// A run that had to stop.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SolverError {
-    #[error("the solution became non-finite or exploded at step {step} (t = {time:.6} s): the time step is too large for the mesh or a parameter is invalid")]
+    #[error(
+        "the solution became non-finite or exploded at step {step} (t = {time:.6} s): the time step is too large for the mesh or a parameter is invalid"
+    )]
     Unstable { step: usize, time: f64 },
-    #[error("load histories hold {have} samples but the run needs {need}: call LoadSet::resample(dt, steps)")]
+    #[error(
+        "load histories hold {have} samples but the run needs {need}: call LoadSet::resample(dt, steps)"
+    )]
     Histories { have: usize, need: usize },
 }

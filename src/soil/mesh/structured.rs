@@ -105,14 +105,22 @@ pub struct SpecError {
 }
 
 fn err(field: &str, value: impl ToString, what: &str) -> SpecError {
-    SpecError { field: field.into(), value: value.to_string(), what: what.into() }
+    SpecError {
+        field: field.into(),
+        value: value.to_string(),
+        what: what.into(),
+    }
 }
 
 /// Node positions along one axis from 0 to `extent`: uniform pieces of about `h` between
 /// consecutive `breaks` (all within [0, roi]), then sizes growing by `ratio` up to `hmax`.
 fn axis(extent: f64, roi: f64, h: f64, hmax: f64, ratio: f64, breaks: &[f64]) -> Vec<f64> {
     let mut pts = vec![0.0];
-    let mut marks: Vec<f64> = breaks.iter().copied().filter(|&b| b > 0.0 && b < roi.min(extent)).collect();
+    let mut marks: Vec<f64> = breaks
+        .iter()
+        .copied()
+        .filter(|&b| b > 0.0 && b < roi.min(extent))
+        .collect();
     marks.push(roi.min(extent));
     marks.sort_by(f64::total_cmp);
     marks.dedup();
@@ -138,8 +146,17 @@ fn axis(extent: f64, roi: f64, h: f64, hmax: f64, ratio: f64, breaks: &[f64]) ->
 }
 
 /// Generates the mesh. `layers` from the top down, each naming a material.
-pub fn generate(spec: &MeshSpec, layers: &[Layer], embankment: Option<&Embankment>) -> Result<Mesh, SpecError> {
-    for (f, v) in [("mesh.length", spec.length), ("mesh.width", spec.width), ("mesh.depth", spec.depth), ("mesh.element_size", spec.element_size)] {
+pub fn generate(
+    spec: &MeshSpec,
+    layers: &[Layer],
+    embankment: Option<&Embankment>,
+) -> Result<Mesh, SpecError> {
+    for (f, v) in [
+        ("mesh.length", spec.length),
+        ("mesh.width", spec.width),
+        ("mesh.depth", spec.depth),
+        ("mesh.element_size", spec.element_size),
+    ] {
         if !(v > 0.0 && v.is_finite()) {
             return Err(err(f, v, "must be a positive length (m)"));
         }
@@ -147,7 +164,11 @@ pub fn generate(spec: &MeshSpec, layers: &[Layer], embankment: Option<&Embankmen
     let h = spec.element_size;
     let hmax = spec.max_element_size.unwrap_or(h);
     if hmax < h {
-        return Err(err("mesh.max_element_size", hmax, "must be >= mesh.element_size"));
+        return Err(err(
+            "mesh.max_element_size",
+            hmax,
+            "must be >= mesh.element_size",
+        ));
     }
     if !(spec.grading >= 1.0 && spec.grading <= 2.0) {
         return Err(err("mesh.grading", spec.grading, "must be in [1, 2]"));
@@ -158,28 +179,61 @@ pub fn generate(spec: &MeshSpec, layers: &[Layer], embankment: Option<&Embankmen
     for (i, l) in layers.iter().enumerate() {
         let last = i + 1 == layers.len();
         match l.depth {
-            Some(d) if last => return Err(err(&format!("soil.layers[{i}].depth"), d, "the last layer extends to the bottom: omit its depth")),
-            None if !last => return Err(err(&format!("soil.layers[{i}].depth"), "missing", "every layer but the last needs the depth of its lower interface")),
-            Some(d) if !(d > 0.0) => return Err(err(&format!("soil.layers[{i}].depth"), d, "must be positive (m)")),
+            Some(d) if last => {
+                return Err(err(
+                    &format!("soil.layers[{i}].depth"),
+                    d,
+                    "the last layer extends to the bottom: omit its depth",
+                ));
+            }
+            None if !last => {
+                return Err(err(
+                    &format!("soil.layers[{i}].depth"),
+                    "missing",
+                    "every layer but the last needs the depth of its lower interface",
+                ));
+            }
+            Some(d) if !(d > 0.0) => {
+                return Err(err(
+                    &format!("soil.layers[{i}].depth"),
+                    d,
+                    "must be positive (m)",
+                ));
+            }
             _ => {}
         }
         if !(l.dip_deg.abs() < 80.0) {
-            return Err(err(&format!("soil.layers[{i}].dip_deg"), l.dip_deg, "must be within (-80, 80) degrees"));
+            return Err(err(
+                &format!("soil.layers[{i}].dip_deg"),
+                l.dip_deg,
+                "must be within (-80, 80) degrees",
+            ));
         }
     }
     let half_base = match embankment {
         Some(e) => {
-            for (f, v) in [("embankment.height", e.height), ("embankment.crest_width", e.crest_width)] {
+            for (f, v) in [
+                ("embankment.height", e.height),
+                ("embankment.crest_width", e.crest_width),
+            ] {
                 if !(v > 0.0 && v.is_finite()) {
                     return Err(err(f, v, "must be a positive length (m)"));
                 }
             }
             if !(e.side_slope >= 0.0) {
-                return Err(err("embankment.side_slope", e.side_slope, "must be >= 0 (horizontal per vertical)"));
+                return Err(err(
+                    "embankment.side_slope",
+                    e.side_slope,
+                    "must be >= 0 (horizontal per vertical)",
+                ));
             }
             let b = 0.5 * e.crest_width + e.height * e.side_slope;
             if b >= spec.width {
-                return Err(err("embankment.crest_width", e.crest_width, "the embankment base must fit inside mesh.width"));
+                return Err(err(
+                    "embankment.crest_width",
+                    e.crest_width,
+                    "the embankment base must fit inside mesh.width",
+                ));
             }
             Some(b)
         }
@@ -191,14 +245,35 @@ pub fn generate(spec: &MeshSpec, layers: &[Layer], embankment: Option<&Embankmen
     let xs: Vec<f64> = if spec.x_symmetry {
         axis(spec.length, roi_x, h, hmax, spec.grading, &[])
     } else {
-        mirror(&axis(0.5 * spec.length, 0.5 * roi_x, h, hmax, spec.grading, &[]))
+        mirror(&axis(
+            0.5 * spec.length,
+            0.5 * roi_x,
+            h,
+            hmax,
+            spec.grading,
+            &[],
+        ))
     };
-    let roi_y = spec.roi_width.unwrap_or(spec.width).max(half_base.unwrap_or(0.0));
+    let roi_y = spec
+        .roi_width
+        .unwrap_or(spec.width)
+        .max(half_base.unwrap_or(0.0));
     let crest = embankment.map(|e| 0.5 * e.crest_width);
     let breaks: Vec<f64> = half_base.into_iter().chain(crest).collect();
     let ypos = axis(spec.width, roi_y, h, hmax, spec.grading, &breaks);
     let ys: Vec<f64> = if spec.half_model { ypos } else { mirror(&ypos) };
-    let zs: Vec<f64> = axis(spec.depth, spec.roi_depth.unwrap_or(spec.depth), h, hmax, spec.grading, &[]).iter().rev().map(|z| -z).collect();
+    let zs: Vec<f64> = axis(
+        spec.depth,
+        spec.roi_depth.unwrap_or(spec.depth),
+        h,
+        hmax,
+        spec.grading,
+        &[],
+    )
+    .iter()
+    .rev()
+    .map(|z| -z)
+    .collect();
     let (nx, ny, nz) = (xs.len(), ys.len(), zs.len());
 
     // Regions: layer materials, then the embankment's.
@@ -226,21 +301,50 @@ pub fn generate(spec: &MeshSpec, layers: &[Layer], embankment: Option<&Embankmen
     let sym_y = spec.half_model;
     let tag = |mesh: &mut Mesh, face: u8, kind: FaceKind| {
         let element = mesh.elements.len() as u32 - 1;
-        mesh.boundary.push(BoundaryFace { element, face, kind });
+        mesh.boundary.push(BoundaryFace {
+            element,
+            face,
+            kind,
+        });
     };
-    let side = |sym: bool| if sym { FaceKind::Symmetry } else { FaceKind::Absorbing };
+    let side = |sym: bool| {
+        if sym {
+            FaceKind::Symmetry
+        } else {
+            FaceKind::Absorbing
+        }
+    };
     // Embankment footprint in y index range (columns whose both nodes are within the base).
-    let under_emb = |j: usize| half_base.is_some_and(|b| ys[j] >= -b - 1e-9 && ys[j + 1] <= b + 1e-9);
+    let under_emb =
+        |j: usize| half_base.is_some_and(|b| ys[j] >= -b - 1e-9 && ys[j + 1] <= b + 1e-9);
     for k in 0..nz - 1 {
         for j in 0..ny - 1 {
             for i in 0..nx - 1 {
-                let n0 = [gid(i, j, k), gid(i + 1, j, k), gid(i + 1, j + 1, k), gid(i, j + 1, k)];
-                let n1 = [gid(i, j, k + 1), gid(i + 1, j, k + 1), gid(i + 1, j + 1, k + 1), gid(i, j + 1, k + 1)];
-                let el: [u32; 8] = [n0[0], n0[1], n0[2], n0[3], n1[0], n1[1], n1[2], n1[3]].map(|n| n as u32);
-                let c = [0.5 * (xs[i] + xs[i + 1]), 0.5 * (ys[j] + ys[j + 1]), 0.5 * (zs[k] + zs[k + 1])];
+                let n0 = [
+                    gid(i, j, k),
+                    gid(i + 1, j, k),
+                    gid(i + 1, j + 1, k),
+                    gid(i, j + 1, k),
+                ];
+                let n1 = [
+                    gid(i, j, k + 1),
+                    gid(i + 1, j, k + 1),
+                    gid(i + 1, j + 1, k + 1),
+                    gid(i, j + 1, k + 1),
+                ];
+                let el: [u32; 8] =
+                    [n0[0], n0[1], n0[2], n0[3], n1[0], n1[1], n1[2], n1[3]].map(|n| n as u32);
+                let c = [
+                    0.5 * (xs[i] + xs[i + 1]),
+                    0.5 * (ys[j] + ys[j + 1]),
+                    0.5 * (zs[k] + zs[k + 1]),
+                ];
                 let li = layers
                     .iter()
-                    .position(|l| l.depth.is_none_or(|d| c[2] > -(d + c[1] * l.dip_deg.to_radians().tan())))
+                    .position(|l| {
+                        l.depth
+                            .is_none_or(|d| c[2] > -(d + c[1] * l.dip_deg.to_radians().tan()))
+                    })
                     .unwrap_or(layers.len() - 1);
                 mesh.elements.push(el);
                 mesh.element_region.push(layer_region[li]);
@@ -271,7 +375,13 @@ pub fn generate(spec: &MeshSpec, layers: &[Layer], embankment: Option<&Embankmen
         let (j0, j1) = (cols[0], *cols.last().unwrap());
         // Node ids of embankment level kk >= 1 (level 0 is the ground surface).
         let base = mesh.nodes.len();
-        let eid = |i: usize, j: usize, kk: usize| if kk == 0 { gid(i, j, nz - 1) } else { base + ((kk - 1) * (j1 - j0 + 1) + (j - j0)) * nx + i };
+        let eid = |i: usize, j: usize, kk: usize| {
+            if kk == 0 {
+                gid(i, j, nz - 1)
+            } else {
+                base + ((kk - 1) * (j1 - j0 + 1) + (j - j0)) * nx + i
+            }
+        };
         for kk in 1..=nk {
             let z = e.height * kk as f64 / nk as f64;
             let bk = 0.5 * e.crest_width + (e.height - z) * e.side_slope;
@@ -284,8 +394,17 @@ pub fn generate(spec: &MeshSpec, layers: &[Layer], embankment: Option<&Embankmen
         for kk in 0..nk {
             for j in j0..j1 {
                 for i in 0..nx - 1 {
-                    let el = [eid(i, j, kk), eid(i + 1, j, kk), eid(i + 1, j + 1, kk), eid(i, j + 1, kk), eid(i, j, kk + 1), eid(i + 1, j, kk + 1), eid(i + 1, j + 1, kk + 1), eid(i, j + 1, kk + 1)]
-                        .map(|n| n as u32);
+                    let el = [
+                        eid(i, j, kk),
+                        eid(i + 1, j, kk),
+                        eid(i + 1, j + 1, kk),
+                        eid(i, j + 1, kk),
+                        eid(i, j, kk + 1),
+                        eid(i + 1, j, kk + 1),
+                        eid(i + 1, j + 1, kk + 1),
+                        eid(i, j + 1, kk + 1),
+                    ]
+                    .map(|n| n as u32);
                     mesh.elements.push(el);
                     mesh.element_region.push(emb_region.unwrap());
                     if i == 0 {
@@ -295,7 +414,15 @@ pub fn generate(spec: &MeshSpec, layers: &[Layer], embankment: Option<&Embankmen
                         tag(&mut mesh, 1, FaceKind::Absorbing);
                     }
                     if j == j0 {
-                        tag(&mut mesh, 2, if sym_y { FaceKind::Symmetry } else { FaceKind::FreeSurface });
+                        tag(
+                            &mut mesh,
+                            2,
+                            if sym_y {
+                                FaceKind::Symmetry
+                            } else {
+                                FaceKind::FreeSurface
+                            },
+                        );
                     }
                     if j == j1 - 1 {
                         tag(&mut mesh, 3, FaceKind::FreeSurface);
@@ -313,7 +440,11 @@ pub fn generate(spec: &MeshSpec, layers: &[Layer], embankment: Option<&Embankmen
 
 /// [-p_n, ..., -p_1, 0, p_1, ..., p_n] from [0, p_1, ..., p_n].
 fn mirror(p: &[f64]) -> Vec<f64> {
-    p.iter().rev().map(|x| -x).chain(p[1..].iter().copied()).collect()
+    p.iter()
+        .rev()
+        .map(|x| -x)
+        .chain(p[1..].iter().copied())
+        .collect()
 }
 
 #[cfg(test)]
