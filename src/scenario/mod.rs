@@ -7,6 +7,9 @@
 //! tables (`[train]`, `[track]`, `[defects]`, `[assessment]`) are added as
 //! `#[serde(default, skip_serializing_if = "Option::is_none")] Option<...>` fields.
 
+// Validation is written `!(x > 0.0)` on purpose: NaN must fail it.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 mod build;
 
 pub use build::{BuildError, Built};
@@ -231,13 +234,13 @@ impl Scenario {
                 ));
             }
         }
-        if let Some(e) = &self.embankment {
-            if !known(&e.material) {
-                return Err(invalid(
-                    "embankment.material",
-                    format!("'{}' is not in soil.materials", e.material),
-                ));
-            }
+        if let Some(e) = &self.embankment
+            && !known(&e.material)
+        {
+            return Err(invalid(
+                "embankment.material",
+                format!("'{}' is not in soil.materials", e.material),
+            ));
         }
         if !(self.absorbing.thickness >= 0.0 && self.absorbing.thickness.is_finite()) {
             return Err(invalid(
@@ -245,13 +248,13 @@ impl Scenario {
                 format!("{} must be >= 0 (m)", self.absorbing.thickness),
             ));
         }
-        if let Some(a) = self.absorbing.alpha_max {
-            if !(a >= 0.0 && a.is_finite()) {
-                return Err(invalid(
-                    "absorbing.alpha_max",
-                    format!("{a} must be >= 0 (1/s)"),
-                ));
-            }
+        if let Some(a) = self.absorbing.alpha_max
+            && !(a >= 0.0 && a.is_finite())
+        {
+            return Err(invalid(
+                "absorbing.alpha_max",
+                format!("{a} must be >= 0 (1/s)"),
+            ));
         }
         for (i, l) in self.loads.iter().enumerate() {
             let f = |k: &str| format!("loads[{i}].{k}");
@@ -314,10 +317,10 @@ impl Scenario {
                 format!("{} must be positive (s)", self.solver.duration),
             ));
         }
-        if let Some(dt) = self.solver.dt {
-            if !(dt > 0.0) {
-                return Err(invalid("solver.dt", format!("{dt} must be positive (s)")));
-            }
+        if let Some(dt) = self.solver.dt
+            && !(dt > 0.0)
+        {
+            return Err(invalid("solver.dt", format!("{dt} must be positive (s)")));
         }
         Ok(())
     }

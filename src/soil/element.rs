@@ -185,7 +185,7 @@ pub fn max_frequency(k: &[f64; 576], m: &[f64; 8]) -> f64 {
         .collect();
     let mut lambda = 0.0;
     for _ in 0..500 {
-        let mut w = vec![0.0; 24];
+        let mut w = [0.0; 24];
         for i in 0..24 {
             let mut acc = 0.0;
             for j in 0..24 {

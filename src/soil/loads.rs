@@ -139,8 +139,8 @@ impl LoadSet {
             let nodes =
                 HEX8_FACES[sf.face as usize].map(|a| model.connectivity[sf.element as usize][a]);
             for p in covered_points(&xf, &fp) {
-                for q in 0..4 {
-                    weights.push((nodes[q], p.area * p.shape[q]));
+                for (&node, &n) in nodes.iter().zip(&p.shape) {
+                    weights.push((node, p.area * n));
                 }
             }
         }
@@ -244,21 +244,23 @@ fn covered_points(xf: &[[f64; 3]; 4], fp: &Footprint) -> Vec<FacePoint> {
         }
     };
     // s runs from node 0 to node 1, t from node 0 to node 3.
-    if let (Some(ax_s), Some(ax_t)) = (along(0, 1), along(0, 3)) {
-        if ax_s != ax_t && along(3, 2) == Some(ax_s) && along(1, 2) == Some(ax_t) {
-            let range = |ax: usize, b: usize| -> [f64; 2] {
-                let (c0, c1) = (xf[0][ax], xf[b][ax]);
-                let s0 = -1.0 + 2.0 * (fr[ax][0] - c0) / (c1 - c0);
-                let s1 = -1.0 + 2.0 * (fr[ax][1] - c0) / (c1 - c0);
-                [s0.min(s1).max(-1.0), s0.max(s1).min(1.0)]
-            };
-            let (sr, tr) = (range(ax_s, 1), range(ax_t, 3));
-            return if sr[0] < sr[1] && tr[0] < tr[1] {
-                face_quadrature(xf, 2, sr, tr)
-            } else {
-                Vec::new()
-            };
-        }
+    if let (Some(ax_s), Some(ax_t)) = (along(0, 1), along(0, 3))
+        && ax_s != ax_t
+        && along(3, 2) == Some(ax_s)
+        && along(1, 2) == Some(ax_t)
+    {
+        let range = |ax: usize, b: usize| -> [f64; 2] {
+            let (c0, c1) = (xf[0][ax], xf[b][ax]);
+            let s0 = -1.0 + 2.0 * (fr[ax][0] - c0) / (c1 - c0);
+            let s1 = -1.0 + 2.0 * (fr[ax][1] - c0) / (c1 - c0);
+            [s0.min(s1).max(-1.0), s0.max(s1).min(1.0)]
+        };
+        let (sr, tr) = (range(ax_s, 1), range(ax_t, 3));
+        return if sr[0] < sr[1] && tr[0] < tr[1] {
+            face_quadrature(xf, 2, sr, tr)
+        } else {
+            Vec::new()
+        };
     }
     let n = 16;
     let mut out = Vec::new();

@@ -245,8 +245,8 @@ impl SoilModel {
                 let m = &materials[mat as usize];
                 let (lam, mu) = (m.lambda(), m.mu());
                 let mut k64 = [0.0f64; 576];
-                for i in 0..576 {
-                    k64[i] = lam * ints.k_lambda[i] + mu * ints.k_mu[i];
+                for ((k, kl), km) in k64.iter_mut().zip(&ints.k_lambda).zip(&ints.k_mu) {
+                    *k = lam * kl + mu * km;
                 }
                 let masses = ints.volume_share.map(|v| v * m.density);
                 kinds.push(ElementKind {
@@ -286,8 +286,8 @@ impl SoilModel {
         let mut max_edge: f64 = 0.0;
         let mut max_frequency = f64::INFINITY;
         let per_wavelength = 10.0;
-        for e in 0..n_el {
-            let k = elem_kind[e] as usize;
+        for (e, &k) in elem_kind.iter().enumerate() {
+            let k = k as usize;
             let m = &materials[kinds[k].material as usize];
             let x = element_x(e);
             let centroid = element::map_point(&x, [0.0; 3]);

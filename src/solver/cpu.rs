@@ -62,6 +62,8 @@ unsafe impl Send for Ctx<'_> {}
 unsafe impl Sync for Ctx<'_> {}
 
 type ChunkKernel = unsafe fn(&Ctx, &[Batch]);
+/// Element order, batches, and per cell colour the batch range of each cell.
+type Schedule = (Vec<[u32; 8]>, Vec<Batch>, Vec<Vec<std::ops::Range<usize>>>);
 
 /// The state and passes of a CPU run.
 pub struct CpuSolver<'a> {
@@ -178,7 +180,6 @@ impl<'a> CpuSolver<'a> {
         let kernel = self.kernel;
         for cells in &self.colour_cells {
             cells.par_iter().for_each(|r| {
-                let ctx = ctx;
                 // SAFETY: cells of one colour touch disjoint nodes and each cell runs on one
                 // thread; indices come from the model's connectivity, all < n_nodes; the
                 // kernel matches the CPU features.
@@ -290,13 +291,13 @@ impl<'a> CpuSolver<'a> {
         let every = (self.n_steps / 200).max(1);
         while self.step < self.n_steps {
             self.step();
-            if self.step % CHECK_EVERY == 0 || self.step == self.n_steps {
+            if self.step.is_multiple_of(CHECK_EVERY) || self.step == self.n_steps {
                 self.check()?;
             }
-            if let Some(pb) = progress {
-                if self.step % every == 0 || self.step == self.n_steps {
-                    pb.set_position(self.step as u64);
-                }
+            if let Some(pb) = progress
+                && (self.step.is_multiple_of(every) || self.step == self.n_steps)
+            {
+                pb.set_position(self.step as u64);
             }
         }
         Ok(())
@@ -350,7 +351,7 @@ pub fn run(
 
 /// The CPU element order: (cell colour, cell, kind, model order); batches of up to `LANES`
 /// elements of one kind; and per colour the batch range of each cell.
-fn schedule(model: &SoilModel) -> (Vec<[u32; 8]>, Vec<Batch>, Vec<Vec<std::ops::Range<usize>>>) {
+fn schedule(model: &SoilModel) -> Schedule {
     let ne = model.connectivity.len();
     let centroid = |e: usize| -> [f64; 3] {
         let x = model.element_coords(e);

@@ -7,6 +7,9 @@
 //! of mapped hexes on top. Outer faces are tagged `Absorbing`, the planes x = 0 (quarter
 //! models) and y = 0 (half models) `Symmetry`, the top `FreeSurface`.
 
+// Validation is written `!(x > 0.0)` on purpose: NaN must fail it.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 use serde::{Deserialize, Serialize};
 
 use crate::soil::mesh::{BoundaryFace, FaceKind, Mesh};
