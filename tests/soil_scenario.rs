@@ -94,3 +94,13 @@ fn unknown_material_in_layer_names_the_field() {
     assert!(matches!(e, ScenarioError::Invalid { .. }));
     assert!(e.to_string().contains("soil.layers[0].material"), "{e}");
 }
+
+#[test]
+fn embankment_example_builds_with_footprint_on_the_crest() {
+    let s = Scenario::from_toml_str(include_str!("../examples/embankment.toml")).unwrap();
+    let b = s.build().unwrap();
+    assert_eq!(b.loads.len(), 1);
+    let n = b.model.n_nodes as u32;
+    assert!(b.loads.entries.iter().all(|e| b.model.coords[(e.dof % n) as usize][2] == 1.5));
+    assert_eq!(b.receivers.len(), 2);
+}

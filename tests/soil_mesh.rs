@@ -1,0 +1,119 @@
+//! The structured generator: embankment, inclined layers, grading, tags.
+
+use railvib::soil::element::integrate;
+use railvib::soil::loads::{Footprint, LoadSet, TimeFunction};
+use railvib::soil::material::Material;
+use railvib::soil::mesh::structured::{Embankment, Layer, MeshSpec, generate};
+use railvib::soil::mesh::{FaceKind, Mesh};
+use railvib::soil::model::{ModelOptions, SoilModel};
+use railvib::soil::receivers::Receiver;
+
+const LENGTH: f64 = 12.0;
+const WIDTH: f64 = 15.0;
+const DEPTH: f64 = 10.0;
+const EMB: Embankment = Embankment { material: String::new(), height: 2.0, crest_width: 6.0, side_slope: 1.5 };
+
+fn spec(half: bool) -> MeshSpec {
+    MeshSpec {
+        half_model: half,
+        x_symmetry: false,
+        length: LENGTH,
+        width: WIDTH,
+        depth: DEPTH,
+        element_size: 0.5,
+        max_element_size: Some(1.5),
+        grading: 1.2,
+        roi_length: Some(6.0),
+        roi_width: Some(8.0),
+        roi_depth: Some(4.0),
+        elements_per_wavelength: 10.0,
+        frequency_max: None,
+    }
+}
+
+fn layers() -> Vec<Layer> {
+    vec![
+        Layer { material: "top".into(), depth: Some(3.0), dip_deg: 18.0 },
+        Layer { material: "bottom".into(), depth: None, dip_deg: 0.0 },
+    ]
+}
+
+fn embankment() -> Embankment {
+    Embankment { material: "fill".into(), ..EMB }
+}
+
+fn materials() -> Vec<Material> {
+    ["top", "bottom", "fill"].iter().map(|n| Material::from_wave_speed(n, 171.0, 0.3, 1600.0)).collect()
+}
+
+fn mesh(half: bool) -> Mesh {
+    generate(&spec(half), &layers(), Some(&embankment())).unwrap()
+}
+
+/// Volume (exact for the mapped trapezoid: its sides are planes) and plan-view area of the
+/// top surface (the surface faces cover the plan exactly once).
+#[test]
+fn volume_and_surface_area_are_exact() {
+    for half in [true, false] {
+        let m = mesh(half);
+        let vol: f64 = m.elements.iter().map(|e| integrate(&e.map(|n| m.nodes[n as usize])).unwrap().volume_share.iter().sum::<f64>()).sum();
+        let sides = if half { 1.0 } else { 2.0 };
+        let base = 0.5 * EMB.crest_width + EMB.height * EMB.side_slope;
+        let expected = sides * (LENGTH * WIDTH * DEPTH + LENGTH * EMB.height * 0.5 * (0.5 * EMB.crest_width + base));
+        assert!((vol - expected).abs() < 1e-9 * expected, "{vol} {expected}");
+        let mut plan = 0.0;
+        for bf in m.boundary.iter().filter(|b| b.kind == FaceKind::FreeSurface) {
+            let el = m.elements[bf.element as usize];
+            let q = railvib::soil::mesh::HEX8_FACES[bf.face as usize].map(|a| m.nodes[el[a] as usize]);
+            // Shoelace formula of the plan-view quadrilateral.
+            plan += 0.5 * (0..4).map(|i| q[i][0] * q[(i + 1) % 4][1] - q[(i + 1) % 4][0] * q[i][1]).sum::<f64>().abs();
+        }
+        assert!((plan - sides * LENGTH * WIDTH).abs() < 1e-9 * plan, "{plan}");
+    }
+}
+
+/// Materials follow the inclined interface z = -(3 + y tan 18 deg) (by centroid) and the
+/// embankment; symmetry faces only at y = 0 of a half model.
+#[test]
+fn regions_follow_the_interface_and_tags_are_placed() {
+    let m = mesh(true);
+    let region = |name: &str| m.regions.iter().position(|r| r == name).unwrap() as u16;
+    for (e, el) in m.elements.iter().enumerate() {
+        let c = [0, 1, 2].map(|i| el.iter().map(|&n| m.nodes[n as usize][i]).sum::<f64>() / 8.0);
+        let want = if c[2] > 0.0 {
+            region("fill")
+        } else if c[2] > -(3.0 + c[1] * 18f64.to_radians().tan()) {
+            region("top")
+        } else {
+            region("bottom")
+        };
+        assert_eq!(m.element_region[e], want, "element {e} at {c:?}");
+    }
+    for bf in m.boundary.iter().filter(|b| b.kind == FaceKind::Symmetry) {
+        let el = m.elements[bf.element as usize];
+        for a in railvib::soil::mesh::HEX8_FACES[bf.face as usize] {
+            assert_eq!(m.nodes[el[a] as usize][1], 0.0);
+        }
+    }
+    assert!(!mesh(false).boundary.iter().any(|b| b.kind == FaceKind::Symmetry));
+}
+
+/// A sleeper footprint on the crest loads crest nodes only, with the exact resultant; a
+/// receiver on the embankment slope lies on the slope.
+#[test]
+fn crest_footprint_and_slope_receiver() {
+    let model = SoilModel::assemble(&mesh(true), &materials(), &ModelOptions::default()).unwrap();
+    println!("{}", model.stats);
+    let mut loads = LoadSet::default();
+    let f = TimeFunction::Table { time: vec![0.0, 1.0], value: vec![1.0, 1.0] };
+    loads.add_footprint(&model, Footprint { x: [-0.15, 0.15], y: [0.0, 1.3] }, [0.0, 0.0, -1.0], f, "sleeper").unwrap();
+    let n = model.n_nodes as u32;
+    let total: f64 = loads.entries.iter().map(|e| e.weight as f64).sum();
+    assert!((total + 1.0).abs() < 1e-6);
+    for e in &loads.entries {
+        assert_eq!(model.coords[(e.dof % n) as usize][2], EMB.height);
+    }
+    let y = 0.5 * EMB.crest_width + 0.75 * EMB.side_slope;
+    let r = Receiver::on_surface(&model, "slope", 1.1, y).unwrap();
+    assert!((r.position[2] - (EMB.height - 0.75)).abs() < 1e-9, "{:?}", r.position);
+}
