@@ -15,12 +15,20 @@ fn run_writes_results_and_never_replaces_a_run() {
             .unwrap()
     };
     let first = run();
-    assert!(first.status.success(), "{}", String::from_utf8_lossy(&first.stderr));
+    assert!(
+        first.status.success(),
+        "{}",
+        String::from_utf8_lossy(&first.stderr)
+    );
     let csv = std::fs::read_to_string(dir.join("receivers.csv")).unwrap();
     assert!(csv.starts_with("time_s,r4.vx,r4.vy,r4.vz,r8.vx,r8.vy,r8.vz\n"));
     let ppv = std::fs::read_to_string(dir.join("ppv_map.csv")).unwrap();
     assert!(ppv.starts_with("x,y,ppv\n") && ppv.lines().count() > 100);
-    assert!(std::fs::read_to_string(dir.join("scenario.resolved.toml")).unwrap().contains("dt = "));
+    assert!(
+        std::fs::read_to_string(dir.join("scenario.resolved.toml"))
+            .unwrap()
+            .contains("dt = ")
+    );
     let second = run();
     assert!(!second.status.success());
     assert!(String::from_utf8_lossy(&second.stderr).contains("exists"));

@@ -11,7 +11,12 @@ use railvib::soil::receivers::Receiver;
 const LENGTH: f64 = 12.0;
 const WIDTH: f64 = 15.0;
 const DEPTH: f64 = 10.0;
-const EMB: Embankment = Embankment { material: String::new(), height: 2.0, crest_width: 6.0, side_slope: 1.5 };
+const EMB: Embankment = Embankment {
+    material: String::new(),
+    height: 2.0,
+    crest_width: 6.0,
+    side_slope: 1.5,
+};
 
 fn spec(half: bool) -> MeshSpec {
     MeshSpec {
@@ -33,17 +38,31 @@ fn spec(half: bool) -> MeshSpec {
 
 fn layers() -> Vec<Layer> {
     vec![
-        Layer { material: "top".into(), depth: Some(3.0), dip_deg: 18.0 },
-        Layer { material: "bottom".into(), depth: None, dip_deg: 0.0 },
+        Layer {
+            material: "top".into(),
+            depth: Some(3.0),
+            dip_deg: 18.0,
+        },
+        Layer {
+            material: "bottom".into(),
+            depth: None,
+            dip_deg: 0.0,
+        },
     ]
 }
 
 fn embankment() -> Embankment {
-    Embankment { material: "fill".into(), ..EMB }
+    Embankment {
+        material: "fill".into(),
+        ..EMB
+    }
 }
 
 fn materials() -> Vec<Material> {
-    ["top", "bottom", "fill"].iter().map(|n| Material::from_wave_speed(n, 171.0, 0.3, 1600.0)).collect()
+    ["top", "bottom", "fill"]
+        .iter()
+        .map(|n| Material::from_wave_speed(n, 171.0, 0.3, 1600.0))
+        .collect()
 }
 
 fn mesh(half: bool) -> Mesh {
@@ -56,19 +75,42 @@ fn mesh(half: bool) -> Mesh {
 fn volume_and_surface_area_are_exact() {
     for half in [true, false] {
         let m = mesh(half);
-        let vol: f64 = m.elements.iter().map(|e| integrate(&e.map(|n| m.nodes[n as usize])).unwrap().volume_share.iter().sum::<f64>()).sum();
+        let vol: f64 = m
+            .elements
+            .iter()
+            .map(|e| {
+                integrate(&e.map(|n| m.nodes[n as usize]))
+                    .unwrap()
+                    .volume_share
+                    .iter()
+                    .sum::<f64>()
+            })
+            .sum();
         let sides = if half { 1.0 } else { 2.0 };
         let base = 0.5 * EMB.crest_width + EMB.height * EMB.side_slope;
-        let expected = sides * (LENGTH * WIDTH * DEPTH + LENGTH * EMB.height * 0.5 * (0.5 * EMB.crest_width + base));
+        let expected = sides
+            * (LENGTH * WIDTH * DEPTH + LENGTH * EMB.height * 0.5 * (0.5 * EMB.crest_width + base));
         assert!((vol - expected).abs() < 1e-9 * expected, "{vol} {expected}");
         let mut plan = 0.0;
-        for bf in m.boundary.iter().filter(|b| b.kind == FaceKind::FreeSurface) {
+        for bf in m
+            .boundary
+            .iter()
+            .filter(|b| b.kind == FaceKind::FreeSurface)
+        {
             let el = m.elements[bf.element as usize];
-            let q = railvib::soil::mesh::HEX8_FACES[bf.face as usize].map(|a| m.nodes[el[a] as usize]);
+            let q =
+                railvib::soil::mesh::HEX8_FACES[bf.face as usize].map(|a| m.nodes[el[a] as usize]);
             // Shoelace formula of the plan-view quadrilateral.
-            plan += 0.5 * (0..4).map(|i| q[i][0] * q[(i + 1) % 4][1] - q[(i + 1) % 4][0] * q[i][1]).sum::<f64>().abs();
+            plan += 0.5
+                * (0..4)
+                    .map(|i| q[i][0] * q[(i + 1) % 4][1] - q[(i + 1) % 4][0] * q[i][1])
+                    .sum::<f64>()
+                    .abs();
         }
-        assert!((plan - sides * LENGTH * WIDTH).abs() < 1e-9 * plan, "{plan}");
+        assert!(
+            (plan - sides * LENGTH * WIDTH).abs() < 1e-9 * plan,
+            "{plan}"
+        );
     }
 }
 
@@ -95,7 +137,12 @@ fn regions_follow_the_interface_and_tags_are_placed() {
             assert_eq!(m.nodes[el[a] as usize][1], 0.0);
         }
     }
-    assert!(!mesh(false).boundary.iter().any(|b| b.kind == FaceKind::Symmetry));
+    assert!(
+        !mesh(false)
+            .boundary
+            .iter()
+            .any(|b| b.kind == FaceKind::Symmetry)
+    );
 }
 
 /// A sleeper footprint on the crest loads crest nodes only, with the exact resultant; a
@@ -105,8 +152,22 @@ fn crest_footprint_and_slope_receiver() {
     let model = SoilModel::assemble(&mesh(true), &materials(), &ModelOptions::default()).unwrap();
     println!("{}", model.stats);
     let mut loads = LoadSet::default();
-    let f = TimeFunction::Table { time: vec![0.0, 1.0], value: vec![1.0, 1.0] };
-    loads.add_footprint(&model, Footprint { x: [-0.15, 0.15], y: [0.0, 1.3] }, [0.0, 0.0, -1.0], f, "sleeper").unwrap();
+    let f = TimeFunction::Table {
+        time: vec![0.0, 1.0],
+        value: vec![1.0, 1.0],
+    };
+    loads
+        .add_footprint(
+            &model,
+            Footprint {
+                x: [-0.15, 0.15],
+                y: [0.0, 1.3],
+            },
+            [0.0, 0.0, -1.0],
+            f,
+            "sleeper",
+        )
+        .unwrap();
     let n = model.n_nodes as u32;
     let total: f64 = loads.entries.iter().map(|e| e.weight as f64).sum();
     assert!((total + 1.0).abs() < 1e-6);
@@ -115,5 +176,9 @@ fn crest_footprint_and_slope_receiver() {
     }
     let y = 0.5 * EMB.crest_width + 0.75 * EMB.side_slope;
     let r = Receiver::on_surface(&model, "slope", 1.1, y).unwrap();
-    assert!((r.position[2] - (EMB.height - 0.75)).abs() < 1e-9, "{:?}", r.position);
+    assert!(
+        (r.position[2] - (EMB.height - 0.75)).abs() < 1e-9,
+        "{:?}",
+        r.position
+    );
 }

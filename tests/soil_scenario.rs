@@ -101,12 +101,20 @@ fn embankment_example_builds_with_footprint_on_the_crest() {
     let b = s.build().unwrap();
     assert_eq!(b.loads.len(), 1);
     let n = b.model.n_nodes as u32;
-    assert!(b.loads.entries.iter().all(|e| b.model.coords[(e.dof % n) as usize][2] == 1.5));
+    assert!(
+        b.loads
+            .entries
+            .iter()
+            .all(|e| b.model.coords[(e.dof % n) as usize][2] == 1.5)
+    );
     assert_eq!(b.receivers.len(), 2);
 }
 
 #[test]
 fn unknown_key_inside_a_history_is_rejected() {
-    let e = parse_err(&with("f0 = 8.0, amplitude", "f0 = 8.0, width = 2.0, amplitude"));
+    let e = parse_err(&with(
+        "f0 = 8.0, amplitude",
+        "f0 = 8.0, width = 2.0, amplitude",
+    ));
     assert!(e.contains("width"), "{e}");
 }
