@@ -74,7 +74,7 @@ fn user_step_above_limit_is_refused_with_the_limit() {
 
 #[test]
 fn too_coarse_mesh_warns_naming_the_field() {
-    let s = Scenario::from_toml_str(&with("frequency_max = 10.0", "frequency_max = 40.0")).unwrap();
+    let s = Scenario::from_toml_str(&with("frequency_max = 20.0", "frequency_max = 40.0")).unwrap();
     let b = s.build().unwrap();
     assert_eq!(b.warnings.len(), 1);
     assert!(

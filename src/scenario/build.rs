@@ -17,6 +17,9 @@ pub struct Built {
     pub n_steps: usize,
     /// Non-fatal problems (e.g. elements too coarse for `mesh.frequency_max`).
     pub warnings: Vec<String>,
+    /// Highest frequency (Hz) resolved in the region of interest at
+    /// `mesh.elements_per_wavelength` elements per S wavelength.
+    pub roi_frequency: f64,
 }
 
 /// Why the soil stage cannot be built.
@@ -74,15 +77,15 @@ impl Scenario {
         let model = SoilModel::assemble(&mesh, &r.soil.materials, &opts)?;
         r.solver.dt = Some(model.dt);
         let mut warnings = Vec::new();
-        if let Some(f) = r.mesh.frequency_max {
-            let n = r.mesh.elements_per_wavelength;
-            let resolved = model.resolved_frequency(n);
-            if resolved < f {
-                warnings.push(format!(
-                    "mesh.element_size = {} m is too coarse for mesh.frequency_max = {f} Hz: with {n} elements per S wavelength the mesh resolves {resolved:.1} Hz (largest element {:.3} m)",
-                    r.mesh.element_size, model.stats.max_edge
+        let n = r.mesh.elements_per_wavelength;
+        let roi_frequency = model.resolved_frequency_in(n, |c| r.mesh.in_region_of_interest(c));
+        if let Some(f) = r.mesh.frequency_max
+            && roi_frequency < f
+        {
+            warnings.push(format!(
+                    "mesh.element_size = {} m is too coarse for mesh.frequency_max = {f} Hz: with {n} elements per S wavelength the region of interest resolves {roi_frequency:.1} Hz",
+                    r.mesh.element_size
                 ));
-            }
         }
         let n_steps = (r.solver.duration / model.dt).ceil() as usize;
         let mut loads = LoadSet::default();
@@ -129,6 +132,7 @@ impl Scenario {
             receivers,
             n_steps,
             warnings,
+            roi_frequency,
         })
     }
 }

@@ -457,6 +457,23 @@ impl SoilModel {
     pub fn resolved_frequency(&self, n: f64) -> f64 {
         self.stats.max_frequency * self.stats.elements_per_wavelength / n
     }
+
+    /// Highest frequency (Hz) resolved with `n` elements per S wavelength by the elements
+    /// whose centroid satisfies `inside` (e.g. the region of interest); infinite if none.
+    pub fn resolved_frequency_in(&self, n: f64, inside: impl Fn([f64; 3]) -> bool) -> f64 {
+        (0..self.connectivity.len())
+            .filter_map(|e| {
+                let x = self.element_coords(e);
+                let c = crate::soil::element::map_point(&x, [0.0; 3]);
+                inside(c).then(|| {
+                    let cs = self.materials
+                        [self.kinds[self.element_kind[e] as usize].material as usize]
+                        .cs();
+                    cs / (n * edge_range(&x).1)
+                })
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
 }
 
 fn bounding_box(nodes: &[[f64; 3]]) -> ([f64; 3], [f64; 3]) {

@@ -69,6 +69,20 @@ pub struct MeshSpec {
     pub frequency_max: Option<f64>,
 }
 
+impl MeshSpec {
+    /// Whether point `c` lies in the region of interest (the embankment counts as inside).
+    pub fn in_region_of_interest(&self, c: [f64; 3]) -> bool {
+        let lx = self.roi_length.unwrap_or(self.length);
+        let x_in = if self.x_symmetry {
+            c[0] <= lx
+        } else {
+            c[0].abs() <= 0.5 * lx
+        };
+        x_in && c[1].abs() <= self.roi_width.unwrap_or(self.width)
+            && c[2] >= -self.roi_depth.unwrap_or(self.depth)
+    }
+}
+
 /// One soil layer (`[[soil.layers]]`), listed from the top down.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
