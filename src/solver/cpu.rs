@@ -512,3 +512,82 @@ unsafe fn chunk_body<const FMA: bool>(ctx: &Ctx, batches: &[Batch]) {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::soil::material::Material;
+    use crate::soil::mesh::structured::{Layer, MeshSpec, generate};
+    use crate::soil::model::ModelOptions;
+
+    /// Every kernel variant available on this CPU gives the portable kernel's forces (FMA
+    /// rounding differs: 1e-5 relative to the largest force).
+    #[test]
+    fn kernel_variants_agree() {
+        let spec = MeshSpec {
+            half_model: false,
+            x_symmetry: false,
+            length: 3.0,
+            width: 1.5,
+            depth: 2.0,
+            element_size: 0.5,
+            max_element_size: Some(0.8),
+            grading: 1.3,
+            roi_length: Some(2.0),
+            roi_width: None,
+            roi_depth: Some(1.0),
+            elements_per_wavelength: 10.0,
+            frequency_max: None,
+        };
+        let mesh = generate(
+            &spec,
+            &[Layer {
+                material: "s".into(),
+                depth: None,
+                dip_deg: 0.0,
+            }],
+            None,
+        )
+        .unwrap();
+        let mat = Material {
+            beta: 1e-3,
+            ..Material::from_wave_speed("s", 100.0, 0.3, 1800.0)
+        };
+        let model = SoilModel::assemble(&mesh, &[mat], &ModelOptions::default()).unwrap();
+        let loads = LoadSet::default();
+        let mut s = CpuSolver::new(&model, &loads, &[], 1).unwrap();
+        let n3 = 3 * model.n_nodes;
+        let u: Vec<f32> = (0..n3)
+            .map(|i| ((i * 37 % 101) as f32 / 50.0 - 1.0) * 1e-3)
+            .collect();
+        let up: Vec<f32> = (0..n3)
+            .map(|i| ((i * 53 % 97) as f32 / 48.0 - 1.0) * 1e-3)
+            .collect();
+        s.set_state(&u, &up);
+        let mut kernels: Vec<ChunkKernel> = vec![chunk_portable];
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+                kernels.push(chunk_avx2);
+            }
+            if std::is_x86_feature_detected!("avx512f") {
+                kernels.push(chunk_avx512);
+            }
+        }
+        let results: Vec<Vec<f32>> = kernels
+            .iter()
+            .map(|&k| {
+                s.kernel = k;
+                s.internal_forces();
+                s.f_int.clone()
+            })
+            .collect();
+        let scale = results[0].iter().fold(0.0f32, |m, v| m.max(v.abs()));
+        assert!(scale > 0.0);
+        for r in &results[1..] {
+            for (a, b) in r.iter().zip(&results[0]) {
+                assert!((a - b).abs() <= 1e-5 * scale, "{a} {b}");
+            }
+        }
+    }
+}
