@@ -338,3 +338,47 @@ fn footprint_resultant_and_receiver_weights() {
         assert!((p - [1.13, -0.71, 0.0][i]).abs() < 1e-6);
     }
 }
+
+/// The PPV map at a node equals the peak |v| of a receiver placed on that node (weight 1
+/// there, 0 elsewhere), and no map value is below zero or non-finite.
+#[test]
+fn ppv_map_matches_a_receiver_on_a_node() {
+    let mesh = box_mesh(8, 0.5);
+    let model = SoilModel::assemble(&mesh, &[soil(2e-4)], &ModelOptions::default()).unwrap();
+    let receivers = vec![Receiver::on_surface(&model, "n", 1.0, 0.5).unwrap()];
+    let mut loads = LoadSet::default();
+    loads
+        .add_point(
+            &model,
+            [0.0, 0.0, 0.0],
+            [0.0, 0.0, -1e5],
+            TimeFunction::Ricker {
+                f0: 20.0,
+                t0: 0.06,
+                amplitude: 1.0,
+            },
+            "p",
+        )
+        .unwrap();
+    loads.resample(model.dt, 150);
+    let out = cpu::run(&model, &loads, &receivers, 150, None).unwrap();
+    let peak = out
+        .traces
+        .data
+        .iter()
+        .map(|v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt())
+        .fold(0.0f32, f32::max);
+    let node = model
+        .coords
+        .iter()
+        .position(|p| p[0] == 1.0 && p[1] == 0.5 && p[2] == 0.0)
+        .unwrap() as u32;
+    let i = out.ppv.nodes.iter().position(|&n| n == node).unwrap();
+    assert!(peak > 0.0);
+    assert!(
+        (out.ppv.ppv[i] - peak).abs() <= 1e-6 * peak,
+        "{} {peak}",
+        out.ppv.ppv[i]
+    );
+    assert!(out.ppv.ppv.iter().all(|v| v.is_finite() && *v >= 0.0));
+}
