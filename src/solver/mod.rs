@@ -12,6 +12,12 @@
 //! 5. `accumulate_ppv`: ppv[node] = max(ppv[node], |v|) over the surface nodes.
 //!
 //! Loads are applied at t_n = n dt (history sample `step`) to advance from u_n to u_{n+1}.
+//!
+//! Deviation from the contract's loop structure, on the CPU only: `internal_forces` walks
+//! cache cells coloured by index parity (see `cpu`) instead of the model's fine
+//! `colour_ranges`, which are kept for the GPU (one thread per element needs the fine
+//! colours; a CPU core needs locality). Both orders are fixed, so each backend is
+//! deterministic; they differ from each other only by f32 summation order.
 
 pub mod cpu;
 
