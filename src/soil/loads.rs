@@ -167,10 +167,13 @@ impl LoadSet {
                 continue;
             }
             let dof = (c * model.n_nodes) as u32 + node;
+            // This load's entries are the contiguous tail of the list.
             match self
                 .entries
                 .iter_mut()
-                .find(|e| e.dof == dof && e.load == load)
+                .rev()
+                .take_while(|e| e.load == load)
+                .find(|e| e.dof == dof)
             {
                 Some(e) => e.weight += weight,
                 None => self.entries.push(LoadEntry { dof, load, weight }),
