@@ -9,6 +9,8 @@ pub mod cli;
 pub mod io;
 pub mod metrics;
 pub mod report;
+pub mod scenario;
 pub mod soil;
+pub mod solver;
 pub mod sweep;
 pub mod track;

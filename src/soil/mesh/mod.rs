@@ -63,3 +63,4 @@ pub struct Mesh {
 
 pub mod check;
 pub mod gmsh;
+pub mod structured;
