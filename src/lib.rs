@@ -6,3 +6,4 @@
 //! indicators (`metrics`) -> report (`report`).
 
 pub mod soil;
+pub mod solver;

@@ -1,0 +1,42 @@
+// Pass `record_receivers`: velocity of each receiver, interpolated inside its element with
+// the 8 trilinear shape weights of its (xi, eta, zeta), written into the on-device record
+// of the current chunk at record[(step_in_chunk * receiver_count + r) * 3 + c].
+
+const WORKGROUP_SIZE: u32 = 64u;
+
+struct Receivers {
+    receiver_count: u32,
+    inv_two_dt: f32,
+    _pad0: u32,
+    _pad1: u32,
+}
+
+@group(0) @binding(0) var<uniform> receivers: Receivers;
+// Two vec4 per receiver: the element's local nodes 0-3 and 4-7, and their weights.
+@group(0) @binding(1) var<storage, read> receiver_nodes: array<vec4<u32>>;
+@group(0) @binding(2) var<storage, read> receiver_weights: array<vec4<f32>>;
+@group(0) @binding(3) var<storage, read_write> record: array<f32>;
+
+@group(2) @binding(0) var<uniform> step: StepParams;
+
+@compute @workgroup_size(WORKGROUP_SIZE)
+fn record_receivers(@builtin(global_invocation_id) gid: vec3<u32>,
+                    @builtin(num_workgroups) groups: vec3<u32>) {
+    let r = thread_index(gid, groups, WORKGROUP_SIZE);
+    if (r >= receivers.receiver_count) {
+        return;
+    }
+    let lo = receiver_nodes[2u * r];
+    let hi = receiver_nodes[2u * r + 1u];
+    let wl = receiver_weights[2u * r];
+    let wh = receiver_weights[2u * r + 1u];
+    let dt2 = receivers.inv_two_dt;
+    let v = wl.x * node_velocity(lo.x, dt2) + wl.y * node_velocity(lo.y, dt2)
+        + wl.z * node_velocity(lo.z, dt2) + wl.w * node_velocity(lo.w, dt2)
+        + wh.x * node_velocity(hi.x, dt2) + wh.y * node_velocity(hi.y, dt2)
+        + wh.z * node_velocity(hi.z, dt2) + wh.w * node_velocity(hi.w, dt2);
+    let o = (step.step_in_chunk * receivers.receiver_count + r) * 3u;
+    record[o] = v.x;
+    record[o + 1u] = v.y;
+    record[o + 2u] = v.z;
+}

@@ -1,0 +1,92 @@
+//! Choice of the backend that runs the explicit soil stage (`--backend`, `--adapter`).
+
+use crate::solver::gpu::{AdapterDescription, AdapterRequest, GpuDevice, GpuError};
+use serde::{Deserialize, Serialize};
+
+/// `--backend`: which implementation runs the soil time loop.
+#[derive(
+    Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum,
+)]
+#[serde(rename_all = "lowercase")]
+pub enum BackendKind {
+    /// A hardware GPU when wgpu finds one, the CPU backend otherwise (never the software
+    /// adapter unless `--adapter` names it).
+    #[default]
+    Auto,
+    /// Native Rust with rayon.
+    Cpu,
+    /// WGSL compute passes on a wgpu adapter.
+    Gpu,
+}
+
+/// The backend options of a command line, flattened into subcommands with
+/// `#[command(flatten)]`.
+#[derive(Debug, Clone, Default, PartialEq, Eq, clap::Args)]
+pub struct BackendSelection {
+    /// Backend of the soil stage: auto takes a hardware GPU if present, else the CPU.
+    #[arg(long, value_enum, default_value_t = BackendKind::Auto)]
+    pub backend: BackendKind,
+    /// Use the adapter whose name contains this (case-insensitive), e.g. `llvmpipe` for the
+    /// software adapter; see `railvib adapters`.
+    #[arg(long)]
+    pub adapter: Option<String>,
+}
+
+/// The backend a selection resolved to, ready to run.
+pub enum Backend {
+    Cpu,
+    Gpu(GpuDevice),
+}
+
+impl BackendSelection {
+    /// Resolves the selection against what this machine has.
+    pub fn resolve(&self) -> Result<Backend, GpuError> {
+        let request = match &self.adapter {
+            Some(name) => AdapterRequest::NameContains(name.clone()),
+            None => AdapterRequest::Hardware,
+        };
+        match self.backend {
+            BackendKind::Cpu => Ok(Backend::Cpu),
+            BackendKind::Gpu => Ok(Backend::Gpu(GpuDevice::request(&request)?)),
+            // No adapter at all, or only a software one: the CPU is the right choice. An
+            // explicitly named adapter that is missing stays an error (a typo must not
+            // silently change the backend).
+            BackendKind::Auto => match GpuDevice::request(&request) {
+                Ok(device) => Ok(Backend::Gpu(device)),
+                Err(GpuError::NoAdapter | GpuError::OnlySoftware { .. }) => Ok(Backend::Cpu),
+                Err(e) => Err(e),
+            },
+        }
+    }
+}
+
+/// What a run records about the backend it used.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+#[serde(tag = "backend", rename_all = "lowercase")]
+pub enum BackendRecord {
+    Cpu { threads: usize },
+    Gpu { adapter: AdapterDescription },
+}
+
+impl Backend {
+    /// What ran, for the run folder and the console.
+    pub fn record(&self) -> BackendRecord {
+        match self {
+            Backend::Cpu => BackendRecord::Cpu {
+                threads: rayon::current_num_threads(),
+            },
+            Backend::Gpu(device) => BackendRecord::Gpu {
+                adapter: device.adapter().clone(),
+            },
+        }
+    }
+}
+
+impl std::fmt::Display for BackendRecord {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            BackendRecord::Cpu { threads } => write!(f, "cpu ({threads} threads)"),
+            BackendRecord::Gpu { adapter } => write!(f, "gpu on {adapter}"),
+        }
+    }
+}

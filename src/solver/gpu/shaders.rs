@@ -1,0 +1,59 @@
+//! WGSL sources of the soil time step: one file per pass in `shaders/`, with the shared
+//! pieces (`common.wgsl`, `node_velocity.wgsl`) concatenated in front, never copied.
+
+const COMMON: &str = include_str!("../../../shaders/common.wgsl");
+const NODE_VELOCITY: &str = include_str!("../../../shaders/node_velocity.wgsl");
+
+/// The compute passes of one soil time step, in execution order. The CPU backend has
+/// passes of the same names.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Pass {
+    InternalForces,
+    ApplyLoads,
+    Update,
+    RecordReceivers,
+    AccumulatePpv,
+}
+
+impl Pass {
+    /// Every pass, in execution order.
+    pub const ALL: [Pass; 5] = [
+        Pass::InternalForces,
+        Pass::ApplyLoads,
+        Pass::Update,
+        Pass::RecordReceivers,
+        Pass::AccumulatePpv,
+    ];
+
+    /// Name of the pass, its WGSL entry point and its file stem in `shaders/`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Pass::InternalForces => "internal_forces",
+            Pass::ApplyLoads => "apply_loads",
+            Pass::Update => "update",
+            Pass::RecordReceivers => "record_receivers",
+            Pass::AccumulatePpv => "accumulate_ppv",
+        }
+    }
+
+    /// The complete WGSL module of the pass: shared pieces followed by the pass file.
+    pub fn source(self) -> String {
+        let (pieces, own): (&[&str], &str) = match self {
+            Pass::InternalForces => (&[COMMON], include_str!("../../../shaders/internal_forces.wgsl")),
+            Pass::ApplyLoads => (&[COMMON], include_str!("../../../shaders/apply_loads.wgsl")),
+            Pass::Update => (&[COMMON], include_str!("../../../shaders/update.wgsl")),
+            Pass::RecordReceivers => (
+                &[COMMON, NODE_VELOCITY],
+                include_str!("../../../shaders/record_receivers.wgsl"),
+            ),
+            Pass::AccumulatePpv => (
+                &[COMMON, NODE_VELOCITY],
+                include_str!("../../../shaders/accumulate_ppv.wgsl"),
+            ),
+        };
+        let mut source = pieces.join("\n");
+        source.push('\n');
+        source.push_str(own);
+        source
+    }
+}

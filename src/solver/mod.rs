@@ -1,0 +1,4 @@
+//! The explicit soil time stepping and its backends.
+
+pub mod backend;
+pub mod gpu;
