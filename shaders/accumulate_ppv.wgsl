@@ -5,7 +5,7 @@ const WORKGROUP_SIZE: u32 = 256u;
 
 struct PpvParams {
     node_count: u32,
-    inv_two_dt: f32,
+    inv_dt: f32,
     _pad0: u32,
     _pad1: u32,
 }
@@ -21,6 +21,6 @@ fn accumulate_ppv(@builtin(global_invocation_id) gid: vec3<u32>,
     if (i >= params.node_count) {
         return;
     }
-    let v = node_velocity(ppv_node[i], params.inv_two_dt);
+    let v = node_velocity(ppv_node[i], params.inv_dt);
     ppv[i] = max(ppv[i], length(v));
 }

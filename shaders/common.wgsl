@@ -16,7 +16,7 @@ fn thread_index(gid: vec3<u32>, groups: vec3<u32>, workgroup_size: u32) -> u32 {
     return gid.x + gid.y * groups.x * workgroup_size;
 }
 
-// Velocity at t_n from the central difference of u_{n+1} and u_{n-1}.
-fn central_velocity(u_next: vec3<f32>, u_prev: vec3<f32>, inv_two_dt: f32) -> vec3<f32> {
-    return (u_next - u_prev) * inv_two_dt;
+// Velocity at t_{n+1/2} = (n + 1/2) dt, the central difference of u_{n+1} and u_n.
+fn step_velocity(u_new: vec3<f32>, u_old: vec3<f32>, inv_dt: f32) -> vec3<f32> {
+    return (u_new - u_old) * inv_dt;
 }

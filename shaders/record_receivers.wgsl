@@ -6,7 +6,7 @@ const WORKGROUP_SIZE: u32 = 64u;
 
 struct Receivers {
     receiver_count: u32,
-    inv_two_dt: f32,
+    inv_dt: f32,
     _pad0: u32,
     _pad1: u32,
 }
@@ -30,11 +30,11 @@ fn record_receivers(@builtin(global_invocation_id) gid: vec3<u32>,
     let hi = receiver_nodes[2u * r + 1u];
     let wl = receiver_weights[2u * r];
     let wh = receiver_weights[2u * r + 1u];
-    let dt2 = receivers.inv_two_dt;
-    let v = wl.x * node_velocity(lo.x, dt2) + wl.y * node_velocity(lo.y, dt2)
-        + wl.z * node_velocity(lo.z, dt2) + wl.w * node_velocity(lo.w, dt2)
-        + wh.x * node_velocity(hi.x, dt2) + wh.y * node_velocity(hi.y, dt2)
-        + wh.z * node_velocity(hi.z, dt2) + wh.w * node_velocity(hi.w, dt2);
+    let inv_dt = receivers.inv_dt;
+    let v = wl.x * node_velocity(lo.x, inv_dt) + wl.y * node_velocity(lo.y, inv_dt)
+        + wl.z * node_velocity(lo.z, inv_dt) + wl.w * node_velocity(lo.w, inv_dt)
+        + wh.x * node_velocity(hi.x, inv_dt) + wh.y * node_velocity(hi.y, inv_dt)
+        + wh.z * node_velocity(hi.z, inv_dt) + wh.w * node_velocity(hi.w, inv_dt);
     let o = (step.step_in_chunk * receivers.receiver_count + r) * 3u;
     record[o] = v.x;
     record[o + 1u] = v.y;

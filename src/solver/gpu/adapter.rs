@@ -179,6 +179,54 @@ impl GpuDevice {
         }
     }
 
+    /// Copies each `(buffer, bytes)` prefix into a mapped staging buffer and returns the
+    /// bytes: one submission and one wait for all of them.
+    pub(crate) fn read(&self, parts: &[(&wgpu::Buffer, u64)]) -> Result<Vec<Vec<u8>>, GpuError> {
+        let mut encoder = self.device.create_command_encoder(&Default::default());
+        let staging: Vec<Option<wgpu::Buffer>> = parts
+            .iter()
+            .map(|&(buffer, bytes)| {
+                (bytes > 0).then(|| {
+                    let s = self.device.create_buffer(&wgpu::BufferDescriptor {
+                        label: Some("readback"),
+                        size: bytes,
+                        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                        mapped_at_creation: false,
+                    });
+                    encoder.copy_buffer_to_buffer(buffer, 0, &s, 0, bytes);
+                    s
+                })
+            })
+            .collect();
+        self.queue.submit([encoder.finish()]);
+        let (tx, rx) = std::sync::mpsc::channel();
+        for s in staging.iter().flatten() {
+            let tx = tx.clone();
+            s.map_async(wgpu::MapMode::Read, .., move |r| drop(tx.send(r)));
+        }
+        drop(tx);
+        self.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| GpuError::Readback { what: "results", detail: e.to_string() })?;
+        for r in rx {
+            r.map_err(|e| GpuError::Readback { what: "results", detail: e.to_string() })?;
+        }
+        staging
+            .iter()
+            .map(|s| match s {
+                None => Ok(Vec::new()),
+                Some(s) => {
+                    let bytes = s
+                        .get_mapped_range(..)
+                        .map_err(|e| GpuError::Readback { what: "results", detail: e.to_string() })?
+                        .to_vec();
+                    s.unmap();
+                    Ok(bytes)
+                }
+            })
+            .collect()
+    }
+
     /// The adapter this device runs on.
     pub fn adapter(&self) -> &AdapterDescription {
         &self.description

@@ -37,9 +37,6 @@ pub enum GpuError {
     Readback { what: &'static str, detail: String },
     #[error("wgpu reported an error while {during}: {detail}")]
     Device { during: &'static str, detail: String },
-    #[error(
-        "the soil solution became non-finite by step {step} (receiver \"{receiver}\"): the time \
-         step is unstable for this model"
-    )]
-    NonFinite { step: usize, receiver: String },
+    #[error(transparent)]
+    Solver(#[from] crate::solver::SolverError),
 }

@@ -9,7 +9,10 @@
 
 mod adapter;
 mod error;
+mod layout;
 pub mod shaders;
+mod solver;
 
 pub use adapter::{AdapterDescription, AdapterRequest, GpuDevice, list_adapters};
 pub use error::GpuError;
+pub use solver::{GpuOptions, GpuSolver, run};

@@ -1,0 +1,171 @@
+//! How a soil model is laid out on an adapter: the limits it must respect, element batches
+//! (each within one colour and within one storage binding), and the step-chunk length.
+
+use std::ops::Range;
+
+use super::GpuError;
+use crate::soil::model::SoilModel;
+
+/// Storage buffers bound by the widest pass (`internal_forces`: connectivity, kinds, kind
+/// matrices, damping, two states and f_int, three components each).
+pub(crate) const STORAGE_BINDINGS_NEEDED: u32 = 13;
+/// Bytes of one element's connectivity (8 x u32): the largest per-element array.
+const CONNECTIVITY_BYTES: u64 = 32;
+
+/// The adapter limits the layout depends on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct DeviceLimits {
+    /// Largest storage binding and buffer, the smaller of the two (bytes).
+    pub max_binding: u64,
+    pub max_storage_per_stage: u32,
+    pub max_groups_per_dim: u32,
+    pub uniform_align: u32,
+}
+
+impl DeviceLimits {
+    /// The limits of `limits`, with the binding size optionally lowered (tests use this to
+    /// exercise the splitting on small meshes).
+    pub fn of(limits: &wgpu::Limits, binding_override: Option<u64>) -> Self {
+        let max = limits.max_storage_buffer_binding_size.min(limits.max_buffer_size);
+        Self {
+            max_binding: binding_override.map_or(max, |o| o.min(max)),
+            max_storage_per_stage: limits.max_storage_buffers_per_shader_stage,
+            max_groups_per_dim: limits.max_compute_workgroups_per_dimension,
+            uniform_align: limits.min_uniform_buffer_offset_alignment,
+        }
+    }
+}
+
+/// What goes where.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub(crate) struct Layout {
+    /// Element ranges of the model, colour by colour, each one dispatch.
+    pub batches: Vec<Range<u32>>,
+    /// Steps per chunk of load history and receiver record.
+    pub chunk_steps: usize,
+}
+
+/// Sizes the run of `model` with `n_loads` load histories, `n_entries` load entries and
+/// `n_receivers` receivers on an adapter with `limits`; `chunk_steps` is the wanted chunk.
+pub(crate) fn plan(
+    model: &SoilModel,
+    n_loads: usize,
+    n_entries: usize,
+    n_receivers: usize,
+    chunk_steps: usize,
+    limits: &DeviceLimits,
+    adapter: &str,
+) -> Result<Layout, GpuError> {
+    let too_big = |what: String, needed: u64, allowed: u64, limit: &'static str| {
+        GpuError::ExceedsLimit { adapter: adapter.to_string(), what, needed, allowed, limit }
+    };
+    if limits.max_storage_per_stage < STORAGE_BINDINGS_NEEDED {
+        return Err(too_big(
+            "the internal_forces pass (storage buffers per shader stage)".into(),
+            STORAGE_BINDINGS_NEEDED as u64,
+            limits.max_storage_per_stage as u64,
+            "max_storage_buffers_per_shader_stage",
+        ));
+    }
+    let fit = |what: &str, bytes: u64| {
+        if bytes > limits.max_binding {
+            Err(too_big(
+                format!("{what} ({bytes} bytes)"),
+                bytes,
+                limits.max_binding,
+                "max_storage_buffer_binding_size",
+            ))
+        } else {
+            Ok(())
+        }
+    };
+    fit("one displacement component (4 bytes per node)", 4 * model.n_nodes as u64)?;
+    fit("the element kind matrices (2304 bytes per kind)", 2304 * model.kinds.len() as u64)?;
+    fit("the load entries (4 bytes per entry)", 4 * n_entries as u64)?;
+    fit("the receivers (32 bytes per receiver)", 32 * n_receivers as u64)?;
+    fit("the PPV map (4 bytes per surface node)", 4 * model.surface_nodes.len() as u64)?;
+
+    let per_batch = (limits.max_binding / CONNECTIVITY_BYTES).max(1) as u32;
+    let batches = split_colours(&model.colour_ranges, per_batch);
+    let groups = |n: u64, wg: u64| n.div_ceil(wg);
+    let max_groups = limits.max_groups_per_dim as u64 * limits.max_groups_per_dim as u64;
+    let widest = model.n_nodes.max(n_receivers).max(n_entries) as u64;
+    if groups(widest, 64) > max_groups {
+        return Err(too_big(
+            "one dispatch (workgroups)".into(),
+            groups(widest, 64),
+            max_groups,
+            "max_compute_workgroups_per_dimension squared",
+        ));
+    }
+
+    // A chunk's receiver record (12 bytes per receiver and step) and load history (4 bytes
+    // per load and step) must each fit one binding.
+    let mut chunk = chunk_steps.max(1) as u64;
+    if n_receivers > 0 {
+        chunk = chunk.min(limits.max_binding / (12 * n_receivers as u64));
+    }
+    if n_loads > 0 {
+        chunk = chunk.min(limits.max_binding / (4 * n_loads as u64));
+    }
+    if chunk == 0 {
+        return Err(too_big(
+            "one step of receiver record and load history".into(),
+            (12 * n_receivers + 4 * n_loads) as u64,
+            limits.max_binding,
+            "max_storage_buffer_binding_size",
+        ));
+    }
+    Ok(Layout { batches, chunk_steps: chunk as usize })
+}
+
+/// Splits each colour range into consecutive batches of at most `per_batch` elements.
+pub(crate) fn split_colours(colours: &[Range<u32>], per_batch: u32) -> Vec<Range<u32>> {
+    let mut out = Vec::new();
+    for r in colours {
+        let mut s = r.start;
+        while s < r.end {
+            let e = r.end.min(s + per_batch);
+            out.push(s..e);
+            s = e;
+        }
+    }
+    out
+}
+
+/// Workgroups (x, y) covering `n` threads of `workgroup_size`, wrapping into y past the
+/// per-dimension limit (the shaders rebuild the linear index from both).
+pub(crate) fn grid(n: u32, workgroup_size: u32, max_per_dim: u32) -> (u32, u32) {
+    let groups = n.div_ceil(workgroup_size);
+    if groups <= max_per_dim {
+        (groups, 1)
+    } else {
+        (max_per_dim, groups.div_ceil(max_per_dim))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn batches_stay_inside_colours_and_cover_every_element_once() {
+        let colours = vec![0..10, 10..11, 11..30];
+        let batches = split_colours(&colours, 4);
+        assert!(batches.iter().all(|b| b.len() <= 4 && !b.is_empty()));
+        for b in &batches {
+            assert!(colours.iter().any(|c| c.start <= b.start && b.end <= c.end));
+        }
+        let flat: Vec<u32> = batches.iter().flat_map(|b| b.clone()).collect();
+        assert_eq!(flat, (0..30).collect::<Vec<_>>());
+    }
+
+    #[test]
+    fn grid_wraps_past_the_dimension_limit() {
+        assert_eq!(grid(100, 64, 65535), (2, 1));
+        let (x, y) = grid(10_000_000, 64, 1000);
+        assert_eq!(x, 1000);
+        assert!(x as u64 * y as u64 * 64 >= 10_000_000);
+        assert!((x as u64 * (y as u64 - 1)) * 64 < 10_000_000);
+    }
+}
