@@ -492,11 +492,11 @@ impl<'a> GpuSolver<'a> {
         }
     }
 
-    /// Runs the next chunk of steps: uploads its load history, records the steps, reads the
-    /// receiver record and the PPV map back once. Returns the steps run.
-    fn run_chunk(&mut self) -> Result<usize, GpuError> {
+    /// Runs up to `max_steps` further steps as one chunk: uploads its load history, records
+    /// the steps, reads the receiver record and the PPV map back once.
+    fn run_chunk(&mut self, max_steps: usize) -> Result<(), GpuError> {
         let first = self.step;
-        let len = self.chunk_steps.min(self.n_steps - first);
+        let len = self.chunk_steps.min(self.n_steps - first).min(max_steps);
         let gpu = self.gpu;
         if !self.loads.is_empty() {
             let nl = self.loads.len();
@@ -533,17 +533,24 @@ impl<'a> GpuSolver<'a> {
             let step = first + bad_trace.map_or(len, |i| i / self.receivers.len().max(1));
             return Err(SolverError::Unstable { step, time: step as f64 * self.model.dt }.into());
         }
-        Ok(len)
+        Ok(())
     }
 
-    /// Runs the remaining steps.
-    pub fn run(&mut self, progress: Option<&ProgressBar>) -> Result<(), GpuError> {
-        while self.step < self.n_steps {
-            self.run_chunk()?;
+    /// Runs `steps` more steps (fewer if the run ends first), chunk by chunk.
+    pub fn advance(&mut self, steps: usize, progress: Option<&ProgressBar>) -> Result<(), GpuError> {
+        let end = (self.step + steps).min(self.n_steps);
+        while self.step < end {
+            self.run_chunk(end - self.step)?;
             if let Some(pb) = progress {
                 pb.set_position(self.step as u64);
             }
         }
+        Ok(())
+    }
+
+    /// Runs the remaining steps, then checks the whole displacement field for a blow-up.
+    pub fn run(&mut self, progress: Option<&ProgressBar>) -> Result<(), GpuError> {
+        self.advance(self.n_steps - self.step, progress)?;
         let u = self.displacement()?;
         if u.iter().any(|x| !x.is_finite() || x.abs() > BLOW_UP) {
             return Err(SolverError::Unstable { step: self.step, time: self.step as f64 * self.model.dt }.into());
