@@ -35,7 +35,8 @@ pub struct BackendSelection {
 /// The backend a selection resolved to, ready to run.
 pub enum Backend {
     Cpu,
-    Gpu(GpuDevice),
+    /// Boxed: a device is large next to the CPU variant.
+    Gpu(Box<GpuDevice>),
 }
 
 impl BackendSelection {
@@ -47,12 +48,12 @@ impl BackendSelection {
         };
         match self.backend {
             BackendKind::Cpu => Ok(Backend::Cpu),
-            BackendKind::Gpu => Ok(Backend::Gpu(GpuDevice::request(&request)?)),
+            BackendKind::Gpu => Ok(Backend::Gpu(Box::new(GpuDevice::request(&request)?))),
             // No adapter at all, or only a software one: the CPU is the right choice. An
             // explicitly named adapter that is missing stays an error (a typo must not
             // silently change the backend).
             BackendKind::Auto => match GpuDevice::request(&request) {
-                Ok(device) => Ok(Backend::Gpu(device)),
+                Ok(device) => Ok(Backend::Gpu(Box::new(device))),
                 Err(GpuError::NoAdapter | GpuError::OnlySoftware { .. }) => Ok(Backend::Cpu),
                 Err(e) => Err(e),
             },

@@ -1,0 +1,152 @@
+//! `railvib bench`: element-steps per second of every available backend (the CPU and each
+//! adapter wgpu finds) on homogeneous half-space meshes of a few sizes.
+
+use std::time::Instant;
+
+use serde::Serialize;
+
+use crate::soil::loads::{LoadSet, TimeFunction};
+use crate::soil::material::Material;
+use crate::soil::mesh::structured::{Layer, MeshSpec, generate};
+use crate::soil::model::{ModelOptions, SoilModel};
+use crate::soil::receivers::Receiver;
+use crate::solver::cpu::CpuSolver;
+use crate::solver::gpu::{AdapterRequest, GpuDevice, GpuOptions, GpuSolver, list_adapters};
+
+/// Steps run before timing (pipeline compilation, first-touch of memory).
+const WARM_UP_STEPS: usize = 2;
+
+/// Options of `railvib bench`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct BenchArgs {
+    /// Approximate element counts of the meshes, comma separated.
+    #[arg(long, value_delimiter = ',', default_values_t = [10_000usize, 40_000, 160_000])]
+    pub sizes: Vec<usize>,
+    /// Timed steps per run.
+    #[arg(long, default_value_t = 20)]
+    pub steps: usize,
+    /// Only the adapter whose name contains this (default: every adapter found).
+    #[arg(long)]
+    pub adapter: Option<String>,
+    /// Skip the GPU adapters.
+    #[arg(long)]
+    pub cpu_only: bool,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// One measurement.
+#[derive(Debug, Clone, Serialize)]
+pub struct BenchRow {
+    pub backend: &'static str,
+    /// Adapter name (GPU) or thread count (CPU).
+    pub device: String,
+    pub software: bool,
+    pub elements: usize,
+    pub nodes: usize,
+    pub steps: usize,
+    pub seconds: f64,
+    pub element_steps_per_second: f64,
+}
+
+/// A homogeneous half model of about `elements` unit hexes (2k x k x k), a vertical Ricker
+/// point load at the surface and one receiver.
+pub fn bench_model(elements: usize, steps: usize) -> anyhow::Result<(SoilModel, LoadSet, Vec<Receiver>)> {
+    let k = ((elements as f64 / 2.0).cbrt().round() as usize).max(2) as f64;
+    let spec = MeshSpec {
+        half_model: true,
+        x_symmetry: false,
+        length: 2.0 * k,
+        width: k,
+        depth: k,
+        element_size: 1.0,
+        max_element_size: None,
+        grading: 1.1,
+        roi_length: None,
+        roi_width: None,
+        roi_depth: None,
+        elements_per_wavelength: 10.0,
+    };
+    let layer = Layer { material: "soil".into(), depth: None, dip_deg: 0.0 };
+    let mesh = generate(&spec, &[layer], None)?;
+    let material = Material::from_wave_speed("soil", 200.0, 0.3, 1900.0);
+    let model = SoilModel::assemble(&mesh, &[material], &ModelOptions::default())?;
+    let mut loads = LoadSet::default();
+    let ricker = TimeFunction::Ricker { f0: 20.0, t0: 0.06, amplitude: 1.0e4 };
+    loads.add_point(&model, [0.0, 0.0, 0.0], [0.0, 0.0, -1.0], ricker, "bench.load")?;
+    loads.resample(model.dt, steps + WARM_UP_STEPS);
+    let receivers = vec![Receiver::on_surface(&model, "r", k / 2.0, k / 2.0)?];
+    Ok((model, loads, receivers))
+}
+
+fn row(backend: &'static str, device: String, software: bool, model: &SoilModel, steps: usize, seconds: f64) -> BenchRow {
+    BenchRow {
+        backend,
+        device,
+        software,
+        elements: model.connectivity.len(),
+        nodes: model.n_nodes,
+        steps,
+        seconds,
+        element_steps_per_second: (model.connectivity.len() * steps) as f64 / seconds,
+    }
+}
+
+/// Runs the benchmark and prints the table (or JSON).
+pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
+    let mut devices = Vec::new();
+    if !args.cpu_only {
+        let names: Vec<String> = match &args.adapter {
+            Some(a) => vec![a.clone()],
+            None => list_adapters().into_iter().map(|a| a.name).collect(),
+        };
+        for name in names {
+            devices.push(GpuDevice::request(&AdapterRequest::NameContains(name))?);
+        }
+        if devices.is_empty() {
+            eprintln!("bench: wgpu found no adapter, CPU only (see `railvib adapters`)");
+        }
+    }
+    let mut rows = Vec::new();
+    let steps = args.steps.max(1);
+    for &size in &args.sizes {
+        let (model, loads, receivers) = bench_model(size, steps)?;
+        let mut cpu = CpuSolver::new(&model, &loads, &receivers, steps + WARM_UP_STEPS)?;
+        for _ in 0..WARM_UP_STEPS {
+            cpu.step();
+        }
+        let t = Instant::now();
+        cpu.run(None)?;
+        let threads = format!("{} threads", rayon::current_num_threads());
+        rows.push(row("cpu", threads, false, &model, steps, t.elapsed().as_secs_f64()));
+        for device in &devices {
+            let options = GpuOptions::default();
+            let mut gpu = GpuSolver::new(device, &model, &loads, &receivers, steps + WARM_UP_STEPS, &options)?;
+            gpu.advance(WARM_UP_STEPS, None)?;
+            let t = Instant::now();
+            gpu.run(None)?;
+            let a = device.adapter();
+            rows.push(row("gpu", a.name.clone(), a.software, &model, steps, t.elapsed().as_secs_f64()));
+        }
+        if !args.json {
+            eprintln!("bench: {} elements done", model.connectivity.len());
+        }
+    }
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&rows)?);
+    } else {
+        println!(
+            "{:<4} {:<36} {:>9} {:>9} {:>6} {:>9} {:>16}",
+            "", "device", "elements", "nodes", "steps", "time s", "element-steps/s"
+        );
+        for r in &rows {
+            let device = if r.software { format!("{} (software)", r.device) } else { r.device.clone() };
+            println!(
+                "{:<4} {:<36} {:>9} {:>9} {:>6} {:>9.3} {:>16.3e}",
+                r.backend, device, r.elements, r.nodes, r.steps, r.seconds, r.element_steps_per_second
+            );
+        }
+    }
+    Ok(())
+}
