@@ -7,3 +7,4 @@
 
 pub mod soil;
 pub mod solver;
+pub mod cli;

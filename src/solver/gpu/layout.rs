@@ -23,12 +23,10 @@ pub(crate) struct DeviceLimits {
 }
 
 impl DeviceLimits {
-    /// The limits of `limits`, with the binding size optionally lowered (tests use this to
-    /// exercise the splitting on small meshes).
-    pub fn of(limits: &wgpu::Limits, binding_override: Option<u64>) -> Self {
-        let max = limits.max_storage_buffer_binding_size.min(limits.max_buffer_size);
+    /// The limits that matter here, read from the device.
+    pub fn of(limits: &wgpu::Limits) -> Self {
         Self {
-            max_binding: binding_override.map_or(max, |o| o.min(max)),
+            max_binding: limits.max_storage_buffer_binding_size.min(limits.max_buffer_size),
             max_storage_per_stage: limits.max_storage_buffers_per_shader_stage,
             max_groups_per_dim: limits.max_compute_workgroups_per_dimension,
             uniform_align: limits.min_uniform_buffer_offset_alignment,
@@ -46,13 +44,16 @@ pub(crate) struct Layout {
 }
 
 /// Sizes the run of `model` with `n_loads` load histories, `n_entries` load entries and
-/// `n_receivers` receivers on an adapter with `limits`; `chunk_steps` is the wanted chunk.
+/// `n_receivers` receivers on an adapter with `limits`; `chunk_steps` is the wanted chunk,
+/// `max_batch` an optional cap on elements per dispatch.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn plan(
     model: &SoilModel,
     n_loads: usize,
     n_entries: usize,
     n_receivers: usize,
     chunk_steps: usize,
+    max_batch: Option<u32>,
     limits: &DeviceLimits,
     adapter: &str,
 ) -> Result<Layout, GpuError> {
@@ -85,7 +86,8 @@ pub(crate) fn plan(
     fit("the receivers (32 bytes per receiver)", 32 * n_receivers as u64)?;
     fit("the PPV map (4 bytes per surface node)", 4 * model.surface_nodes.len() as u64)?;
 
-    let per_batch = (limits.max_binding / CONNECTIVITY_BYTES).max(1) as u32;
+    let per_batch = (limits.max_binding / CONNECTIVITY_BYTES).min(u32::MAX as u64) as u32;
+    let per_batch = max_batch.map_or(per_batch, |m| m.min(per_batch)).max(1);
     let batches = split_colours(&model.colour_ranges, per_batch);
     let groups = |n: u64, wg: u64| n.div_ceil(wg);
     let max_groups = limits.max_groups_per_dim as u64 * limits.max_groups_per_dim as u64;

@@ -21,14 +21,14 @@ const BLOW_UP: f32 = 1.0e3;
 pub struct GpuOptions {
     /// Steps per chunk: loads are uploaded and receivers read back once per chunk.
     pub chunk_steps: usize,
-    /// Lower the storage-binding limit below the adapter's (tests: forces the element
-    /// arrays to be split into several batches on a small mesh).
-    pub max_binding_bytes: Option<u64>,
+    /// Cap the elements per dispatch below what the binding limit allows (tests use it to
+    /// split every colour into several batches on a small mesh).
+    pub max_batch_elements: Option<u32>,
 }
 
 impl Default for GpuOptions {
     fn default() -> Self {
-        Self { chunk_steps: 256, max_binding_bytes: None }
+        Self { chunk_steps: 256, max_batch_elements: None }
     }
 }
 
@@ -101,13 +101,14 @@ impl<'a> GpuSolver<'a> {
         if loads.histories.len() < loads.len() {
             return Err(SolverError::Histories { have: 0, need: n_steps }.into());
         }
-        let limits = DeviceLimits::of(&gpu.limits, options.max_binding_bytes);
+        let limits = DeviceLimits::of(&gpu.limits);
         let plan = layout::plan(
             model,
             loads.len(),
             loads.entries.len(),
             receivers.len(),
             options.chunk_steps,
+            options.max_batch_elements,
             &limits,
             &gpu.adapter().name,
         )?;

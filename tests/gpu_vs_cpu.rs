@@ -1,0 +1,142 @@
+//! GPU vs CPU on the software adapter: a layered half model with an inclined interface, an
+//! embankment, dashpots, absorbing layers, stiffness-proportional damping and three sleeper
+//! footprint loads with tabulated histories; 500 steps. Also: the GPU result does not depend
+//! on how the colours are split into dispatches or the steps into chunks.
+
+mod gpu_support;
+
+use railvib::soil::loads::{Footprint, LoadSet, TimeFunction};
+use railvib::soil::material::Material;
+use railvib::soil::mesh::structured::{Embankment, Layer, MeshSpec, generate};
+use railvib::soil::model::{AbsorbingLayers, ModelOptions, SoilModel};
+use railvib::soil::receivers::Receiver;
+use railvib::solver::RunOutput;
+use railvib::solver::cpu;
+use railvib::solver::gpu::{self, GpuOptions};
+
+const STEPS: usize = 500;
+
+struct Case {
+    model: SoilModel,
+    loads: LoadSet,
+    receivers: Vec<Receiver>,
+}
+
+fn case() -> Case {
+    let spec = MeshSpec {
+        half_model: true,
+        x_symmetry: false,
+        length: 20.0,
+        width: 10.0,
+        depth: 8.0,
+        element_size: 0.8,
+        max_element_size: Some(1.6),
+        grading: 1.3,
+        roi_length: Some(12.0),
+        roi_width: Some(6.0),
+        roi_depth: Some(5.0),
+        elements_per_wavelength: 10.0,
+    };
+    let layers = [
+        Layer { material: "clay".into(), depth: Some(2.5), dip_deg: 8.0 },
+        Layer { material: "sand".into(), depth: None, dip_deg: 0.0 },
+    ];
+    let embankment = Embankment { material: "fill".into(), height: 1.6, crest_width: 3.2, side_slope: 1.5 };
+    let mesh = generate(&spec, &layers, Some(&embankment)).unwrap();
+    let mut clay = Material::from_wave_speed("clay", 120.0, 0.35, 1800.0);
+    clay.beta = 2.0e-4;
+    clay.alpha = 1.0;
+    let sand = Material::from_wave_speed("sand", 220.0, 0.3, 2000.0);
+    let mut fill = Material::from_wave_speed("fill", 160.0, 0.3, 1900.0);
+    fill.beta = 1.0e-4;
+    let options = ModelOptions {
+        dashpots: true,
+        absorbing: Some(AbsorbingLayers::for_reflection(2.4, 220.0, 0.05)),
+        dt: None,
+        safety: 0.9,
+    };
+    let model = SoilModel::assemble(&mesh, &[clay, sand, fill], &options).unwrap();
+
+    let mut loads = LoadSet::default();
+    for (i, x) in [-0.6, 0.0, 0.6].into_iter().enumerate() {
+        // A sleeper passage: a triangle pulse, each sleeper 4 ms after the previous one.
+        let t0 = 0.004 * i as f64;
+        let history = TimeFunction::Table {
+            time: vec![t0, t0 + 0.01, t0 + 0.02, t0 + 0.04],
+            value: vec![0.0, 5.0e4, 2.0e4, 0.0],
+        };
+        let fp = Footprint { x: [x - 0.13, x + 0.13], y: [0.0, 1.3] };
+        loads.add_footprint(&model, fp, [0.0, 0.0, -1.0], history, &format!("sleeper {i}")).unwrap();
+    }
+    loads.resample(model.dt, STEPS);
+    let receivers = [("crest", 0.3, 0.4), ("slope", 1.1, 2.6), ("r4", 2.0, 4.0), ("r6", -3.0, 6.0), ("r8", 4.5, 7.5)]
+        .iter()
+        .map(|&(n, x, y)| Receiver::on_surface(&model, n, x, y).unwrap())
+        .collect();
+    Case { model, loads, receivers }
+}
+
+/// max |a - b| over the components and steps of receiver `r`, and its peak |a|.
+fn trace_error(a: &RunOutput, b: &RunOutput, r: usize) -> (f32, f32) {
+    let n = a.traces.names.len();
+    let (mut err, mut peak) = (0.0f32, 0.0f32);
+    for s in 0..a.steps {
+        for c in 0..3 {
+            let (x, y) = (a.traces.data[s * n + r][c], b.traces.data[s * n + r][c]);
+            err = err.max((x - y).abs());
+            peak = peak.max(x.abs());
+        }
+    }
+    (err, peak)
+}
+
+#[test]
+fn gpu_matches_cpu_on_layered_embankment_model() {
+    let Some(device) = gpu_support::software_device("gpu_matches_cpu_on_layered_embankment_model") else {
+        return;
+    };
+    let Case { model, loads, receivers } = case();
+    eprintln!("{}", model.stats);
+    let cpu = cpu::run(&model, &loads, &receivers, STEPS, None).unwrap();
+    let gpu = gpu::run(&device, &model, &loads, &receivers, STEPS, &GpuOptions::default(), None).unwrap();
+    assert_eq!(gpu.steps, STEPS);
+    assert_eq!(gpu.traces.time, cpu.traces.time);
+    // Tolerance 1e-4 of the peak: both backends are f32 with different summation orders
+    // (4x4 blocks and fused multiply-adds on the GPU), i.e. ~1e-7 relative rounding per step;
+    // the explicit scheme is stable, so after 500 steps differences stay far below 1e-4.
+    for r in 0..receivers.len() {
+        let (err, peak) = trace_error(&cpu, &gpu, r);
+        eprintln!("receiver {}: peak {peak:.3e} m/s, max |gpu - cpu| {err:.3e}", receivers[r].name);
+        assert!(peak > 0.0, "receiver {} saw no motion: the test would be vacuous", receivers[r].name);
+        assert!(err <= 1e-4 * peak, "receiver {}: {err:e} > 1e-4 x {peak:e}", receivers[r].name);
+    }
+    assert_eq!(gpu.ppv.nodes, cpu.ppv.nodes);
+    let peak = cpu.ppv.ppv.iter().fold(0.0f32, |a, &b| a.max(b));
+    let err = cpu.ppv.ppv.iter().zip(&gpu.ppv.ppv).fold(0.0f32, |a, (x, y)| a.max((x - y).abs()));
+    eprintln!("PPV map ({} nodes): peak {peak:.3e} m/s, max |gpu - cpu| {err:.3e}", cpu.ppv.nodes.len());
+    assert!(peak > 0.0);
+    assert!(err <= 1e-4 * peak, "PPV map: {err:e} > 1e-4 x {peak:e}");
+}
+
+#[test]
+fn gpu_result_does_not_depend_on_batches_or_chunks() {
+    let Some(device) = gpu_support::software_device("gpu_result_does_not_depend_on_batches_or_chunks") else {
+        return;
+    };
+    let Case { model, loads, receivers } = case();
+    let steps = 120;
+    let whole = GpuOptions::default();
+    // Colours split into dispatches of 100 elements, chunks of 7 steps (not dividing 120).
+    let split = GpuOptions { chunk_steps: 7, max_batch_elements: Some(100) };
+    let mut a = gpu::GpuSolver::new(&device, &model, &loads, &receivers, steps, &whole).unwrap();
+    let mut b = gpu::GpuSolver::new(&device, &model, &loads, &receivers, steps, &split).unwrap();
+    assert!(b.batch_count() > 2 * a.batch_count(), "{} vs {} batches", b.batch_count(), a.batch_count());
+    a.run(None).unwrap();
+    b.run(None).unwrap();
+    // Bitwise: within a colour no node is touched twice, so every f_int value is summed in
+    // colour order however the colour is split or scheduled.
+    assert_eq!(a.displacement().unwrap(), b.displacement().unwrap());
+    let (a, b) = (a.finish(), b.finish());
+    assert_eq!(a.traces.data, b.traces.data);
+    assert_eq!(a.ppv.ppv, b.ppv.ppv);
+}
