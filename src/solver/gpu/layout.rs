@@ -162,6 +162,51 @@ mod tests {
         assert_eq!(flat, (0..30).collect::<Vec<_>>());
     }
 
+    fn small_model() -> SoilModel {
+        use crate::soil::material::Material;
+        use crate::soil::mesh::structured::{Layer, MeshSpec, generate};
+        let spec: MeshSpec = toml::from_str(
+            "length = 8.0\nwidth = 4.0\ndepth = 4.0\nelement_size = 1.0",
+        )
+        .unwrap();
+        let layer = Layer { material: "soil".into(), depth: None, dip_deg: 0.0 };
+        let mesh = generate(&spec, &[layer], None).unwrap();
+        let soil = Material::from_wave_speed("soil", 200.0, 0.3, 1900.0);
+        SoilModel::assemble(&mesh, &[soil], &Default::default()).unwrap()
+    }
+
+    fn limits(max_binding: u64) -> DeviceLimits {
+        DeviceLimits { max_binding, max_storage_per_stage: 32, max_groups_per_dim: 65535, uniform_align: 256 }
+    }
+
+    #[test]
+    fn a_model_too_big_for_a_binding_is_a_clear_error() {
+        let model = small_model();
+        let err = plan(&model, 1, 10, 1, 64, None, &limits(64), "tiny").unwrap_err();
+        let msg = err.to_string();
+        assert!(msg.contains("tiny") && msg.contains("displacement component"), "{msg}");
+        assert!(msg.contains("max_storage_buffer_binding_size"), "{msg}");
+        let few = DeviceLimits { max_storage_per_stage: 8, ..limits(1 << 27) };
+        let msg = plan(&model, 1, 10, 1, 64, None, &few, "tiny").unwrap_err().to_string();
+        assert!(msg.contains("max_storage_buffers_per_shader_stage"), "{msg}");
+    }
+
+    #[test]
+    fn element_arrays_are_split_to_fit_the_binding() {
+        let mut model = small_model();
+        // One colour holding every element (as a poor greedy colouring might give): its
+        // connectivity (32 bytes per element) outgrows a binding sized for the node arrays.
+        model.colour_ranges = vec![0..model.connectivity.len() as u32];
+        let bytes = (4 * model.n_nodes as u64).max(2304 * model.kinds.len() as u64);
+        let per = (bytes / CONNECTIVITY_BYTES) as usize;
+        let layout = plan(&model, 1, 10, 2, 1000, None, &limits(bytes), "small").unwrap();
+        assert!(layout.batches.len() > 1);
+        assert_eq!(layout.batches.iter().map(|b| b.len()).sum::<usize>(), model.connectivity.len());
+        assert!(layout.batches.iter().all(|b| b.len() <= per));
+        // The chunk shrinks so one chunk's receiver record fits too.
+        assert!(layout.chunk_steps as u64 * 2 * 12 <= bytes);
+    }
+
     #[test]
     fn grid_wraps_past_the_dimension_limit() {
         assert_eq!(grid(100, 64, 65535), (2, 1));
