@@ -1,7 +1,13 @@
 //! Choice of the backend that runs the explicit soil stage (`--backend`, `--adapter`).
 
-use crate::solver::gpu::{AdapterDescription, AdapterRequest, GpuDevice, GpuError};
+use indicatif::ProgressBar;
 use serde::{Deserialize, Serialize};
+
+use crate::soil::loads::LoadSet;
+use crate::soil::model::SoilModel;
+use crate::soil::receivers::Receiver;
+use crate::solver::gpu::{self, AdapterDescription, AdapterRequest, GpuDevice, GpuError, GpuOptions};
+use crate::solver::{RunOutput, SolverError, cpu};
 
 /// `--backend`: which implementation runs the soil time loop.
 #[derive(
@@ -69,7 +75,35 @@ pub enum BackendRecord {
     Gpu { adapter: AdapterDescription },
 }
 
+/// Why a run on the chosen backend stopped.
+#[derive(Debug, thiserror::Error)]
+pub enum BackendError {
+    #[error(transparent)]
+    Solver(#[from] SolverError),
+    #[error(transparent)]
+    Gpu(#[from] GpuError),
+}
+
 impl Backend {
+    /// Runs `n_steps` steps of `model` from rest with `loads` (resampled at `model.dt`) and
+    /// returns the receiver traces and the PPV map; the same results on either backend.
+    pub fn run(
+        &self,
+        model: &SoilModel,
+        loads: &LoadSet,
+        receivers: &[Receiver],
+        n_steps: usize,
+        progress: Option<&ProgressBar>,
+    ) -> Result<RunOutput, BackendError> {
+        match self {
+            Backend::Cpu => Ok(cpu::run(model, loads, receivers, n_steps, progress)?),
+            Backend::Gpu(device) => {
+                let options = GpuOptions::default();
+                Ok(gpu::run(device, model, loads, receivers, n_steps, &options, progress)?)
+            }
+        }
+    }
+
     /// What ran, for the run folder and the console.
     pub fn record(&self) -> BackendRecord {
         match self {

@@ -112,10 +112,13 @@ impl<'a> GpuSolver<'a> {
             &limits,
             &gpu.adapter().name,
         )?;
-        let scope = gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let memory = gpu.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+        let validation = gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let solver = Self::upload(gpu, model, loads, receivers, n_steps, limits, plan);
-        if let Some(e) = pollster::block_on(scope.pop()) {
-            return Err(GpuError::Device { during: "uploading the soil model", detail: e.to_string() });
+        for scope in [validation, memory] {
+            if let Some(e) = pollster::block_on(scope.pop()) {
+                return Err(GpuError::Device { during: "uploading the soil model", detail: e.to_string() });
+            }
         }
         Ok(solver)
     }
