@@ -137,13 +137,13 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         println!("{}", serde_json::to_string_pretty(&rows)?);
     } else {
         println!(
-            "{:<4} {:<36} {:>9} {:>9} {:>6} {:>9} {:>16}",
+            "{:<4} {:<46} {:>9} {:>9} {:>6} {:>9} {:>16}",
             "", "device", "elements", "nodes", "steps", "time s", "element-steps/s"
         );
         for r in &rows {
             let device = if r.software { format!("{} (software)", r.device) } else { r.device.clone() };
             println!(
-                "{:<4} {:<36} {:>9} {:>9} {:>6} {:>9.3} {:>16.3e}",
+                "{:<4} {:<46} {:>9} {:>9} {:>6} {:>9.3} {:>16.3e}",
                 r.backend, device, r.elements, r.nodes, r.steps, r.seconds, r.element_steps_per_second
             );
         }
