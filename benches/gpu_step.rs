@@ -23,7 +23,11 @@ fn model(k: f64) -> SoilModel {
         2.0 * k
     ))
     .unwrap();
-    let layer = Layer { material: "soil".into(), depth: None, dip_deg: 0.0 };
+    let layer = Layer {
+        material: "soil".into(),
+        depth: None,
+        dip_deg: 0.0,
+    };
     let mesh = generate(&spec, &[layer], None).unwrap();
     let soil = Material::from_wave_speed("soil", 200.0, 0.3, 1900.0);
     SoilModel::assemble(&mesh, &[soil], &Default::default()).unwrap()
@@ -41,16 +45,27 @@ fn bench(c: &mut Criterion) {
     };
     let mut group = c.benchmark_group(format!("gpu_step on {}", device.adapter()));
     // About 16k elements on the software adapter, 1M on a hardware GPU.
-    let sizes: &[f64] = if device.adapter().software { &[20.0] } else { &[20.0, 80.0] };
+    let sizes: &[f64] = if device.adapter().software {
+        &[20.0]
+    } else {
+        &[20.0, 80.0]
+    };
     for &k in sizes {
         let model = model(k);
         let mut loads = LoadSet::default();
-        let ricker = TimeFunction::Ricker { f0: 20.0, t0: 0.06, amplitude: 1.0e4 };
-        loads.add_point(&model, [0.0, 0.0, 0.0], [0.0, 0.0, -1.0], ricker, "load").unwrap();
+        let ricker = TimeFunction::Ricker {
+            f0: 20.0,
+            t0: 0.06,
+            amplitude: 1.0e4,
+        };
+        loads
+            .add_point(&model, [0.0, 0.0, 0.0], [0.0, 0.0, -1.0], ricker, "load")
+            .unwrap();
         loads.resample(model.dt, BUDGET);
         let receivers = vec![Receiver::on_surface(&model, "r", k / 2.0, k / 2.0).unwrap()];
         let options = GpuOptions::default();
-        let mut solver = GpuSolver::new(&device, &model, &loads, &receivers, BUDGET, &options).unwrap();
+        let mut solver =
+            GpuSolver::new(&device, &model, &loads, &receivers, BUDGET, &options).unwrap();
         let elements = model.connectivity.len();
         group.throughput(Throughput::Elements((elements * STEPS) as u64));
         group.bench_function(format!("{elements} elements, element-steps"), |b| {

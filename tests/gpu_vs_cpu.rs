@@ -38,10 +38,23 @@ fn case() -> Case {
         elements_per_wavelength: 10.0,
     };
     let layers = [
-        Layer { material: "clay".into(), depth: Some(2.5), dip_deg: 8.0 },
-        Layer { material: "sand".into(), depth: None, dip_deg: 0.0 },
+        Layer {
+            material: "clay".into(),
+            depth: Some(2.5),
+            dip_deg: 8.0,
+        },
+        Layer {
+            material: "sand".into(),
+            depth: None,
+            dip_deg: 0.0,
+        },
     ];
-    let embankment = Embankment { material: "fill".into(), height: 1.6, crest_width: 3.2, side_slope: 1.5 };
+    let embankment = Embankment {
+        material: "fill".into(),
+        height: 1.6,
+        crest_width: 3.2,
+        side_slope: 1.5,
+    };
     let mesh = generate(&spec, &layers, Some(&embankment)).unwrap();
     let mut clay = Material::from_wave_speed("clay", 120.0, 0.35, 1800.0);
     clay.beta = 2.0e-4;
@@ -65,15 +78,36 @@ fn case() -> Case {
             time: vec![t0, t0 + 0.01, t0 + 0.02, t0 + 0.04],
             value: vec![0.0, 5.0e4, 2.0e4, 0.0],
         };
-        let fp = Footprint { x: [x - 0.13, x + 0.13], y: [0.0, 1.3] };
-        loads.add_footprint(&model, fp, [0.0, 0.0, -1.0], history, &format!("sleeper {i}")).unwrap();
+        let fp = Footprint {
+            x: [x - 0.13, x + 0.13],
+            y: [0.0, 1.3],
+        };
+        loads
+            .add_footprint(
+                &model,
+                fp,
+                [0.0, 0.0, -1.0],
+                history,
+                &format!("sleeper {i}"),
+            )
+            .unwrap();
     }
     loads.resample(model.dt, STEPS);
-    let receivers = [("crest", 0.3, 0.4), ("slope", 1.1, 2.6), ("r4", 2.0, 4.0), ("r6", -3.0, 6.0), ("r8", 4.5, 7.5)]
-        .iter()
-        .map(|&(n, x, y)| Receiver::on_surface(&model, n, x, y).unwrap())
-        .collect();
-    Case { model, loads, receivers }
+    let receivers = [
+        ("crest", 0.3, 0.4),
+        ("slope", 1.1, 2.6),
+        ("r4", 2.0, 4.0),
+        ("r6", -3.0, 6.0),
+        ("r8", 4.5, 7.5),
+    ]
+    .iter()
+    .map(|&(n, x, y)| Receiver::on_surface(&model, n, x, y).unwrap())
+    .collect();
+    Case {
+        model,
+        loads,
+        receivers,
+    }
 }
 
 /// max |a - b| over the components and steps of receiver `r`, and its peak |a|.
@@ -92,13 +126,27 @@ fn trace_error(a: &RunOutput, b: &RunOutput, r: usize) -> (f32, f32) {
 
 #[test]
 fn gpu_matches_cpu_on_layered_embankment_model() {
-    let Some(device) = gpu_support::software_device("gpu_matches_cpu_on_layered_embankment_model") else {
+    let Some(device) = gpu_support::software_device("gpu_matches_cpu_on_layered_embankment_model")
+    else {
         return;
     };
-    let Case { model, loads, receivers } = case();
+    let Case {
+        model,
+        loads,
+        receivers,
+    } = case();
     eprintln!("{}", model.stats);
     let cpu = cpu::run(&model, &loads, &receivers, STEPS, None).unwrap();
-    let gpu = gpu::run(&device, &model, &loads, &receivers, STEPS, &GpuOptions::default(), None).unwrap();
+    let gpu = gpu::run(
+        &device,
+        &model,
+        &loads,
+        &receivers,
+        STEPS,
+        &GpuOptions::default(),
+        None,
+    )
+    .unwrap();
     assert_eq!(gpu.steps, STEPS);
     assert_eq!(gpu.traces.time, cpu.traces.time);
     // Tolerance 1e-4 of the peak: both backends are f32 with different summation orders
@@ -106,31 +154,64 @@ fn gpu_matches_cpu_on_layered_embankment_model() {
     // the explicit scheme is stable, so after 500 steps differences stay far below 1e-4.
     for r in 0..receivers.len() {
         let (err, peak) = trace_error(&cpu, &gpu, r);
-        eprintln!("receiver {}: peak {peak:.3e} m/s, max |gpu - cpu| {err:.3e}", receivers[r].name);
-        assert!(peak > 0.0, "receiver {} saw no motion: the test would be vacuous", receivers[r].name);
-        assert!(err <= 1e-4 * peak, "receiver {}: {err:e} > 1e-4 x {peak:e}", receivers[r].name);
+        eprintln!(
+            "receiver {}: peak {peak:.3e} m/s, max |gpu - cpu| {err:.3e}",
+            receivers[r].name
+        );
+        assert!(
+            peak > 0.0,
+            "receiver {} saw no motion: the test would be vacuous",
+            receivers[r].name
+        );
+        assert!(
+            err <= 1e-4 * peak,
+            "receiver {}: {err:e} > 1e-4 x {peak:e}",
+            receivers[r].name
+        );
     }
     assert_eq!(gpu.ppv.nodes, cpu.ppv.nodes);
     let peak = cpu.ppv.ppv.iter().fold(0.0f32, |a, &b| a.max(b));
-    let err = cpu.ppv.ppv.iter().zip(&gpu.ppv.ppv).fold(0.0f32, |a, (x, y)| a.max((x - y).abs()));
-    eprintln!("PPV map ({} nodes): peak {peak:.3e} m/s, max |gpu - cpu| {err:.3e}", cpu.ppv.nodes.len());
+    let err = cpu
+        .ppv
+        .ppv
+        .iter()
+        .zip(&gpu.ppv.ppv)
+        .fold(0.0f32, |a, (x, y)| a.max((x - y).abs()));
+    eprintln!(
+        "PPV map ({} nodes): peak {peak:.3e} m/s, max |gpu - cpu| {err:.3e}",
+        cpu.ppv.nodes.len()
+    );
     assert!(peak > 0.0);
     assert!(err <= 1e-4 * peak, "PPV map: {err:e} > 1e-4 x {peak:e}");
 }
 
 #[test]
 fn gpu_result_does_not_depend_on_batches_or_chunks() {
-    let Some(device) = gpu_support::software_device("gpu_result_does_not_depend_on_batches_or_chunks") else {
+    let Some(device) =
+        gpu_support::software_device("gpu_result_does_not_depend_on_batches_or_chunks")
+    else {
         return;
     };
-    let Case { model, loads, receivers } = case();
+    let Case {
+        model,
+        loads,
+        receivers,
+    } = case();
     let steps = 120;
     let whole = GpuOptions::default();
     // Colours split into dispatches of 100 elements, chunks of 7 steps (not dividing 120).
-    let split = GpuOptions { chunk_steps: 7, max_batch_elements: Some(100) };
+    let split = GpuOptions {
+        chunk_steps: 7,
+        max_batch_elements: Some(100),
+    };
     let mut a = gpu::GpuSolver::new(&device, &model, &loads, &receivers, steps, &whole).unwrap();
     let mut b = gpu::GpuSolver::new(&device, &model, &loads, &receivers, steps, &split).unwrap();
-    assert!(b.batch_count() > 2 * a.batch_count(), "{} vs {} batches", b.batch_count(), a.batch_count());
+    assert!(
+        b.batch_count() > 2 * a.batch_count(),
+        "{} vs {} batches",
+        b.batch_count(),
+        a.batch_count()
+    );
     a.run(None).unwrap();
     b.run(None).unwrap();
     // Bitwise: within a colour no node is touched twice, so every f_int value is summed in

@@ -7,7 +7,11 @@ use railvib::solver::gpu::shaders::Pass;
 fn parse(pass: Pass) -> naga::Module {
     let source = pass.source();
     naga::front::wgsl::parse_str(&source).unwrap_or_else(|e| {
-        panic!("{}.wgsl does not parse:\n{}", pass.name(), e.emit_to_string(&source))
+        panic!(
+            "{}.wgsl does not parse:\n{}",
+            pass.name(),
+            e.emit_to_string(&source)
+        )
     })
 }
 
@@ -19,7 +23,11 @@ fn every_pass_parses_and_validates() {
         Validator::new(ValidationFlags::all(), Capabilities::empty())
             .validate(&module)
             .unwrap_or_else(|e| {
-                panic!("{}.wgsl does not validate:\n{}", pass.name(), e.emit_to_string(&pass.source()))
+                panic!(
+                    "{}.wgsl does not validate:\n{}",
+                    pass.name(),
+                    e.emit_to_string(&pass.source())
+                )
             });
     }
 }
@@ -35,7 +43,11 @@ fn every_pass_has_its_compute_entry_point() {
             .unwrap_or_else(|| panic!("{}.wgsl has no entry point `{}`", pass.name(), pass.name()));
         assert_eq!(entry.stage, naga::ShaderStage::Compute, "{}", pass.name());
         let size = entry.workgroup_size[0] * entry.workgroup_size[1] * entry.workgroup_size[2];
-        assert!((64..=256).contains(&size), "{}: workgroup size {size}", pass.name());
+        assert!(
+            (64..=256).contains(&size),
+            "{}: workgroup size {size}",
+            pass.name()
+        );
     }
 }
 

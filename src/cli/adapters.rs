@@ -20,11 +20,21 @@ pub fn run(args: &AdaptersArgs) -> anyhow::Result<()> {
         return Err(GpuError::NoAdapter.into());
     }
     if !args.json {
-        println!("{:<40} {:<8} {:<14} {:>14}  driver", "adapter", "api", "type", "max binding");
+        println!(
+            "{:<40} {:<8} {:<14} {:>14}  driver",
+            "adapter", "api", "type", "max binding"
+        );
         for a in &adapters {
-            let kind = if a.software { "Cpu (software)" } else { a.device_type.as_str() };
+            let kind = if a.software {
+                "Cpu (software)"
+            } else {
+                a.device_type.as_str()
+            };
             let mib = a.max_storage_binding_bytes as f64 / (1024.0 * 1024.0);
-            println!("{:<40} {:<8} {:<14} {:>10.0} MiB  {}", a.name, a.api, kind, mib, a.driver);
+            println!(
+                "{:<40} {:<8} {:<14} {:>10.0} MiB  {}",
+                a.name, a.api, kind, mib, a.driver
+            );
         }
         println!(
             "--backend auto uses the first hardware adapter, --adapter <substring> picks one; \

@@ -52,7 +52,10 @@ pub struct BenchRow {
 
 /// A homogeneous half model of about `elements` unit hexes (2k x k x k), a vertical Ricker
 /// point load at the surface and one receiver.
-pub fn bench_model(elements: usize, steps: usize) -> anyhow::Result<(SoilModel, LoadSet, Vec<Receiver>)> {
+pub fn bench_model(
+    elements: usize,
+    steps: usize,
+) -> anyhow::Result<(SoilModel, LoadSet, Vec<Receiver>)> {
     let k = ((elements as f64 / 2.0).cbrt().round() as usize).max(2) as f64;
     let spec = MeshSpec {
         half_model: true,
@@ -68,19 +71,40 @@ pub fn bench_model(elements: usize, steps: usize) -> anyhow::Result<(SoilModel, 
         roi_depth: None,
         elements_per_wavelength: 10.0,
     };
-    let layer = Layer { material: "soil".into(), depth: None, dip_deg: 0.0 };
+    let layer = Layer {
+        material: "soil".into(),
+        depth: None,
+        dip_deg: 0.0,
+    };
     let mesh = generate(&spec, &[layer], None)?;
     let material = Material::from_wave_speed("soil", 200.0, 0.3, 1900.0);
     let model = SoilModel::assemble(&mesh, &[material], &ModelOptions::default())?;
     let mut loads = LoadSet::default();
-    let ricker = TimeFunction::Ricker { f0: 20.0, t0: 0.06, amplitude: 1.0e4 };
-    loads.add_point(&model, [0.0, 0.0, 0.0], [0.0, 0.0, -1.0], ricker, "bench.load")?;
+    let ricker = TimeFunction::Ricker {
+        f0: 20.0,
+        t0: 0.06,
+        amplitude: 1.0e4,
+    };
+    loads.add_point(
+        &model,
+        [0.0, 0.0, 0.0],
+        [0.0, 0.0, -1.0],
+        ricker,
+        "bench.load",
+    )?;
     loads.resample(model.dt, steps + WARM_UP_STEPS);
     let receivers = vec![Receiver::on_surface(&model, "r", k / 2.0, k / 2.0)?];
     Ok((model, loads, receivers))
 }
 
-fn row(backend: &'static str, device: String, software: bool, model: &SoilModel, steps: usize, seconds: f64) -> BenchRow {
+fn row(
+    backend: &'static str,
+    device: String,
+    software: bool,
+    model: &SoilModel,
+    steps: usize,
+    seconds: f64,
+) -> BenchRow {
     BenchRow {
         backend,
         device,
@@ -119,15 +143,36 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         let t = Instant::now();
         cpu.run(None)?;
         let threads = format!("{} threads", rayon::current_num_threads());
-        rows.push(row("cpu", threads, false, &model, steps, t.elapsed().as_secs_f64()));
+        rows.push(row(
+            "cpu",
+            threads,
+            false,
+            &model,
+            steps,
+            t.elapsed().as_secs_f64(),
+        ));
         for device in &devices {
             let options = GpuOptions::default();
-            let mut gpu = GpuSolver::new(device, &model, &loads, &receivers, steps + WARM_UP_STEPS, &options)?;
+            let mut gpu = GpuSolver::new(
+                device,
+                &model,
+                &loads,
+                &receivers,
+                steps + WARM_UP_STEPS,
+                &options,
+            )?;
             gpu.advance(WARM_UP_STEPS, None)?;
             let t = Instant::now();
             gpu.run(None)?;
             let a = device.adapter();
-            rows.push(row("gpu", a.name.clone(), a.software, &model, steps, t.elapsed().as_secs_f64()));
+            rows.push(row(
+                "gpu",
+                a.name.clone(),
+                a.software,
+                &model,
+                steps,
+                t.elapsed().as_secs_f64(),
+            ));
         }
         if !args.json {
             eprintln!("bench: {} elements done", model.connectivity.len());
@@ -141,10 +186,20 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
             "", "device", "elements", "nodes", "steps", "time s", "element-steps/s"
         );
         for r in &rows {
-            let device = if r.software { format!("{} (software)", r.device) } else { r.device.clone() };
+            let device = if r.software {
+                format!("{} (software)", r.device)
+            } else {
+                r.device.clone()
+            };
             println!(
                 "{:<4} {:<46} {:>9} {:>9} {:>6} {:>9.3} {:>16.3e}",
-                r.backend, device, r.elements, r.nodes, r.steps, r.seconds, r.element_steps_per_second
+                r.backend,
+                device,
+                r.elements,
+                r.nodes,
+                r.steps,
+                r.seconds,
+                r.element_steps_per_second
             );
         }
     }

@@ -6,13 +6,13 @@ use serde::{Deserialize, Serialize};
 use crate::soil::loads::LoadSet;
 use crate::soil::model::SoilModel;
 use crate::soil::receivers::Receiver;
-use crate::solver::gpu::{self, AdapterDescription, AdapterRequest, GpuDevice, GpuError, GpuOptions};
+use crate::solver::gpu::{
+    self, AdapterDescription, AdapterRequest, GpuDevice, GpuError, GpuOptions,
+};
 use crate::solver::{RunOutput, SolverError, cpu};
 
 /// `--backend`: which implementation runs the soil time loop.
-#[derive(
-    Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum,
-)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum BackendKind {
     /// A hardware GPU when wgpu finds one, the CPU backend otherwise (never the software
@@ -99,7 +99,9 @@ impl Backend {
             Backend::Cpu => Ok(cpu::run(model, loads, receivers, n_steps, progress)?),
             Backend::Gpu(device) => {
                 let options = GpuOptions::default();
-                Ok(gpu::run(device, model, loads, receivers, n_steps, &options, progress)?)
+                Ok(gpu::run(
+                    device, model, loads, receivers, n_steps, &options, progress,
+                )?)
             }
         }
     }

@@ -25,7 +25,9 @@ impl AdapterDescription {
             name: info.name.clone(),
             api: format!("{:?}", info.backend),
             device_type: format!("{:?}", info.device_type),
-            driver: format!("{} {}", info.driver, info.driver_info).trim().to_string(),
+            driver: format!("{} {}", info.driver, info.driver_info)
+                .trim()
+                .to_string(),
             software: info.device_type == wgpu::DeviceType::Cpu,
             max_storage_binding_bytes: adapter.limits().max_storage_buffer_binding_size,
         }
@@ -207,9 +209,15 @@ impl GpuDevice {
         drop(tx);
         self.device
             .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| GpuError::Readback { what: "results", detail: e.to_string() })?;
+            .map_err(|e| GpuError::Readback {
+                what: "results",
+                detail: e.to_string(),
+            })?;
         for r in rx {
-            r.map_err(|e| GpuError::Readback { what: "results", detail: e.to_string() })?;
+            r.map_err(|e| GpuError::Readback {
+                what: "results",
+                detail: e.to_string(),
+            })?;
         }
         staging
             .iter()
@@ -218,7 +226,10 @@ impl GpuDevice {
                 Some(s) => {
                     let bytes = s
                         .get_mapped_range(..)
-                        .map_err(|e| GpuError::Readback { what: "results", detail: e.to_string() })?
+                        .map_err(|e| GpuError::Readback {
+                            what: "results",
+                            detail: e.to_string(),
+                        })?
                         .to_vec();
                     s.unmap();
                     Ok(bytes)

@@ -36,7 +36,10 @@ pub enum GpuError {
     #[error("reading {what} back from the GPU failed: {detail}")]
     Readback { what: &'static str, detail: String },
     #[error("wgpu reported an error while {during}: {detail}")]
-    Device { during: &'static str, detail: String },
+    Device {
+        during: &'static str,
+        detail: String,
+    },
     #[error(transparent)]
     Solver(#[from] crate::solver::SolverError),
 }

@@ -26,7 +26,9 @@ impl DeviceLimits {
     /// The limits that matter here, read from the device.
     pub fn of(limits: &wgpu::Limits) -> Self {
         Self {
-            max_binding: limits.max_storage_buffer_binding_size.min(limits.max_buffer_size),
+            max_binding: limits
+                .max_storage_buffer_binding_size
+                .min(limits.max_buffer_size),
             max_storage_per_stage: limits.max_storage_buffers_per_shader_stage,
             max_groups_per_dim: limits.max_compute_workgroups_per_dimension,
             uniform_align: limits.min_uniform_buffer_offset_alignment,
@@ -57,9 +59,14 @@ pub(crate) fn plan(
     limits: &DeviceLimits,
     adapter: &str,
 ) -> Result<Layout, GpuError> {
-    let too_big = |what: String, needed: u64, allowed: u64, limit: &'static str| {
-        GpuError::ExceedsLimit { adapter: adapter.to_string(), what, needed, allowed, limit }
-    };
+    let too_big =
+        |what: String, needed: u64, allowed: u64, limit: &'static str| GpuError::ExceedsLimit {
+            adapter: adapter.to_string(),
+            what,
+            needed,
+            allowed,
+            limit,
+        };
     if limits.max_storage_per_stage < STORAGE_BINDINGS_NEEDED {
         return Err(too_big(
             "the internal_forces pass (storage buffers per shader stage)".into(),
@@ -80,11 +87,23 @@ pub(crate) fn plan(
             Ok(())
         }
     };
-    fit("one displacement component (4 bytes per node)", 4 * model.n_nodes as u64)?;
-    fit("the element kind matrices (2304 bytes per kind)", 2304 * model.kinds.len() as u64)?;
+    fit(
+        "one displacement component (4 bytes per node)",
+        4 * model.n_nodes as u64,
+    )?;
+    fit(
+        "the element kind matrices (2304 bytes per kind)",
+        2304 * model.kinds.len() as u64,
+    )?;
     fit("the load entries (4 bytes per entry)", 4 * n_entries as u64)?;
-    fit("the receivers (32 bytes per receiver)", 32 * n_receivers as u64)?;
-    fit("the PPV map (4 bytes per surface node)", 4 * model.surface_nodes.len() as u64)?;
+    fit(
+        "the receivers (32 bytes per receiver)",
+        32 * n_receivers as u64,
+    )?;
+    fit(
+        "the PPV map (4 bytes per surface node)",
+        4 * model.surface_nodes.len() as u64,
+    )?;
 
     let per_batch = (limits.max_binding / CONNECTIVITY_BYTES).min(u32::MAX as u64) as u32;
     let per_batch = max_batch.map_or(per_batch, |m| m.min(per_batch)).max(1);
@@ -118,7 +137,10 @@ pub(crate) fn plan(
             "max_storage_buffer_binding_size",
         ));
     }
-    Ok(Layout { batches, chunk_steps: chunk as usize })
+    Ok(Layout {
+        batches,
+        chunk_steps: chunk as usize,
+    })
 }
 
 /// Splits each colour range into consecutive batches of at most `per_batch` elements.
@@ -165,18 +187,25 @@ mod tests {
     fn small_model() -> SoilModel {
         use crate::soil::material::Material;
         use crate::soil::mesh::structured::{Layer, MeshSpec, generate};
-        let spec: MeshSpec = toml::from_str(
-            "length = 8.0\nwidth = 4.0\ndepth = 4.0\nelement_size = 1.0",
-        )
-        .unwrap();
-        let layer = Layer { material: "soil".into(), depth: None, dip_deg: 0.0 };
+        let spec: MeshSpec =
+            toml::from_str("length = 8.0\nwidth = 4.0\ndepth = 4.0\nelement_size = 1.0").unwrap();
+        let layer = Layer {
+            material: "soil".into(),
+            depth: None,
+            dip_deg: 0.0,
+        };
         let mesh = generate(&spec, &[layer], None).unwrap();
         let soil = Material::from_wave_speed("soil", 200.0, 0.3, 1900.0);
         SoilModel::assemble(&mesh, &[soil], &Default::default()).unwrap()
     }
 
     fn limits(max_binding: u64) -> DeviceLimits {
-        DeviceLimits { max_binding, max_storage_per_stage: 32, max_groups_per_dim: 65535, uniform_align: 256 }
+        DeviceLimits {
+            max_binding,
+            max_storage_per_stage: 32,
+            max_groups_per_dim: 65535,
+            uniform_align: 256,
+        }
     }
 
     #[test]
@@ -184,11 +213,22 @@ mod tests {
         let model = small_model();
         let err = plan(&model, 1, 10, 1, 64, None, &limits(64), "tiny").unwrap_err();
         let msg = err.to_string();
-        assert!(msg.contains("tiny") && msg.contains("displacement component"), "{msg}");
+        assert!(
+            msg.contains("tiny") && msg.contains("displacement component"),
+            "{msg}"
+        );
         assert!(msg.contains("max_storage_buffer_binding_size"), "{msg}");
-        let few = DeviceLimits { max_storage_per_stage: 8, ..limits(1 << 27) };
-        let msg = plan(&model, 1, 10, 1, 64, None, &few, "tiny").unwrap_err().to_string();
-        assert!(msg.contains("max_storage_buffers_per_shader_stage"), "{msg}");
+        let few = DeviceLimits {
+            max_storage_per_stage: 8,
+            ..limits(1 << 27)
+        };
+        let msg = plan(&model, 1, 10, 1, 64, None, &few, "tiny")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            msg.contains("max_storage_buffers_per_shader_stage"),
+            "{msg}"
+        );
     }
 
     #[test]
@@ -201,7 +241,10 @@ mod tests {
         let per = (bytes / CONNECTIVITY_BYTES) as usize;
         let layout = plan(&model, 1, 10, 2, 1000, None, &limits(bytes), "small").unwrap();
         assert!(layout.batches.len() > 1);
-        assert_eq!(layout.batches.iter().map(|b| b.len()).sum::<usize>(), model.connectivity.len());
+        assert_eq!(
+            layout.batches.iter().map(|b| b.len()).sum::<usize>(),
+            model.connectivity.len()
+        );
         assert!(layout.batches.iter().all(|b| b.len() <= per));
         // The chunk shrinks so one chunk's receiver record fits too.
         assert!(layout.chunk_steps as u64 * 2 * 12 <= bytes);

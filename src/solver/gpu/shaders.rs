@@ -39,7 +39,10 @@ impl Pass {
     /// The complete WGSL module of the pass: shared pieces followed by the pass file.
     pub fn source(self) -> String {
         let (pieces, own): (&[&str], &str) = match self {
-            Pass::InternalForces => (&[COMMON], include_str!("../../../shaders/internal_forces.wgsl")),
+            Pass::InternalForces => (
+                &[COMMON],
+                include_str!("../../../shaders/internal_forces.wgsl"),
+            ),
             Pass::ApplyLoads => (&[COMMON], include_str!("../../../shaders/apply_loads.wgsl")),
             Pass::Update => (&[COMMON], include_str!("../../../shaders/update.wgsl")),
             Pass::RecordReceivers => (

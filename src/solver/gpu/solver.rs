@@ -28,7 +28,10 @@ pub struct GpuOptions {
 
 impl Default for GpuOptions {
     fn default() -> Self {
-        Self { chunk_steps: 256, max_batch_elements: None }
+        Self {
+            chunk_steps: 256,
+            max_batch_elements: None,
+        }
     }
 }
 
@@ -96,10 +99,18 @@ impl<'a> GpuSolver<'a> {
         options: &GpuOptions,
     ) -> Result<Self, GpuError> {
         if let Some(h) = loads.histories.iter().find(|h| h.len() < n_steps) {
-            return Err(SolverError::Histories { have: h.len(), need: n_steps }.into());
+            return Err(SolverError::Histories {
+                have: h.len(),
+                need: n_steps,
+            }
+            .into());
         }
         if loads.histories.len() < loads.len() {
-            return Err(SolverError::Histories { have: 0, need: n_steps }.into());
+            return Err(SolverError::Histories {
+                have: 0,
+                need: n_steps,
+            }
+            .into());
         }
         let limits = DeviceLimits::of(&gpu.limits);
         let plan = layout::plan(
@@ -117,7 +128,10 @@ impl<'a> GpuSolver<'a> {
         let solver = Self::upload(gpu, model, loads, receivers, n_steps, limits, plan);
         for scope in [validation, memory] {
             if let Some(e) = pollster::block_on(scope.pop()) {
-                return Err(GpuError::Device { during: "uploading the soil model", detail: e.to_string() });
+                return Err(GpuError::Device {
+                    during: "uploading the soil model",
+                    detail: e.to_string(),
+                });
             }
         }
         Ok(solver)
@@ -160,12 +174,20 @@ impl<'a> GpuSolver<'a> {
         };
         let node_vec = |label: &str| {
             std::array::from_fn::<_, 3, _>(|c| {
-                zeros(&format!("{label}[{c}]"), 4 * n as u64, storage | wgpu::BufferUsages::COPY_SRC)
+                zeros(
+                    &format!("{label}[{c}]"),
+                    4 * n as u64,
+                    storage | wgpu::BufferUsages::COPY_SRC,
+                )
             })
         };
         let component = |label: &str, v: &[f32]| {
             std::array::from_fn::<_, 3, _>(|c| {
-                init(&format!("{label}[{c}]"), bytemuck::cast_slice(&v[c * n..(c + 1) * n]), storage)
+                init(
+                    &format!("{label}[{c}]"),
+                    bytemuck::cast_slice(&v[c * n..(c + 1) * n]),
+                    storage,
+                )
             })
         };
         let state = [node_vec("u set 0"), node_vec("u set 1")];
@@ -206,7 +228,9 @@ impl<'a> GpuSolver<'a> {
                         ty: match s {
                             Slot::Uniform | Slot::StepUniform => wgpu::BufferBindingType::Uniform,
                             Slot::Read => wgpu::BufferBindingType::Storage { read_only: true },
-                            Slot::ReadWrite => wgpu::BufferBindingType::Storage { read_only: false },
+                            Slot::ReadWrite => {
+                                wgpu::BufferBindingType::Storage { read_only: false }
+                            }
                         },
                         has_dynamic_offset: matches!(s, Slot::StepUniform),
                         min_binding_size: None,
@@ -223,7 +247,10 @@ impl<'a> GpuSolver<'a> {
             let entries: Vec<_> = buffers
                 .iter()
                 .enumerate()
-                .map(|(i, b)| wgpu::BindGroupEntry { binding: i as u32, resource: b.as_entire_binding() })
+                .map(|(i, b)| wgpu::BindGroupEntry {
+                    binding: i as u32,
+                    resource: b.as_entire_binding(),
+                })
                 .collect();
             device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some(label),
@@ -247,7 +274,8 @@ impl<'a> GpuSolver<'a> {
                 label: Some(pass.name()),
                 source: wgpu::ShaderSource::Wgsl(pass.source().into()),
             });
-            let groups: Vec<Option<&wgpu::BindGroupLayout>> = groups.iter().map(|g| Some(*g)).collect();
+            let groups: Vec<Option<&wgpu::BindGroupLayout>> =
+                groups.iter().map(|g| Some(*g)).collect();
             let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
                 label: Some(pass.name()),
                 bind_group_layouts: &groups,
@@ -263,10 +291,16 @@ impl<'a> GpuSolver<'a> {
             })
         };
         let pipelines = [
-            pipeline(Pass::InternalForces, &[&forces_batch_layout, &forces_state_layout]),
+            pipeline(
+                Pass::InternalForces,
+                &[&forces_batch_layout, &forces_state_layout],
+            ),
             pipeline(Pass::ApplyLoads, &[&loads_layout, &step_layout]),
             pipeline(Pass::Update, &[&update_params_layout, &update_state_layout]),
-            pipeline(Pass::RecordReceivers, &[&receivers_layout, &velocity_layout, &step_layout]),
+            pipeline(
+                Pass::RecordReceivers,
+                &[&receivers_layout, &velocity_layout, &step_layout],
+            ),
             pipeline(Pass::AccumulatePpv, &[&ppv_layout, &velocity_layout]),
         ];
 
@@ -276,9 +310,21 @@ impl<'a> GpuSolver<'a> {
             .iter()
             .map(|r| {
                 let range = r.start as usize..r.end as usize;
-                let conn = init("connectivity", bytemuck::cast_slice(&model.connectivity[range.clone()]), storage);
-                let kind = init("element kind", bytemuck::cast_slice(&model.element_kind[range]), storage);
-                let params = init("batch", &words([r.len() as u32, 0, 0, 0]), wgpu::BufferUsages::UNIFORM);
+                let conn = init(
+                    "connectivity",
+                    bytemuck::cast_slice(&model.connectivity[range.clone()]),
+                    storage,
+                );
+                let kind = init(
+                    "element kind",
+                    bytemuck::cast_slice(&model.element_kind[range]),
+                    storage,
+                );
+                let params = init(
+                    "batch",
+                    &words([r.len() as u32, 0, 0, 0]),
+                    wgpu::BufferUsages::UNIFORM,
+                );
                 Batch {
                     group: group(
                         "internal_forces batch",
@@ -294,14 +340,18 @@ impl<'a> GpuSolver<'a> {
             group(
                 "internal_forces state",
                 &forces_state_layout,
-                &[&cur[0], &cur[1], &cur[2], &prev[0], &prev[1], &prev[2], &f_int[0], &f_int[1], &f_int[2]],
+                &[
+                    &cur[0], &cur[1], &cur[2], &prev[0], &prev[1], &prev[2], &f_int[0], &f_int[1],
+                    &f_int[2],
+                ],
             )
         });
 
         // Loads as CSR by dof, entries of a dof in their original order (the CPU's sum order).
         let mut order: Vec<usize> = (0..loads.entries.len()).collect();
         order.sort_by_key(|&i| loads.entries[i].dof);
-        let (mut loaded_dof, mut entry_start, mut entry_load, mut entry_weight) = (vec![], vec![], vec![], vec![]);
+        let (mut loaded_dof, mut entry_start, mut entry_load, mut entry_weight) =
+            (vec![], vec![], vec![], vec![]);
         for &i in &order {
             let e = loads.entries[i];
             if loaded_dof.last() != Some(&e.dof) {
@@ -338,23 +388,41 @@ impl<'a> GpuSolver<'a> {
             ],
         );
 
-        let update_uniform = init("update", &words([n as u32, 0, 0, 0]), wgpu::BufferUsages::UNIFORM);
+        let update_uniform = init(
+            "update",
+            &words([n as u32, 0, 0, 0]),
+            wgpu::BufferUsages::UNIFORM,
+        );
         let update_params = std::array::from_fn(|c| {
             group(
                 "update coefficients",
                 &update_params_layout,
-                &[&update_uniform, &coef[0][c], &coef[1][c], &coef[2][c], &f_ext[c]],
+                &[
+                    &update_uniform,
+                    &coef[0][c],
+                    &coef[1][c],
+                    &coef[2][c],
+                    &f_ext[c],
+                ],
             )
         });
         let update_state = std::array::from_fn(|p| {
             std::array::from_fn(|c| {
-                group("update state", &update_state_layout, &[&state[p][c], &state[1 - p][c], &f_int[c]])
+                group(
+                    "update state",
+                    &update_state_layout,
+                    &[&state[p][c], &state[1 - p][c], &f_int[c]],
+                )
             })
         });
         // After the update of phase p, u_{n+1} is in set 1 - p and u_n in set p.
         let velocity = std::array::from_fn(|p| {
             let (new, old) = (&state[1 - p], &state[p]);
-            group("velocity state", &velocity_layout, &[&new[0], &new[1], &new[2], &old[0], &old[1], &old[2]])
+            group(
+                "velocity state",
+                &velocity_layout,
+                &[&new[0], &new[1], &new[2], &old[0], &old[1], &old[2]],
+            )
         });
 
         let mut rec_nodes: Vec<u32> = Vec::with_capacity(8 * receivers.len());
@@ -372,19 +440,39 @@ impl<'a> GpuSolver<'a> {
             "record_receivers",
             &receivers_layout,
             &[
-                &init("receivers", &words([receivers.len() as u32, inv_dt.to_bits(), 0, 0]), wgpu::BufferUsages::UNIFORM),
+                &init(
+                    "receivers",
+                    &words([receivers.len() as u32, inv_dt.to_bits(), 0, 0]),
+                    wgpu::BufferUsages::UNIFORM,
+                ),
                 &init("receiver nodes", bytemuck::cast_slice(&rec_nodes), storage),
-                &init("receiver weights", bytemuck::cast_slice(&rec_weights), storage),
+                &init(
+                    "receiver weights",
+                    bytemuck::cast_slice(&rec_weights),
+                    storage,
+                ),
                 &record,
             ],
         );
-        let ppv = zeros("ppv", 4 * model.surface_nodes.len() as u64, storage | wgpu::BufferUsages::COPY_SRC);
+        let ppv = zeros(
+            "ppv",
+            4 * model.surface_nodes.len() as u64,
+            storage | wgpu::BufferUsages::COPY_SRC,
+        );
         let ppv_group = group(
             "accumulate_ppv",
             &ppv_layout,
             &[
-                &init("ppv", &words([model.surface_nodes.len() as u32, inv_dt.to_bits(), 0, 0]), wgpu::BufferUsages::UNIFORM),
-                &init("ppv nodes", bytemuck::cast_slice(&model.surface_nodes), storage),
+                &init(
+                    "ppv",
+                    &words([model.surface_nodes.len() as u32, inv_dt.to_bits(), 0, 0]),
+                    wgpu::BufferUsages::UNIFORM,
+                ),
+                &init(
+                    "ppv nodes",
+                    bytemuck::cast_slice(&model.surface_nodes),
+                    storage,
+                ),
                 &ppv,
             ],
         );
@@ -510,7 +598,8 @@ impl<'a> GpuSolver<'a> {
                     rows[s * nl + l] = h[first + s];
                 }
             }
-            gpu.queue.write_buffer(&self.history, 0, bytemuck::cast_slice(&rows));
+            gpu.queue
+                .write_buffer(&self.history, 0, bytemuck::cast_slice(&rows));
         }
         let scope = gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let mut encoder = gpu.device.create_command_encoder(&Default::default());
@@ -523,25 +612,37 @@ impl<'a> GpuSolver<'a> {
         }
         gpu.queue.submit([encoder.finish()]);
         if let Some(e) = pollster::block_on(scope.pop()) {
-            return Err(GpuError::Device { during: "running the soil steps", detail: e.to_string() });
+            return Err(GpuError::Device {
+                during: "running the soil steps",
+                detail: e.to_string(),
+            });
         }
         let record_bytes = 12 * (len * self.receivers.len()) as u64;
         let ppv_bytes = 4 * self.ppv_values.len() as u64;
         let data = gpu.read(&[(&self.record, record_bytes), (&self.ppv, ppv_bytes)])?;
         let record: &[[f32; 3]] = bytemuck::cast_slice(&data[0]);
         self.traces.extend_from_slice(record);
-        self.ppv_values.copy_from_slice(bytemuck::cast_slice(&data[1]));
+        self.ppv_values
+            .copy_from_slice(bytemuck::cast_slice(&data[1]));
         self.step += len;
         let bad_trace = record.iter().position(|v| v.iter().any(|x| !x.is_finite()));
         if bad_trace.is_some() || self.ppv_values.iter().any(|x| !x.is_finite()) {
             let step = first + bad_trace.map_or(len, |i| i / self.receivers.len().max(1));
-            return Err(SolverError::Unstable { step, time: step as f64 * self.model.dt }.into());
+            return Err(SolverError::Unstable {
+                step,
+                time: step as f64 * self.model.dt,
+            }
+            .into());
         }
         Ok(())
     }
 
     /// Runs `steps` more steps (fewer if the run ends first), chunk by chunk.
-    pub fn advance(&mut self, steps: usize, progress: Option<&ProgressBar>) -> Result<(), GpuError> {
+    pub fn advance(
+        &mut self,
+        steps: usize,
+        progress: Option<&ProgressBar>,
+    ) -> Result<(), GpuError> {
         let end = (self.step + steps).min(self.n_steps);
         while self.step < end {
             self.run_chunk(end - self.step)?;
@@ -557,7 +658,11 @@ impl<'a> GpuSolver<'a> {
         self.advance(self.n_steps - self.step, progress)?;
         let u = self.displacement()?;
         if u.iter().any(|x| !x.is_finite() || x.abs() > BLOW_UP) {
-            return Err(SolverError::Unstable { step: self.step, time: self.step as f64 * self.model.dt }.into());
+            return Err(SolverError::Unstable {
+                step: self.step,
+                time: self.step as f64 * self.model.dt,
+            }
+            .into());
         }
         Ok(())
     }
@@ -566,8 +671,13 @@ impl<'a> GpuSolver<'a> {
     pub fn displacement(&self) -> Result<Vec<f32>, GpuError> {
         let set = &self.state[self.step % 2];
         let bytes = 4 * self.model.n_nodes as u64;
-        let parts = self.gpu.read(&[(&set[0], bytes), (&set[1], bytes), (&set[2], bytes)])?;
-        Ok(parts.iter().flat_map(|p| bytemuck::cast_slice::<u8, f32>(p).iter().copied()).collect())
+        let parts = self
+            .gpu
+            .read(&[(&set[0], bytes), (&set[1], bytes), (&set[2], bytes)])?;
+        Ok(parts
+            .iter()
+            .flat_map(|p| bytemuck::cast_slice::<u8, f32>(p).iter().copied())
+            .collect())
     }
 
     /// The recorded traces and PPV map, in the CPU backend's form.
@@ -579,7 +689,10 @@ impl<'a> GpuSolver<'a> {
                 time: (0..self.step).map(|s| (s as f64 + 0.5) * dt).collect(),
                 data: self.traces,
             },
-            ppv: PpvMap { nodes: self.model.surface_nodes.clone(), ppv: self.ppv_values },
+            ppv: PpvMap {
+                nodes: self.model.surface_nodes.clone(),
+                ppv: self.ppv_values,
+            },
             dt,
             steps: self.step,
         }
