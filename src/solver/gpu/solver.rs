@@ -79,8 +79,25 @@ pub struct GpuSolver<'a> {
     history: wgpu::Buffer,
     record: wgpu::Buffer,
     ppv: wgpu::Buffer,
+    /// Two staging pairs (receiver record, PPV map): one per chunk in flight.
+    staging: [[wgpu::Buffer; 2]; 2],
+    /// Scratch for one chunk of load history, step-major.
+    history_rows: Vec<f32>,
+    /// Steps submitted to the device (ahead of `step`, the steps read back).
+    submitted: usize,
     traces: Vec<[f32; 3]>,
     ppv_values: Vec<f32>,
+}
+
+/// A submitted chunk whose results are not read yet.
+struct InFlight {
+    first: usize,
+    len: usize,
+    pair: usize,
+    record_bytes: u64,
+    ppv_bytes: u64,
+    submission: wgpu::SubmissionIndex,
+    mapped: std::sync::mpsc::Receiver<Result<(), wgpu::BufferAsyncError>>,
 }
 
 fn words(w: [u32; 4]) -> [u8; 16] {
@@ -523,6 +540,19 @@ impl<'a> GpuSolver<'a> {
             history,
             record,
             ppv,
+            staging: std::array::from_fn(|_| {
+                let read = wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST;
+                [
+                    zeros(
+                        "record staging",
+                        12 * (plan.chunk_steps * receivers.len()) as u64,
+                        read,
+                    ),
+                    zeros("ppv staging", 4 * model.surface_nodes.len() as u64, read),
+                ]
+            }),
+            history_rows: vec![0.0; plan.chunk_steps * loads.len()],
+            submitted: 0,
             traces: Vec::with_capacity(n_steps * receivers.len()),
             ppv_values: vec![0.0; model.surface_nodes.len()],
         }
@@ -584,23 +614,27 @@ impl<'a> GpuSolver<'a> {
         }
     }
 
-    /// Runs up to `max_steps` further steps as one chunk: uploads its load history, records
-    /// the steps, reads the receiver record and the PPV map back once.
-    fn run_chunk(&mut self, max_steps: usize) -> Result<(), GpuError> {
-        let first = self.step;
+    /// Submits up to `max_steps` further steps as one chunk: uploads its load history,
+    /// records the steps and copies the receiver record and the PPV map into this chunk's
+    /// staging pair, whose mapping is requested at once (read by [`Self::collect`]).
+    fn submit_chunk(&mut self, max_steps: usize) -> Result<InFlight, GpuError> {
+        let first = self.submitted;
         let len = self.chunk_steps.min(self.n_steps - first).min(max_steps);
         let gpu = self.gpu;
         if !self.loads.is_empty() {
             let nl = self.loads.len();
-            let mut rows = vec![0.0f32; len * nl];
+            let rows = &mut self.history_rows[..len * nl];
             for (l, h) in self.loads.histories.iter().take(nl).enumerate() {
                 for s in 0..len {
                     rows[s * nl + l] = h[first + s];
                 }
             }
             gpu.queue
-                .write_buffer(&self.history, 0, bytemuck::cast_slice(&rows));
+                .write_buffer(&self.history, 0, bytemuck::cast_slice(rows));
         }
+        let pair = (first / self.chunk_steps) % 2;
+        let record_bytes = 12 * (len * self.receivers.len()) as u64;
+        let ppv_bytes = 4 * self.ppv_values.len() as u64;
         let scope = gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let mut encoder = gpu.device.create_command_encoder(&Default::default());
         {
@@ -610,24 +644,82 @@ impl<'a> GpuSolver<'a> {
             });
             self.encode_steps(&mut pass, first, len);
         }
-        gpu.queue.submit([encoder.finish()]);
+        let [record_staging, ppv_staging] = &self.staging[pair];
+        for (src, dst, bytes) in [
+            (&self.record, record_staging, record_bytes),
+            (&self.ppv, ppv_staging, ppv_bytes),
+        ] {
+            if bytes > 0 {
+                encoder.copy_buffer_to_buffer(src, 0, dst, 0, bytes);
+            }
+        }
+        let submission = gpu.queue.submit([encoder.finish()]);
+        let (tx, mapped) = std::sync::mpsc::channel();
+        for (buffer, bytes) in [(record_staging, record_bytes), (ppv_staging, ppv_bytes)] {
+            if bytes > 0 {
+                let tx = tx.clone();
+                buffer.map_async(wgpu::MapMode::Read, ..bytes, move |r| drop(tx.send(r)));
+            }
+        }
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(GpuError::Device {
                 during: "running the soil steps",
                 detail: e.to_string(),
             });
         }
-        let record_bytes = 12 * (len * self.receivers.len()) as u64;
-        let ppv_bytes = 4 * self.ppv_values.len() as u64;
-        let data = gpu.read(&[(&self.record, record_bytes), (&self.ppv, ppv_bytes)])?;
-        let record: &[[f32; 3]] = bytemuck::cast_slice(&data[0]);
-        self.traces.extend_from_slice(record);
-        self.ppv_values
-            .copy_from_slice(bytemuck::cast_slice(&data[1]));
-        self.step += len;
+        self.submitted += len;
+        Ok(InFlight {
+            first,
+            len,
+            pair,
+            record_bytes,
+            ppv_bytes,
+            submission,
+            mapped,
+        })
+    }
+
+    /// Waits for a submitted chunk, appends its receiver record, takes the PPV map and
+    /// stops on a non-finite value.
+    fn collect(&mut self, chunk: InFlight) -> Result<(), GpuError> {
+        let failed = |e: String| GpuError::Readback {
+            what: "the receiver record",
+            detail: e,
+        };
+        self.gpu
+            .device
+            .poll(wgpu::PollType::Wait {
+                submission_index: Some(chunk.submission),
+                timeout: None,
+            })
+            .map_err(|e| failed(e.to_string()))?;
+        for r in chunk.mapped.try_iter() {
+            r.map_err(|e| failed(e.to_string()))?;
+        }
+        let [record_staging, ppv_staging] = &self.staging[chunk.pair];
+        let start = self.traces.len();
+        if chunk.record_bytes > 0 {
+            let view = record_staging
+                .get_mapped_range(..chunk.record_bytes)
+                .map_err(|e| failed(e.to_string()))?;
+            self.traces.extend_from_slice(bytemuck::cast_slice(&view));
+            drop(view);
+            record_staging.unmap();
+        }
+        if chunk.ppv_bytes > 0 {
+            let view = ppv_staging
+                .get_mapped_range(..chunk.ppv_bytes)
+                .map_err(|e| failed(e.to_string()))?;
+            self.ppv_values.copy_from_slice(bytemuck::cast_slice(&view));
+            drop(view);
+            ppv_staging.unmap();
+        }
+        self.step = chunk.first + chunk.len;
+        let record = &self.traces[start..];
         let bad_trace = record.iter().position(|v| v.iter().any(|x| !x.is_finite()));
         if bad_trace.is_some() || self.ppv_values.iter().any(|x| !x.is_finite()) {
-            let step = first + bad_trace.map_or(len, |i| i / self.receivers.len().max(1));
+            let step =
+                chunk.first + bad_trace.map_or(chunk.len, |i| i / self.receivers.len().max(1));
             return Err(SolverError::Unstable {
                 step,
                 time: step as f64 * self.model.dt,
@@ -637,15 +729,26 @@ impl<'a> GpuSolver<'a> {
         Ok(())
     }
 
-    /// Runs `steps` more steps (fewer if the run ends first), chunk by chunk.
+    /// Runs `steps` more steps (fewer if the run ends first), chunk by chunk, with the next
+    /// chunk recorded and submitted while the device runs the previous one.
     pub fn advance(
         &mut self,
         steps: usize,
         progress: Option<&ProgressBar>,
     ) -> Result<(), GpuError> {
         let end = (self.step + steps).min(self.n_steps);
-        while self.step < end {
-            self.run_chunk(end - self.step)?;
+        let mut in_flight: Option<InFlight> = None;
+        while self.submitted < end {
+            let next = self.submit_chunk(end - self.submitted)?;
+            if let Some(done) = in_flight.replace(next) {
+                self.collect(done)?;
+                if let Some(pb) = progress {
+                    pb.set_position(self.step as u64);
+                }
+            }
+        }
+        if let Some(done) = in_flight {
+            self.collect(done)?;
             if let Some(pb) = progress {
                 pb.set_position(self.step as u64);
             }
