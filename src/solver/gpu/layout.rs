@@ -236,7 +236,8 @@ mod tests {
         let mut model = small_model();
         // One colour holding every element (as a poor greedy colouring might give): its
         // connectivity (32 bytes per element) outgrows a binding sized for the node arrays.
-        model.colour_ranges = vec![0..model.connectivity.len() as u32];
+        let everything = 0..model.connectivity.len() as u32;
+        model.colour_ranges = std::iter::once(everything).collect();
         let bytes = (4 * model.n_nodes as u64).max(2304 * model.kinds.len() as u64);
         let per = (bytes / CONNECTIVITY_BYTES) as usize;
         let layout = plan(&model, 1, 10, 2, 1000, None, &limits(bytes), "small").unwrap();
