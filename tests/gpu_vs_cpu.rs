@@ -221,3 +221,34 @@ fn gpu_result_does_not_depend_on_batches_or_chunks() {
     assert_eq!(a.traces.data, b.traces.data);
     assert_eq!(a.ppv.ppv, b.ppv.ppv);
 }
+
+#[test]
+fn gpu_stops_with_an_error_when_the_step_is_unstable() {
+    let Some(device) =
+        gpu_support::software_device("gpu_stops_with_an_error_when_the_step_is_unstable")
+    else {
+        return;
+    };
+    let Case {
+        mut model,
+        loads,
+        receivers,
+    } = case();
+    // Four times the stiffness term's coefficient dt^2/m: the same as twice the time step,
+    // 1.8x the stability limit.
+    for c in &mut model.update_c {
+        *c *= 4.0;
+    }
+    let err = gpu::run(
+        &device,
+        &model,
+        &loads,
+        &receivers,
+        STEPS,
+        &GpuOptions::default(),
+        None,
+    )
+    .expect_err("an unstable run must stop with an error, not return NaN traces");
+    let msg = err.to_string();
+    assert!(msg.contains("non-finite or exploded"), "{msg}");
+}
