@@ -85,6 +85,7 @@ pub struct GpuSolver<'a> {
     history_rows: Vec<f32>,
     /// Steps submitted to the device (ahead of `step`, the steps read back).
     submitted: usize,
+    chunks_submitted: usize,
     traces: Vec<[f32; 3]>,
     ppv_values: Vec<f32>,
 }
@@ -553,6 +554,7 @@ impl<'a> GpuSolver<'a> {
             }),
             history_rows: vec![0.0; plan.chunk_steps * loads.len()],
             submitted: 0,
+            chunks_submitted: 0,
             traces: Vec::with_capacity(n_steps * receivers.len()),
             ppv_values: vec![0.0; model.surface_nodes.len()],
         }
@@ -632,7 +634,8 @@ impl<'a> GpuSolver<'a> {
             gpu.queue
                 .write_buffer(&self.history, 0, bytemuck::cast_slice(rows));
         }
-        let pair = (first / self.chunk_steps) % 2;
+        // Consecutive chunks alternate staging pairs: at most two are in flight.
+        let pair = self.chunks_submitted % 2;
         let record_bytes = 12 * (len * self.receivers.len()) as u64;
         let ppv_bytes = 4 * self.ppv_values.len() as u64;
         let scope = gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
@@ -668,6 +671,7 @@ impl<'a> GpuSolver<'a> {
             });
         }
         self.submitted += len;
+        self.chunks_submitted += 1;
         Ok(InFlight {
             first,
             len,
