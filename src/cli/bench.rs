@@ -57,20 +57,11 @@ pub fn bench_model(
     steps: usize,
 ) -> anyhow::Result<(SoilModel, LoadSet, Vec<Receiver>)> {
     let k = ((elements as f64 / 2.0).cbrt().round() as usize).max(2) as f64;
-    let spec = MeshSpec {
-        half_model: true,
-        x_symmetry: false,
-        length: 2.0 * k,
-        width: k,
-        depth: k,
-        element_size: 1.0,
-        max_element_size: None,
-        grading: 1.1,
-        roi_length: None,
-        roi_width: None,
-        roi_depth: None,
-        elements_per_wavelength: 10.0,
-    };
+    // Every other mesh option at its documented default.
+    let spec: MeshSpec = toml::from_str(&format!(
+        "length = {}\nwidth = {k}\ndepth = {k}\nelement_size = 1.0",
+        2.0 * k
+    ))?;
     let layer = Layer {
         material: "soil".into(),
         depth: None,
