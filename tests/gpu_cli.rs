@@ -1,0 +1,54 @@
+//! `railvib adapters` and `railvib bench` from the command line.
+
+use std::process::Command;
+
+fn railvib(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_railvib"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn adapters_lists_what_wgpu_finds_or_says_how_to_get_one() {
+    let out = railvib(&["adapters", "--json"]);
+    let list: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let list = list.as_array().unwrap();
+    if list.is_empty() {
+        assert!(!out.status.success());
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            err.contains("apt-get install mesa-vulkan-drivers libvulkan1"),
+            "{err}"
+        );
+    } else {
+        assert!(out.status.success());
+        assert!(
+            list.iter()
+                .all(|a| a["name"].is_string() && a["software"].is_boolean())
+        );
+    }
+}
+
+#[test]
+fn bench_reports_element_steps_per_second_for_every_backend() {
+    let out = railvib(&["bench", "--sizes", "400,1600", "--steps", "3", "--json"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let rows: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let rows = rows.as_array().unwrap();
+    let adapters = railvib(&["adapters", "--json"]);
+    let n_adapters = serde_json::from_slice::<serde_json::Value>(&adapters.stdout).unwrap();
+    let n_adapters = n_adapters.as_array().unwrap().len();
+    // Per size: one CPU row and one row per adapter.
+    assert_eq!(rows.len(), 2 * (1 + n_adapters));
+    for r in rows {
+        assert!(r["element_steps_per_second"].as_f64().unwrap() > 0.0, "{r}");
+        assert!(r["elements"].as_u64().unwrap() >= 300, "{r}");
+        assert!(r["device"].as_str().is_some_and(|d| !d.is_empty()), "{r}");
+    }
+    assert_eq!(rows.iter().filter(|r| r["backend"] == "cpu").count(), 2);
+}
