@@ -36,6 +36,7 @@ fn case() -> Case {
         roi_width: Some(6.0),
         roi_depth: Some(5.0),
         elements_per_wavelength: 10.0,
+        frequency_max: None,
     };
     let layers = [
         Layer {
