@@ -1,6 +1,8 @@
 //! Backend and adapter selection: `auto` never takes the software adapter, a named adapter
 //! that is missing is an error naming it, `gpu` without a hardware GPU explains the choice.
 
+mod gpu_support;
+
 use railvib::solver::backend::{Backend, BackendKind, BackendSelection};
 use railvib::solver::gpu::list_adapters;
 
@@ -57,8 +59,9 @@ fn a_missing_named_adapter_is_an_error_that_names_it() {
 fn gpu_without_hardware_says_how_to_proceed() {
     let adapters = list_adapters();
     if adapters.iter().any(|a| !a.software) {
-        eprintln!(
-            "SKIPPED gpu_without_hardware_says_how_to_proceed: this machine has a hardware GPU"
+        gpu_support::skipped(
+            "gpu_without_hardware_says_how_to_proceed",
+            "this machine has a hardware GPU",
         );
         return;
     }
@@ -82,17 +85,11 @@ fn gpu_without_hardware_says_how_to_proceed() {
 
 #[test]
 fn the_software_adapter_is_used_when_named() {
-    let Some(software) = list_adapters().into_iter().find(|a| a.software) else {
-        if std::env::var("CI").is_ok_and(|v| v == "true") {
-            panic!(
-                "CI=true and no software GPU adapter (apt-get install mesa-vulkan-drivers libvulkan1)"
-            );
-        }
-        eprintln!(
-            "\n**********\nSKIPPED the_software_adapter_is_used_when_named: no software adapter\n**********\n"
-        );
+    let Some(software) = gpu_support::software_device("the_software_adapter_is_used_when_named")
+    else {
         return;
     };
+    let software = software.adapter().clone();
     let word = software
         .name
         .split_whitespace()

@@ -14,8 +14,16 @@ pub fn software_device(test: &str) -> Option<GpuDevice> {
             panic!("{test}: CI=true and no software GPU adapter: {e}")
         }
         Err(e) => {
-            eprintln!("\n**********\nSKIPPED {test}: no software GPU adapter ({e})\n**********\n");
+            skipped(test, &format!("no software GPU adapter ({e})"));
             None
         }
     }
+}
+
+/// Prints a SKIPPED banner straight to the stderr handle: libtest captures `eprintln!` of
+/// passing tests, and a skip must be visible.
+pub fn skipped(test: &str, why: &str) {
+    use std::io::Write;
+    let banner = format!("\n**********\nSKIPPED {test}: {why}\n**********\n");
+    let _ = std::io::stderr().write_all(banner.as_bytes());
 }
