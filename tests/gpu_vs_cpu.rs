@@ -153,21 +153,21 @@ fn gpu_matches_cpu_on_layered_embankment_model() {
     // Tolerance 1e-4 of the peak: both backends are f32 with different summation orders
     // (4x4 blocks and fused multiply-adds on the GPU), i.e. ~1e-7 relative rounding per step;
     // the explicit scheme is stable, so after 500 steps differences stay far below 1e-4.
-    for r in 0..receivers.len() {
+    for (r, receiver) in receivers.iter().enumerate() {
         let (err, peak) = trace_error(&cpu, &gpu, r);
         eprintln!(
             "receiver {}: peak {peak:.3e} m/s, max |gpu - cpu| {err:.3e}",
-            receivers[r].name
+            receiver.name
         );
         assert!(
             peak > 0.0,
             "receiver {} saw no motion: the test would be vacuous",
-            receivers[r].name
+            receiver.name
         );
         assert!(
             err <= 1e-4 * peak,
             "receiver {}: {err:e} > 1e-4 x {peak:e}",
-            receivers[r].name
+            receiver.name
         );
     }
     assert_eq!(gpu.ppv.nodes, cpu.ppv.nodes);
