@@ -65,7 +65,11 @@ fn case() -> Case {
     fill.beta = 1.0e-4;
     let options = ModelOptions {
         dashpots: true,
-        absorbing: Some(AbsorbingLayers::for_reflection(2.4, 220.0, 0.05)),
+        // The scenario default alpha_max = pi c_s,min / thickness.
+        absorbing: Some(AbsorbingLayers {
+            thickness: 2.4,
+            alpha_max: std::f64::consts::PI * 120.0 / 2.4,
+        }),
         dt: None,
         safety: 0.9,
     };

@@ -3,7 +3,8 @@
 //! One time step is five passes, with the same names on every backend:
 //! 1. `internal_forces`: f_int = sum_e K_kind w_e, colour by colour, with
 //!    w = u_n + (beta/dt)(u_n - u_{n-1}) (stiffness-proportional damping, lagged velocity);
-//! 2. `apply_loads`: f_ext[dof] = sum of weight * history[load][step] over the load entries;
+//! 2. `apply_loads`: f_ext[dof] = sum of weight * history[load][step] over the load entries
+//!    (the CPU subtracts these from f_int in place instead of keeping a dense f_ext);
 //! 3. `update`: u_{n+1} = a u_n - b u_{n-1} + c (f_ext - f_int), then the buffers rotate;
 //! 4. `record_receivers`: v = (u_{n+1} - u_n) / dt interpolated with the receiver weights;
 //!    this central-difference velocity belongs to t_{n+1/2} = (n + 1/2) dt, the time written
@@ -32,7 +33,9 @@ impl Traces {
     /// The component `c` (0..3) history of receiver `r`.
     pub fn component(&self, r: usize, c: usize) -> Vec<f64> {
         let n = self.names.len();
-        (0..self.time.len()).map(|s| self.data[s * n + r][c] as f64).collect()
+        (0..self.time.len())
+            .map(|s| self.data[s * n + r][c] as f64)
+            .collect()
     }
 
     /// CSV with header `time_s,<name>.vx,<name>.vy,<name>.vz,...`, velocities in m/s.
@@ -87,8 +90,12 @@ pub struct RunOutput {
 /// A run that had to stop.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SolverError {
-    #[error("the solution became non-finite or exploded at step {step} (t = {time:.6} s): the time step is too large for the mesh or a parameter is invalid")]
+    #[error(
+        "the solution became non-finite or exploded at step {step} (t = {time:.6} s): the time step is too large for the mesh or a parameter is invalid"
+    )]
     Unstable { step: usize, time: f64 },
-    #[error("load histories hold {have} samples but the run needs {need}: call LoadSet::resample(dt, steps)")]
+    #[error(
+        "load histories hold {have} samples but the run needs {need}: call LoadSet::resample(dt, steps)"
+    )]
     Histories { have: usize, need: usize },
 }
