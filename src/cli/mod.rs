@@ -1,5 +1,7 @@
 //! The command line: one subcommand per task, each in its own module.
 
+pub mod adapters;
+pub mod bench;
 pub mod run;
 
 use clap::{Parser, Subcommand};
@@ -17,11 +19,17 @@ pub struct Cli {
 pub enum Command {
     /// Run a scenario file and write its results to a new run folder.
     Run(run::RunArgs),
+    /// List the GPU adapters wgpu finds.
+    Adapters(adapters::AdaptersArgs),
+    /// Element-steps per second of every available backend at a few mesh sizes.
+    Bench(bench::BenchArgs),
 }
 
 /// Runs the parsed command line.
 pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Run(args) => run::run(&args),
+        Command::Adapters(args) => adapters::run(&args),
+        Command::Bench(args) => bench::run(&args),
     }
 }

@@ -19,7 +19,9 @@
 //! colours; a CPU core needs locality). Both orders are fixed, so each backend is
 //! deterministic; they differ from each other only by f32 summation order.
 
+pub mod backend;
 pub mod cpu;
+pub mod gpu;
 
 use crate::soil::model::SoilModel;
 
