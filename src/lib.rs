@@ -9,5 +9,7 @@ pub mod cli;
 pub mod io;
 pub mod metrics;
 pub mod report;
+pub mod scenario;
 pub mod soil;
+pub mod solver;
 pub mod sweep;

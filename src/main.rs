@@ -1,13 +1,12 @@
 use clap::Parser;
 
-/// Ground-borne vibration from trains over local rail and wheel defects.
-#[derive(Debug, Parser)]
-#[command(version, about)]
-struct Cli {
-    #[command(subcommand)]
-    command: railvib::cli::Command,
-}
-
-fn main() -> anyhow::Result<()> {
-    Cli::parse().command.run()
+fn main() -> std::process::ExitCode {
+    let cli = railvib::cli::Cli::parse();
+    match railvib::cli::dispatch(cli) {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            std::process::ExitCode::FAILURE
+        }
+    }
 }

@@ -1,19 +1,31 @@
-//! The command line: one subcommand per task.
+//! The command line: one subcommand per task, each in its own module.
 
 pub mod assess;
+pub mod run;
 
-/// railvib subcommands.
-#[derive(Debug, clap::Subcommand)]
+use clap::{Parser, Subcommand};
+
+/// railvib: ground-borne vibration from trains over local rail and wheel defects.
+#[derive(Debug, Parser)]
+#[command(name = "railvib", version, about)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
 pub enum Command {
+    /// Run a scenario file and write its results to a new run folder.
+    Run(run::RunArgs),
     /// Vibration indicators of every receiver in a CSV of velocity time histories.
     Assess(assess::AssessArgs),
 }
 
-impl Command {
-    /// Runs the subcommand.
-    pub fn run(&self) -> anyhow::Result<()> {
-        match self {
-            Command::Assess(args) => assess::run(args),
-        }
+/// Runs the parsed command line.
+pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
+    match cli.command {
+        Command::Run(args) => run::run(&args),
+        Command::Assess(args) => assess::run(&args),
     }
 }
