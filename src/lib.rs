@@ -13,3 +13,4 @@ pub mod scenario;
 pub mod soil;
 pub mod solver;
 pub mod sweep;
+pub mod track;
