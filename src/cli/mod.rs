@@ -1,6 +1,8 @@
 //! The command line: one subcommand per task, each in its own module.
 
 pub mod assess;
+pub mod adapters;
+pub mod bench;
 pub mod run;
 
 use clap::{Parser, Subcommand};
@@ -20,6 +22,10 @@ pub enum Command {
     Run(run::RunArgs),
     /// Vibration indicators of every receiver in a CSV of velocity time histories.
     Assess(assess::AssessArgs),
+    /// List the GPU adapters wgpu finds.
+    Adapters(adapters::AdaptersArgs),
+    /// Element-steps per second of every available backend at a few mesh sizes.
+    Bench(bench::BenchArgs),
 }
 
 /// Runs the parsed command line.
@@ -27,5 +33,7 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Run(args) => run::run(&args),
         Command::Assess(args) => assess::run(&args),
+        Command::Adapters(args) => adapters::run(&args),
+        Command::Bench(args) => bench::run(&args),
     }
 }

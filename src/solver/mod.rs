@@ -12,7 +12,9 @@
 //!
 //! Loads are applied at t_n = n dt (history sample `step`) to advance from u_n to u_{n+1}.
 
+pub mod backend;
 pub mod cpu;
+pub mod gpu;
 
 use crate::soil::model::SoilModel;
 
