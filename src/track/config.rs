@@ -492,6 +492,20 @@ pub enum DefectSpec {
     },
 }
 
+impl DefectSpec {
+    /// Where the defect starts along the track (m).
+    pub fn x(&self) -> f64 {
+        match *self {
+            DefectSpec::Ramp { x, .. }
+            | DefectSpec::StepUp { x, .. }
+            | DefectSpec::StepDown { x, .. }
+            | DefectSpec::Pulse { x, .. }
+            | DefectSpec::Gap { x, .. }
+            | DefectSpec::WheelFlat { x, .. } => x,
+        }
+    }
+}
+
 impl DefectConfig {
     /// The paper's reference size of each defect type, at `x`.
     pub fn reference(kind: &str, x: f64) -> Option<DefectSpec> {

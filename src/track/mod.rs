@@ -166,13 +166,20 @@ pub struct StageOutput {
 
 impl StageOutput {
     /// Writes `sleeper_loads.csv`, `contact_forces.csv`, `vehicle.csv` and `track_summary.json`
-    /// (the summary plus static, largest and smallest contact force and time without contact
-    /// per wheel) into `dir`, which must exist.
+    /// ([`StageOutput::summary_json`]) into `dir`, which must exist.
     pub fn write(&self, dir: &std::path::Path) -> Result<(), TrackError> {
         self.sleeper_loads
             .write_csv(&dir.join("sleeper_loads.csv"))?;
         self.contact.write_csv(&dir.join("contact_forces.csv"))?;
         self.vehicle.write_csv(&dir.join("vehicle.csv"))?;
+        let path = dir.join("track_summary.json");
+        std::fs::write(&path, self.summary_json())
+            .map_err(|e| TrackError::Io(path.display().to_string(), e))
+    }
+
+    /// The run summary plus, per wheel, the static, largest and smallest contact force and
+    /// the time without contact, as pretty JSON.
+    pub fn summary_json(&self) -> String {
         let c = &self.contact;
         let wheels: Vec<_> = (0..c.labels.len())
             .map(|j| {
@@ -186,9 +193,7 @@ impl StageOutput {
             })
             .collect();
         let json = serde_json::json!({ "summary": self.summary, "wheels": wheels });
-        let path = dir.join("track_summary.json");
-        std::fs::write(&path, serde_json::to_string_pretty(&json).unwrap())
-            .map_err(|e| TrackError::Io(path.display().to_string(), e))
+        serde_json::to_string_pretty(&json).expect("plain JSON values serialise")
     }
 }
 
@@ -278,7 +283,13 @@ impl Setup {
                 let x = mesh.sleeper_x(k);
                 x >= track.export_from - eps && x <= track.export_to + eps
             })
-            .collect();
+            .collect::<Vec<_>>();
+        if sleepers.is_empty() {
+            return Err(TrackError::Config(format!(
+                "track.export_from = {}, track.export_to = {}: no sleeper in between (sleepers at {} + k * {} m)",
+                track.export_from, track.export_to, track.sleeper_origin, track.sleeper_spacing
+            )));
+        }
         Ok(Self {
             track: mesh,
             vehicle,

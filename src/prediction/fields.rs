@@ -1,0 +1,92 @@
+//! `[fields]`: which surface fields a prediction captures (first-bogie snapshots, the VTU
+//! time series for ParaView) and the surface geometry they are drawn on.
+
+use serde::{Deserialize, Serialize};
+
+use crate::report::plots::{Quad, SurfaceField};
+use crate::soil::mesh::HEX8_FACES;
+use crate::soil::model::SoilModel;
+
+/// `[fields]` table.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FieldsConfig {
+    /// Snapshots of the vertical surface velocity while the first bogie crosses the defect
+    /// (`plots/snapshots.png`). Default true.
+    pub snapshots: bool,
+    /// Interval of the surface VTU time series (s); 0 = no series. Default 0.05.
+    pub vtu_interval: f64,
+    /// Every this many series frames, also write the whole volume (0 = never). Default 0.
+    pub volume_stride: usize,
+}
+
+impl Default for FieldsConfig {
+    fn default() -> Self {
+        Self { snapshots: true, vtu_interval: 0.05, volume_stride: 0 }
+    }
+}
+
+impl FieldsConfig {
+    /// Checks every field; the message names it.
+    pub fn validate(&self) -> Result<(), String> {
+        if !(self.vtu_interval.is_finite() && self.vtu_interval >= 0.0) {
+            return Err(format!("fields.vtu_interval = {}: must be >= 0 s (0 = no series)", self.vtu_interval));
+        }
+        Ok(())
+    }
+
+    /// Steps of the VTU series frames.
+    pub fn series_steps(&self, dt: f64, n_steps: usize) -> Vec<usize> {
+        if self.vtu_interval <= 0.0 {
+            return Vec::new();
+        }
+        let every = ((self.vtu_interval / dt).round() as usize).max(1);
+        (1..=n_steps / every).map(|k| k * every).collect()
+    }
+
+    /// Every step at which a surface frame is read: the series and the snapshot times.
+    pub fn frame_steps(&self, dt: f64, n_steps: usize, snapshot_times: &[f64]) -> Vec<usize> {
+        let mut steps = self.series_steps(dt, n_steps);
+        steps.extend(snapshot_times.iter().map(|t| snapshot_step(*t, dt)).filter(|&n| n >= 1 && n <= n_steps));
+        steps.sort_unstable();
+        steps.dedup();
+        steps
+    }
+}
+
+/// The step whose frame time (n - 1/2) dt is closest to `t`.
+pub fn snapshot_step(t: f64, dt: f64) -> usize {
+    (t / dt + 0.5).round().max(0.0) as usize
+}
+
+/// The model's top surface as quads over `model.surface_nodes` (local indices into that
+/// list), for VTU surface grids.
+pub fn surface_quads(model: &SoilModel) -> Vec<[u32; 4]> {
+    model
+        .surface_faces
+        .iter()
+        .map(|sf| {
+            let nodes = model.connectivity[sf.element as usize];
+            HEX8_FACES[sf.face as usize].map(|a| {
+                model.surface_nodes.binary_search(&nodes[a]).expect("surface face nodes are surface nodes") as u32
+            })
+        })
+        .collect()
+}
+
+/// A per-surface-node value drawn as plan-view quads (mean of the face's four nodes).
+pub fn surface_field(model: &SoilModel, quads: &[[u32; 4]], node_value: impl Fn(usize) -> f64) -> SurfaceField {
+    SurfaceField::Quads(
+        quads
+            .iter()
+            .map(|q| {
+                let corners = q.map(|i| {
+                    let p = model.coords[model.surface_nodes[i as usize] as usize];
+                    [p[0], p[1]]
+                });
+                let value = q.iter().map(|&i| node_value(i as usize)).sum::<f64>() / 4.0;
+                Quad { corners, value }
+            })
+            .collect(),
+    )
+}

@@ -1,0 +1,296 @@
+//! Writes a prediction into its run folder: per passage the stage outputs (sleeper loads,
+//! contact forces, vehicle response, receivers, PPV map, indicators), the plots a person
+//! looks at first, the ParaView fields, and `summary.md`.
+
+use anyhow::Context;
+
+use crate::io::vtu::{Encoding, Grid, Values, VtuSeries};
+use crate::metrics::assessment;
+use crate::report::plots::{self, Abscissa, ColourMap, DecaySeries, FreqAxis, PowerLaw, Series, SurfaceMap, VMarker};
+use crate::report::run_folder::RunFolder;
+use crate::report::summary::{Column, DecayFit, IndicatorRow, Summary};
+
+use super::fields::{surface_field, surface_quads};
+use super::{PassageResult, Prediction, vector_ppv};
+
+/// Distance of the receiver shown in the time-history and spectrum plots (m).
+const FOCUS_DISTANCE: f64 = 10.0;
+
+/// Writes every output file of `p` into `folder`; returns the summary's Markdown.
+pub fn write(p: &Prediction, folder: &mut RunFolder) -> anyhow::Result<String> {
+    let model = &p.built.model;
+    let quads = surface_quads(model);
+    let mut files = vec![
+        ("scenario.resolved.toml".to_string(), "the scenario with every default written out (rerun it to repeat this run)".to_string()),
+    ];
+    folder.write_file("scenario.resolved.toml", p.built.resolved.to_toml().as_bytes())?;
+    for r in &p.passages {
+        files.extend(write_passage(p, r, &quads, folder)?);
+    }
+    files.extend(write_plots(p, &quads, folder)?);
+    let summary = summary(p, files).to_markdown().context("summary")?;
+    folder.write_file("summary.md", summary.as_bytes())?;
+    Ok(summary)
+}
+
+fn csv_with(
+    folder: &mut RunFolder,
+    name: &str,
+    write: impl FnOnce(&std::path::Path) -> std::io::Result<()>,
+) -> anyhow::Result<()> {
+    folder.write_with(name, write)?;
+    Ok(())
+}
+
+/// The files of one passage, under `<label>/` and `fields/`.
+fn write_passage(
+    p: &Prediction,
+    r: &PassageResult,
+    quads: &[[u32; 4]],
+    folder: &mut RunFolder,
+) -> anyhow::Result<Vec<(String, String)>> {
+    let model = &p.built.model;
+    let dir = r.kind.label();
+    let mut files = Vec::new();
+    let mut add = |name: String, what: &str| files.push((name, format!("{} passage: {what}", r.kind.label())));
+    folder.write_with(&format!("{dir}/sleeper_loads.csv"), |f| r.loads.write_csv(f))?;
+    add(format!("{dir}/sleeper_loads.csv"), "force of each sleeper on the ground (N), as applied to the soil");
+    if let Some(t) = &r.track {
+        folder.write_with(&format!("{dir}/contact_forces.csv"), |f| t.contact.write_csv(f))?;
+        folder.write_with(&format!("{dir}/vehicle.csv"), |f| t.vehicle.write_csv(f))?;
+        folder.write_file(&format!("{dir}/track_summary.json"), t.summary_json().as_bytes())?;
+        add(format!("{dir}/contact_forces.csv"), "wheel/rail contact force per wheel (N)");
+        add(format!("{dir}/vehicle.csv"), "vehicle displacements and accelerations");
+        add(format!("{dir}/track_summary.json"), "vehicle/track stage: time step, Hertz constant, foundation, extreme forces");
+    }
+    folder.write_file(&format!("{dir}/receivers.csv"), r.soil.traces.to_csv().as_bytes())?;
+    add(format!("{dir}/receivers.csv"), "receiver velocities vx, vy, vz (m/s)");
+    folder.write_file(&format!("{dir}/ppv_map.csv"), r.soil.ppv.to_csv(model).as_bytes())?;
+    add(format!("{dir}/ppv_map.csv"), "surface PPV, vector form (m/s), per surface node");
+    csv_with(folder, &format!("{dir}/indicators.csv"), |f| assessment::write_csv(f, &r.indicators))?;
+    csv_with(folder, &format!("{dir}/indicators.json"), |f| assessment::write_json(f, &r.indicators))?;
+    csv_with(folder, &format!("{dir}/bands.csv"), |f| assessment::write_bands_csv(f, &r.indicators))?;
+    csv_with(folder, &format!("{dir}/spectra.csv"), |f| assessment::write_spectra_csv(f, &r.indicators))?;
+    add(format!("{dir}/indicators.csv"), "indicators per receiver (also .json, bands.csv, spectra.csv)");
+
+    // ParaView: the PPV map and the surface velocity series on the surface quads.
+    let points: Vec<[f64; 3]> = model.surface_nodes.iter().map(|&n| model.coords[n as usize]).collect();
+    let ppv: Vec<f32> = r.soil.ppv.ppv.clone();
+    let grid = Grid::quads_of(&points, quads).point("ppv_vector_m_s", Values::ScalarF32(&ppv));
+    folder.write_with(&format!("fields/{dir}_ppv_map.vtu"), |f| crate::io::vtu::save_vtu(&grid, Encoding::Base64, f))?;
+    add(format!("fields/{dir}_ppv_map.vtu"), "surface PPV map for ParaView");
+    let fields = p.built.resolved.fields.clone().unwrap_or_default();
+    let series_steps = fields.series_steps(model.dt, p.built.n_steps);
+    if !series_steps.is_empty() {
+        let tmp = folder.path().join("fields").join(format!(".{dir}_surface.partial"));
+        std::fs::create_dir_all(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
+        let mut series = VtuSeries::new(&tmp, &format!("{dir}_surface"), Encoding::Base64);
+        for frame in r.frames.iter().filter(|f| series_steps.contains(&super::fields::snapshot_step(f.time, model.dt))) {
+            let grid = Grid::quads_of(&points, quads).point("velocity_m_s", Values::VectorF32(&frame.velocity));
+            series.push(frame.time, &grid)?;
+        }
+        let pvd = series.finish()?;
+        // Move the finished series into place file by file through the run folder.
+        for entry in std::fs::read_dir(&tmp)? {
+            let path = entry?.path();
+            let name = path.file_name().and_then(|n| n.to_str()).context("series file name")?.to_string();
+            let bytes = std::fs::read(&path)?;
+            folder.write_file(&format!("fields/{name}"), &bytes)?;
+        }
+        std::fs::remove_dir_all(&tmp)?;
+        let pvd_name = pvd.file_name().and_then(|n| n.to_str()).unwrap_or("series.pvd");
+        add(format!("fields/{pvd_name}"), "surface velocity time series for ParaView (open the .pvd)");
+    }
+    Ok(files)
+}
+
+/// Index of the receiver nearest to `d` from the track.
+fn nearest(distances: &[f64], d: f64) -> Option<usize> {
+    (0..distances.len()).min_by(|&a, &b| (distances[a] - d).abs().total_cmp(&(distances[b] - d).abs()))
+}
+
+fn write_plots(p: &Prediction, quads: &[[u32; 4]], folder: &mut RunFolder) -> anyhow::Result<Vec<(String, String)>> {
+    let model = &p.built.model;
+    let mut files = Vec::new();
+    let mut plot = |folder: &mut RunFolder, name: &str, what: &str, f: &dyn Fn(&std::path::Path) -> Result<(), plots::PlotError>| -> anyhow::Result<()> {
+        folder.write_with(&format!("plots/{name}"), f)?;
+        files.push((format!("plots/{name}"), what.to_string()));
+        Ok(())
+    };
+    if let Some(r10) = nearest(&p.distances, FOCUS_DISTANCE) {
+        let d = p.distances[r10];
+        let name = &p.built.resolved.receivers[r10].name;
+        let vz: Vec<Series> = p
+            .passages
+            .iter()
+            .map(|r| Series::new(r.kind.label(), r.soil.traces.time.clone(), r.soil.traces.component(r10, 2)))
+            .collect();
+        let title = format!("Vertical velocity at {d:.0} m ({name})");
+        plot(folder, "velocity_10m.png", "vertical velocity at 10 m, with and without the defect", &|f| plots::velocity_histories(f, &title, &vz))?;
+        let spectra: Vec<Series> = p
+            .passages
+            .iter()
+            .map(|r| {
+                let c = &r.indicators[r10].components[2].spectrum;
+                Series::new(r.kind.label(), c.frequency_hz.clone(), c.amplitude.clone())
+            })
+            .collect();
+        let marks: Vec<VMarker> = p.passages[0].indicators[r10]
+            .passage_frequencies
+            .as_ref()
+            .map(|pf| {
+                pf.marks(80.0)
+                    .into_iter()
+                    .filter(|m| m.order == 1)
+                    .map(|m| VMarker { x: m.hz, label: format!("f_{}", m.kind) })
+                    .collect()
+            })
+            .unwrap_or_default();
+        let title = format!("Normalised spectrum of vz at {d:.0} m");
+        plot(folder, "spectra_10m.png", "normalised amplitude spectra at 10 m with passage frequencies", &|f| plots::spectra(f, &title, &spectra, &marks, FreqAxis::Log))?;
+    }
+    let decay: Vec<DecaySeries> = p
+        .passages
+        .iter()
+        .map(|r| DecaySeries {
+            label: r.kind.label().to_string(),
+            distance_m: p.distances.clone(),
+            ppv: r.indicators.iter().map(vector_ppv).collect(),
+            fit: r.decay.as_ref().map(|d| PowerLaw { a: d.a, q: d.q }),
+        })
+        .collect();
+    if p.distances.len() >= 2 && p.distances.iter().all(|d| *d > 0.0) {
+        plot(folder, "ppv_decay.png", "PPV (vector) against distance with the fitted A d^-q", &|f| plots::ppv_decay(f, "PPV against distance", &decay))?;
+    }
+    if let Some(t) = p.passages.iter().find_map(|r| r.track.as_ref()) {
+        let wheels: Vec<Series> = (0..t.contact.labels.len().min(4))
+            .map(|j| Series::new(t.contact.labels[j].clone(), t.contact.times.clone(), t.contact.force[j].clone()))
+            .collect();
+        plot(folder, "contact_forces.png", "contact forces of the first four wheels (defect passage)", &|f| plots::contact_forces(f, "Wheel/rail contact forces (defect passage)", &wheels, Abscissa::Time))?;
+    }
+    let loads = &p.passages[0].loads;
+    let x_defect = p.built.resolved.defects.as_ref().and_then(|d| d.list.first()).map_or(0.0, |d| d.x());
+    let mut order: Vec<usize> = (0..loads.x.len()).collect();
+    order.sort_by(|&a, &b| (loads.x[a] - x_defect).abs().total_cmp(&(loads.x[b] - x_defect).abs()));
+    let near: Vec<Series> = order
+        .iter()
+        .take(3)
+        .map(|&k| Series::new(format!("sleeper at x = {:.2} m", loads.x[k]), loads.times.clone(), loads.force[k].clone()))
+        .collect();
+    plot(folder, "sleeper_loads.png", "loads of the three sleepers nearest the defect", &|f| plots::sleeper_loads(f, "Sleeper loads near the defect", &near))?;
+
+    let track = track_lines(p);
+    let ppv_map = SurfaceMap {
+        title: "Surface PPV (vector form), defect passage".to_string(),
+        value_label: "PPV [mm/s]".to_string(),
+        value_factor: 1e3,
+        colour_map: ColourMap::Sequential,
+        range: None,
+        track: track.clone(),
+    };
+    let ppv = &p.passages[0].soil.ppv.ppv;
+    let field = surface_field(model, quads, |i| ppv[i] as f64);
+    plot(folder, "ppv_map.png", "bird's-eye map of surface PPV (vector form)", &|f| plots::surface_map(f, &ppv_map, &field))?;
+    let snaps: Vec<(f64, plots::SurfaceField)> = p
+        .snapshot_times
+        .iter()
+        .filter_map(|&t| {
+            let frame = p.passages[0]
+                .frames
+                .iter()
+                .min_by(|a, b| (a.time - t).abs().total_cmp(&(b.time - t).abs()))?;
+            Some((frame.time, surface_field(model, quads, |i| frame.velocity[i][2] as f64)))
+        })
+        .collect();
+    if !snaps.is_empty() {
+        let map = SurfaceMap {
+            title: "Vertical surface velocity as the first bogie crosses the defect".to_string(),
+            value_label: "vz [mm/s]".to_string(),
+            value_factor: 1e3,
+            colour_map: ColourMap::Diverging,
+            range: None,
+            track,
+        };
+        plot(folder, "snapshots.png", "snapshots of vertical surface velocity as the first bogie crosses the defect", &|f| plots::surface_snapshots(f, &map, &snaps, 3))?;
+    }
+    Ok(files)
+}
+
+/// Rails and the embankment crest edges in plan view.
+fn track_lines(p: &Prediction) -> Vec<Vec<(f64, f64)>> {
+    let m = &p.built.resolved.mesh;
+    let (x0, x1) = if m.x_symmetry { (0.0, m.length) } else { (-m.length / 2.0, m.length / 2.0) };
+    let mut lines = vec![vec![(x0, 0.7175), (x1, 0.7175)]];
+    if !m.half_model {
+        lines.push(vec![(x0, -0.7175), (x1, -0.7175)]);
+    }
+    if let Some(e) = &p.built.resolved.embankment {
+        let c = e.crest_width / 2.0;
+        let toe = c + e.side_slope * e.height;
+        for y in [c, toe] {
+            lines.push(vec![(x0, y), (x1, y)]);
+            if !m.half_model {
+                lines.push(vec![(x0, -y), (x1, -y)]);
+            }
+        }
+    }
+    lines
+}
+
+fn summary(p: &Prediction, files: Vec<(String, String)>) -> Summary {
+    let s = &p.built.resolved;
+    let stats = &p.built.model.stats;
+    let mut facts = vec![];
+    if let Some(t) = &s.train {
+        let cars = t.consist();
+        facts.push(("train".to_string(), format!("{} cars, {:.0} km/h", cars.len(), t.speed_kmh)));
+    }
+    if let Some(d) = &s.defects {
+        let what = if d.list.is_empty() { "smooth track".to_string() } else { d.list.iter().map(|d| format!("{d:?}")).collect::<Vec<_>>().join(", ") };
+        facts.push(("defects".to_string(), what));
+    }
+    let mesh = vec![
+        ("elements".to_string(), stats.elements.to_string()),
+        ("nodes".to_string(), stats.nodes.to_string()),
+        ("element sizes".to_string(), format!("{:.3} m .. {:.3} m", stats.min_edge, stats.max_edge)),
+        ("highest frequency resolved".to_string(), format!("{:.1} Hz at {} elements per S wavelength", stats.max_frequency, stats.elements_per_wavelength)),
+        ("time step".to_string(), format!("{:.4e} s, {} steps", p.built.model.dt, p.built.n_steps)),
+    ];
+    let columns = ["PPV vector", "PPV max component", "a_w", "KB_F,max", "VdB re 5e-8 m/s"]
+        .iter()
+        .zip(["mm/s", "mm/s", "mm/s^2", "-", "dB"])
+        .map(|(n, u)| Column { name: n.to_string(), unit: u.to_string() })
+        .collect();
+    let mut receivers = Vec::new();
+    for r in &p.passages {
+        for (i, ind) in r.indicators.iter().enumerate() {
+            receivers.push(IndicatorRow {
+                name: format!("{} ({})", ind.receiver, r.kind.label()),
+                distance_m: p.distances[i],
+                values: vec![
+                    vector_ppv(ind) * 1e3,
+                    ind.ppv.max_component.value * 1e3,
+                    ind.iso2631.a_w_rms * 1e3,
+                    ind.din4150_2.kb_f_max,
+                    ind.fta.levels.overall_vdb_re_5e8_m_s,
+                ],
+            });
+        }
+    }
+    let decay = p
+        .passages
+        .iter()
+        .filter_map(|r| r.decay.as_ref().map(|d| DecayFit { label: r.kind.label().to_string(), a: d.a * 1e3, q: d.q, unit: "mm/s".to_string() }))
+        .collect();
+    Summary {
+        title: if s.title.is_empty() { "railvib prediction".to_string() } else { s.title.clone() },
+        scenario: facts,
+        mesh,
+        stage_times_s: p.stage_times.clone(),
+        columns,
+        receivers,
+        decay,
+        files,
+        notes: p.built.warnings.clone(),
+    }
+}
