@@ -1,5 +1,6 @@
 //! The command line: one subcommand per task, each in its own module.
 
+pub mod assess;
 pub mod adapters;
 pub mod bench;
 pub mod run;
@@ -19,6 +20,8 @@ pub struct Cli {
 pub enum Command {
     /// Run a scenario file and write its results to a new run folder.
     Run(run::RunArgs),
+    /// Vibration indicators of every receiver in a CSV of velocity time histories.
+    Assess(assess::AssessArgs),
     /// List the GPU adapters wgpu finds.
     Adapters(adapters::AdaptersArgs),
     /// Element-steps per second of every available backend at a few mesh sizes.
@@ -29,6 +32,7 @@ pub enum Command {
 pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Run(args) => run::run(&args),
+        Command::Assess(args) => assess::run(&args),
         Command::Adapters(args) => adapters::run(&args),
         Command::Bench(args) => bench::run(&args),
     }

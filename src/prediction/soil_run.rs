@@ -1,0 +1,105 @@
+//! One soil run on either backend, advanced in segments so that surface fields can be read
+//! at chosen steps (the only readbacks inside the time loop besides the backends' own
+//! chunked receiver records).
+
+use indicatif::ProgressBar;
+
+use crate::soil::loads::LoadSet;
+use crate::soil::model::SoilModel;
+use crate::soil::receivers::Receiver;
+use crate::solver::backend::{Backend, BackendError};
+use crate::solver::cpu::CpuSolver;
+use crate::solver::gpu::{GpuOptions, GpuSolver};
+use crate::solver::RunOutput;
+
+/// Vertical velocity of the surface nodes (`model.surface_nodes` order) at one time.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SurfaceFrame {
+    /// Time of the velocity sample (s): (n - 1/2) dt for the step pair n-1, n.
+    pub time: f64,
+    /// [vx, vy, vz] per surface node (m/s).
+    pub velocity: Vec<[f32; 3]>,
+}
+
+/// A run with frames captured at `frame_steps` (sorted, each >= 1).
+pub struct FramedRun {
+    pub output: RunOutput,
+    pub frames: Vec<SurfaceFrame>,
+}
+
+enum Stepper<'a> {
+    Cpu(CpuSolver<'a>),
+    Gpu(Box<GpuSolver<'a>>),
+}
+
+impl Stepper<'_> {
+    fn advance(&mut self, steps: usize, pb: Option<&ProgressBar>) -> Result<(), BackendError> {
+        match self {
+            Stepper::Cpu(s) => Ok(s.advance(steps, pb)?),
+            Stepper::Gpu(s) => Ok(s.advance(steps, pb)?),
+        }
+    }
+
+    fn displacement(&self) -> Result<Vec<f32>, BackendError> {
+        match self {
+            Stepper::Cpu(s) => Ok(s.displacement().to_vec()),
+            Stepper::Gpu(s) => Ok(s.displacement()?),
+        }
+    }
+
+    fn finish(self) -> Result<RunOutput, BackendError> {
+        match self {
+            Stepper::Cpu(mut s) => {
+                s.advance(0, None)?;
+                Ok(s.finish())
+            }
+            Stepper::Gpu(mut s) => {
+                s.run(None)?;
+                Ok(s.finish())
+            }
+        }
+    }
+}
+
+/// Runs `n_steps` steps of `model` from rest on `backend`, reading the surface velocity
+/// (u_n - u_{n-1}) / dt at every step n of `frame_steps`.
+pub fn run_with_frames(
+    backend: &Backend,
+    model: &SoilModel,
+    loads: &LoadSet,
+    receivers: &[Receiver],
+    n_steps: usize,
+    frame_steps: &[usize],
+    pb: Option<&ProgressBar>,
+) -> Result<FramedRun, BackendError> {
+    let mut stepper = match backend {
+        Backend::Cpu => Stepper::Cpu(CpuSolver::new(model, loads, receivers, n_steps)?),
+        Backend::Gpu(device) => Stepper::Gpu(Box::new(GpuSolver::new(
+            device,
+            model,
+            loads,
+            receivers,
+            n_steps,
+            &GpuOptions::default(),
+        )?)),
+    };
+    let mut done = 0;
+    let mut frames = Vec::with_capacity(frame_steps.len());
+    for &n in frame_steps.iter().filter(|&&n| n >= 1 && n <= n_steps) {
+        stepper.advance(n - 1 - done, pb)?;
+        let before = stepper.displacement()?;
+        stepper.advance(1, pb)?;
+        let after = stepper.displacement()?;
+        done = n;
+        let nn = model.n_nodes;
+        let inv_dt = 1.0 / model.dt as f32;
+        let velocity = model
+            .surface_nodes
+            .iter()
+            .map(|&i| [0, 1, 2].map(|c| (after[c * nn + i as usize] - before[c * nn + i as usize]) * inv_dt))
+            .collect();
+        frames.push(SurfaceFrame { time: (n as f64 - 0.5) * model.dt, velocity });
+    }
+    stepper.advance(n_steps - done, pb)?;
+    Ok(FramedRun { output: stepper.finish()?, frames })
+}
