@@ -1,7 +1,7 @@
 //! The command line: one subcommand per task, each in its own module.
 
-pub mod assess;
 pub mod adapters;
+pub mod assess;
 pub mod bench;
 pub mod run;
 

@@ -286,12 +286,18 @@ impl<'a> CpuSolver<'a> {
         self.step += 1;
     }
 
-    /// Runs the remaining steps, checking for blow-up every few steps.
-    pub fn run(&mut self, progress: Option<&ProgressBar>) -> Result<(), SolverError> {
+    /// Runs `steps` more steps (fewer if the run ends first), checking for blow-up every few
+    /// steps and at the end.
+    pub fn advance(
+        &mut self,
+        steps: usize,
+        progress: Option<&ProgressBar>,
+    ) -> Result<(), SolverError> {
+        let end = (self.step + steps).min(self.n_steps);
         let every = (self.n_steps / 200).max(1);
-        while self.step < self.n_steps {
+        while self.step < end {
             self.step();
-            if self.step.is_multiple_of(CHECK_EVERY) || self.step == self.n_steps {
+            if self.step.is_multiple_of(CHECK_EVERY) {
                 self.check()?;
             }
             if let Some(pb) = progress
@@ -300,7 +306,12 @@ impl<'a> CpuSolver<'a> {
                 pb.set_position(self.step as u64);
             }
         }
-        Ok(())
+        self.check()
+    }
+
+    /// Runs the remaining steps (see [`CpuSolver::advance`]).
+    pub fn run(&mut self, progress: Option<&ProgressBar>) -> Result<(), SolverError> {
+        self.advance(self.n_steps - self.step, progress)
     }
 
     fn check(&self) -> Result<(), SolverError> {
