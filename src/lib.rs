@@ -8,6 +8,7 @@
 pub mod cli;
 pub mod io;
 pub mod metrics;
+pub mod prediction;
 pub mod report;
 pub mod scenario;
 pub mod soil;

@@ -3,7 +3,9 @@
 pub mod assess;
 pub mod adapters;
 pub mod bench;
+pub mod init;
 pub mod run;
+pub mod sweep;
 
 use clap::{Parser, Subcommand};
 
@@ -11,14 +13,15 @@ use clap::{Parser, Subcommand};
 #[derive(Debug, Parser)]
 #[command(name = "railvib", version, about)]
 pub struct Cli {
+    /// Without a subcommand: `run` on the built-in default scenario.
     #[command(subcommand)]
-    pub command: Command,
+    pub command: Option<Command>,
 }
 
 /// The subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// Run a scenario file and write its results to a new run folder.
+    /// Run a scenario (default: the built-in Watermael scenario) into a new run folder.
     Run(run::RunArgs),
     /// Vibration indicators of every receiver in a CSV of velocity time histories.
     Assess(assess::AssessArgs),
@@ -26,14 +29,23 @@ pub enum Command {
     Adapters(adapters::AdaptersArgs),
     /// Element-steps per second of every available backend at a few mesh sizes.
     Bench(bench::BenchArgs),
+    /// Write a built-in scenario, fully commented, to start your own from.
+    Init(init::InitArgs),
+    /// Run a grid of cases (defect type x size x speed) and tabulate the study.
+    Sweep(sweep::SweepCommand),
 }
 
 /// Runs the parsed command line.
 pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
-    match cli.command {
+    let Some(command) = cli.command else {
+        return run::run(&run::RunArgs::default());
+    };
+    match command {
         Command::Run(args) => run::run(&args),
         Command::Assess(args) => assess::run(&args),
         Command::Adapters(args) => adapters::run(&args),
         Command::Bench(args) => bench::run(&args),
+        Command::Init(args) => init::run(&args),
+        Command::Sweep(args) => sweep::run(&args),
     }
 }

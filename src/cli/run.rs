@@ -1,42 +1,80 @@
-//! `railvib run <scenario.toml>`: build the soil stage, integrate it on the CPU backend and
-//! write the run folder (resolved scenario, receivers.csv, ppv_map.csv, summary.txt).
+//! `railvib run [scenario.toml]`: a train scenario runs the whole prediction (vehicle/track,
+//! soil, indicators, report); a point-load scenario runs the soil stage alone. Without a
+//! file it runs the built-in default scenario. Results go to a new run folder that never
+//! replaces an earlier run.
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use anyhow::{bail, Context};
+use anyhow::{Context, bail};
 use clap::Args;
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
+use crate::prediction::{self, LoadsSource, stage_bar};
+use crate::report::run_folder::{OnExisting, RunFolder, scenario_hash};
 use crate::scenario::Scenario;
-use crate::solver::cpu::CpuSolver;
+use crate::scenario::presets::{self, DEFAULT_PRESET};
+use crate::solver::backend::{Backend, BackendSelection};
+use crate::track::SleeperLoads;
 
 /// Arguments of `railvib run`.
-#[derive(Debug, Args)]
+#[derive(Debug, Default, Args)]
 pub struct RunArgs {
-    /// Scenario file (TOML).
-    pub scenario: PathBuf,
-    /// Output folder; must not exist yet. Default: a new folder runs/<scenario>-NNN.
+    /// Scenario file (TOML); default: the built-in preset (see --preset).
+    pub scenario: Option<PathBuf>,
+    /// Built-in scenario to run when no file is given (`railvib init --list` lists them).
+    #[arg(long, conflicts_with = "scenario")]
+    pub preset: Option<String>,
+    /// Output folder; must be new or empty. Default: a new folder runs/<scenario>-NNN.
     #[arg(long, short)]
     pub output: Option<PathBuf>,
-    /// No progress bar and no statistics on the terminal (warnings still go to stderr).
+    /// Reuse vehicle/track results instead of running that stage: a sleeper_loads.csv, or an
+    /// earlier run folder (its defect/ and reference/ sleeper loads).
+    #[arg(long)]
+    pub from: Option<PathBuf>,
+    /// No progress bars and no statistics on the terminal (warnings still go to stderr).
     #[arg(long, short)]
     pub quiet: bool,
-    /// Worker threads (default: all cores).
+    /// Worker threads of the CPU work (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
+    #[command(flatten)]
+    pub backend: BackendSelection,
 }
 
-/// A fresh run folder: `requested` if it does not exist, else the first free runs/<stem>-NNN.
-fn run_folder(requested: Option<&Path>, scenario: &Path) -> anyhow::Result<PathBuf> {
-    if let Some(p) = requested {
-        if p.exists() {
-            bail!("--output {}: the folder exists; choose a new one (runs are never overwritten)", p.display());
+/// The scenario to run and the name its run folder is called after.
+fn scenario_of(args: &RunArgs) -> anyhow::Result<(Scenario, String)> {
+    match &args.scenario {
+        Some(path) => {
+            let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("run").to_string();
+            Ok((Scenario::load(path)?, stem))
         }
-        return Ok(p.to_path_buf());
+        None => {
+            let name = args.preset.as_deref().unwrap_or(DEFAULT_PRESET);
+            Ok((presets::preset(name)?.scenario()?, name.to_string()))
+        }
     }
-    let stem = scenario.file_stem().and_then(|s| s.to_str()).unwrap_or("run");
-    (1..10_000).map(|i| PathBuf::from("runs").join(format!("{stem}-{i:03}"))).find(|p| !p.exists()).context("no free run folder name under runs/")
+}
+
+/// The sleeper loads given with `--from`.
+fn loads_from(path: &Path) -> anyhow::Result<LoadsSource> {
+    if path.is_dir() {
+        let defect = path.join("defect").join("sleeper_loads.csv");
+        if !defect.is_file() {
+            bail!("--from {}: no defect/sleeper_loads.csv in that folder (is it a railvib run folder?)", path.display());
+        }
+        let reference = path.join("reference").join("sleeper_loads.csv");
+        let reference = if reference.is_file() { Some(SleeperLoads::read_csv(&reference)?) } else { None };
+        return Ok(LoadsSource::Given { defect: SleeperLoads::read_csv(&defect)?, reference });
+    }
+    Ok(LoadsSource::Given { defect: SleeperLoads::read_csv(path)?, reference: None })
+}
+
+/// A new run folder: `--output` if new or empty, else the next free runs/<stem>-NNN.
+fn open_folder(args: &RunArgs, stem: &str, hash: &str) -> anyhow::Result<RunFolder> {
+    Ok(match &args.output {
+        Some(p) => RunFolder::create(p, hash, OnExisting::Refuse)?,
+        None => RunFolder::allocate(Path::new("runs"), stem, hash)?,
+    })
 }
 
 /// Executes `railvib run`.
@@ -44,51 +82,105 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
     if let Some(n) = args.threads {
         rayon::ThreadPoolBuilder::new().num_threads(n).build_global().context("--threads")?;
     }
-    let scenario = Scenario::load(&args.scenario)?;
+    let (scenario, stem) = scenario_of(args)?;
+    let source = match &args.from {
+        Some(p) if scenario.train.is_none() => bail!("--from {}: only a scenario with [train] takes sleeper loads", p.display()),
+        Some(p) => loads_from(p)?,
+        None => LoadsSource::VehicleTrack,
+    };
+    let backend = args.backend.resolve()?;
+    let record = backend.record();
+    if !args.quiet {
+        eprintln!("soil backend: {record}");
+    }
+    let mut folder = open_folder(args, &stem, &scenario_hash(&scenario.to_toml()))?;
+    folder.write_file("backend.json", serde_json::to_string_pretty(&record)?.as_bytes())?;
+    let result = if scenario.train.is_some() {
+        run_prediction(&scenario, source, &backend, &mut folder, args.quiet)
+    } else {
+        run_soil_only(&scenario, &backend, &mut folder, args.quiet)
+    };
+    match result {
+        Ok(()) => {
+            let path = folder.path().to_path_buf();
+            folder.complete()?;
+            if !args.quiet {
+                println!("results in {}", path.display());
+            }
+            Ok(())
+        }
+        Err(e) => {
+            let path = folder.path().to_path_buf();
+            folder.fail(&format!("{e:#}"))?;
+            Err(e.context(format!("run folder {} is marked failed", path.display())))
+        }
+    }
+}
+
+fn run_prediction(
+    scenario: &Scenario,
+    source: LoadsSource,
+    backend: &Backend,
+    folder: &mut RunFolder,
+    quiet: bool,
+) -> anyhow::Result<()> {
+    let start = Instant::now();
+    let p = prediction::predict(scenario, source, backend, quiet)?;
+    let report = Instant::now();
+    prediction::report::write(&p, folder)?;
+    if !quiet {
+        let mut line: Vec<String> = p.stage_times.iter().map(|(s, t)| format!("{s} {t:.1} s")).collect();
+        line.push(format!("report {:.1} s", report.elapsed().as_secs_f64()));
+        println!("wall time: {} (total {:.1} s)", line.join(", "), start.elapsed().as_secs_f64());
+        for r in &p.passages {
+            if let Some(d) = &r.decay {
+                println!("{} passage: PPV = {:.3e} d^-{:.2} m/s (vector form)", r.kind.label(), d.a, d.q);
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The soil stage alone, driven by the scenario's `[[loads]]`.
+fn run_soil_only(scenario: &Scenario, backend: &Backend, folder: &mut RunFolder, quiet: bool) -> anyhow::Result<()> {
     let built = scenario.build()?;
     for w in &built.warnings {
         eprintln!("warning: {w}");
     }
     let model = &built.model;
-    if !args.quiet {
-        println!("{}", model.stats);
-        println!("time step {:.4e} s (stability limit {:.4e} s), {} steps", model.dt, model.dt_limit, built.n_steps);
+    if !quiet {
+        eprintln!("{}", model.stats);
+        eprintln!("time step {:.4e} s (stability limit {:.4e} s), {} steps", model.dt, model.dt_limit, built.n_steps);
     }
-    let folder = run_folder(args.output.as_deref(), &args.scenario)?;
-    std::fs::create_dir_all(&folder).with_context(|| format!("creating {}", folder.display()))?;
-    std::fs::write(folder.join("scenario.resolved.toml"), built.resolved.to_toml())?;
-
-    let pb = if args.quiet { ProgressBar::hidden() } else { ProgressBar::with_draw_target(Some(built.n_steps as u64), ProgressDrawTarget::stderr()) };
-    pb.set_style(ProgressStyle::with_template("{bar:40} {pos}/{len} steps  {elapsed} elapsed, ETA {eta}").expect("valid template"));
+    folder.write_file("scenario.resolved.toml", built.resolved.to_toml().as_bytes())?;
+    let pb = stage_bar(quiet, built.n_steps as u64, "soil");
     let start = Instant::now();
-    let mut solver = CpuSolver::new(model, &built.loads, &built.receivers, built.n_steps)?;
-    solver.run(Some(&pb))?;
+    let out = backend.run(model, &built.loads, &built.receivers, built.n_steps, Some(&pb))?;
     pb.finish_and_clear();
     let wall = start.elapsed().as_secs_f64();
-    let out = solver.finish();
-
-    std::fs::write(folder.join("receivers.csv"), out.traces.to_csv())?;
+    folder.write_file("receivers.csv", out.traces.to_csv().as_bytes())?;
     if built.resolved.output.ppv_map {
-        std::fs::write(folder.join("ppv_map.csv"), out.ppv.to_csv(model))?;
+        folder.write_file("ppv_map.csv", out.ppv.to_csv(model).as_bytes())?;
     }
     let rate = (model.connectivity.len() * out.steps) as f64 / wall;
     let mut summary = format!(
         "{}\n{}\ndt = {:e} s, {} steps, wall {wall:.2} s ({:.1} M element-steps/s)\n",
-        built.resolved.title, model.stats, out.dt, out.steps, rate / 1e6
+        built.resolved.title,
+        model.stats,
+        out.dt,
+        out.steps,
+        rate / 1e6
     );
     for (i, name) in out.traces.names.iter().enumerate() {
-        let peak = (0..out.traces.time.len())
-            .map(|s| {
-                let v = out.traces.data[s * out.traces.names.len() + i];
-                (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
-            })
-            .fold(0.0f32, f32::max);
-        summary.push_str(&format!("receiver {name}: PPV (vector) {peak:.4e} m/s\n"));
+        let peak = (0..3).map(|c| out.traces.component(i, c)).fold(vec![0.0; out.traces.time.len()], |acc, v| {
+            acc.iter().zip(&v).map(|(a, b)| a + b * b).collect()
+        });
+        let ppv = peak.iter().fold(0.0f64, |m, s| m.max(s.sqrt()));
+        summary.push_str(&format!("receiver {name}: PPV (vector) {ppv:.4e} m/s\n"));
     }
-    std::fs::write(folder.join("summary.txt"), &summary)?;
-    if !args.quiet {
+    folder.write_file("summary.txt", summary.as_bytes())?;
+    if !quiet {
         print!("{summary}");
-        println!("results in {}", folder.display());
     }
     Ok(())
 }

@@ -17,7 +17,8 @@ use std::time::Instant;
 use anyhow::{Context, bail};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-use crate::metrics::assessment::{AssessmentConfig, ReceiverIndicators, TrainPassage, assess_receiver};
+use crate::metrics::assessment::{AssessmentConfig, ReceiverIndicators, assess_receiver};
+use crate::metrics::spectrum::TrainPassage;
 use crate::metrics::decay::{DecayFit, fit_decay};
 use crate::metrics::record::ReceiverTrace;
 use crate::scenario::{Built, Scenario};

@@ -49,10 +49,7 @@ impl Stepper<'_> {
 
     fn finish(self) -> Result<RunOutput, BackendError> {
         match self {
-            Stepper::Cpu(mut s) => {
-                s.advance(0, None)?;
-                Ok(s.finish())
-            }
+            Stepper::Cpu(s) => Ok(s.finish()),
             Stepper::Gpu(mut s) => {
                 s.run(None)?;
                 Ok(s.finish())

@@ -68,7 +68,8 @@ impl Scenario {
                 ));
             }
         }
-        let n_steps = (r.solver.duration / model.dt).ceil() as usize;
+        // validate() requires a duration without [train]; a prediction sets it from the passage.
+        let n_steps = (r.solver.duration.unwrap_or(0.0) / model.dt).ceil() as usize;
         let mut loads = LoadSet::default();
         for (i, l) in r.loads.iter().enumerate() {
             let field = format!("loads[{i}]");

@@ -8,12 +8,18 @@
 //! `#[serde(default, skip_serializing_if = "Option::is_none")] Option<...>` fields.
 
 mod build;
+mod train;
+pub mod presets;
 
 pub use build::{Built, BuildError};
 
 use serde::{Deserialize, Serialize};
 
+pub use crate::metrics::assessment::AssessmentConfig;
+pub use crate::prediction::coupling::CouplingConfig;
+pub use crate::prediction::fields::FieldsConfig;
 pub use crate::soil::material::Material;
+pub use crate::track::{DefectConfig, TrackConfig, TrainConfig};
 pub use crate::soil::mesh::structured::{Embankment, Layer, MeshSpec};
 
 /// A complete scenario.
@@ -36,6 +42,24 @@ pub struct Scenario {
     pub solver: SolverSettings,
     #[serde(default)]
     pub output: OutputSettings,
+    /// `[train]`: a train scenario, whose loads come from the vehicle/track stage.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub train: Option<TrainConfig>,
+    /// `[track]`: the discretely supported track (train scenarios).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub track: Option<TrackConfig>,
+    /// `[defects]`: the local defects (train scenarios; empty = smooth track).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub defects: Option<DefectConfig>,
+    /// `[coupling]`: how the sleeper loads reach the soil (train scenarios).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub coupling: Option<CouplingConfig>,
+    /// `[assessment]`: the indicators' settings.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub assessment: Option<AssessmentConfig>,
+    /// `[fields]`: surface snapshots and ParaView series.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fields: Option<FieldsConfig>,
 }
 
 /// `[soil]`: the materials and the layering (top down).
@@ -133,8 +157,10 @@ fn default_safety() -> f64 {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SolverSettings {
-    /// Simulated time (s).
-    pub duration: f64,
+    /// Simulated time (s). Required with `[[loads]]`; for a train scenario the default is
+    /// the passage plus `coupling.tail`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub duration: Option<f64>,
     /// Time step (s); default: safety * stability limit (resolved value written out).
     #[serde(default)]
     pub dt: Option<f64>,
@@ -170,6 +196,8 @@ pub enum ScenarioError {
     Invalid { field: String, what: String },
     #[error(transparent)]
     Material(#[from] crate::soil::material::MaterialError),
+    #[error(transparent)]
+    Track(#[from] crate::track::TrackError),
 }
 
 fn invalid(field: impl Into<String>, what: impl Into<String>) -> ScenarioError {
@@ -250,9 +278,14 @@ impl Scenario {
                 return Err(invalid(format!("receivers[{i}].name"), format!("'{}' is used twice", r.name)));
             }
         }
-        if !(self.solver.duration > 0.0 && self.solver.duration.is_finite()) {
-            return Err(invalid("solver.duration", format!("{} must be positive (s)", self.solver.duration)));
+        match self.solver.duration {
+            Some(d) if !(d > 0.0 && d.is_finite()) => return Err(invalid("solver.duration", format!("{d} must be positive (s)"))),
+            None if self.train.is_none() => {
+                return Err(invalid("solver.duration", "a scenario without [train] needs the simulated time in s"));
+            }
+            _ => {}
         }
+        self.validate_train()?;
         if let Some(dt) = self.solver.dt {
             if !(dt > 0.0) {
                 return Err(invalid("solver.dt", format!("{dt} must be positive (s)")));

@@ -231,12 +231,14 @@ impl<'a> CpuSolver<'a> {
         self.step += 1;
     }
 
-    /// Runs the remaining steps, checking for blow-up every few steps.
-    pub fn run(&mut self, progress: Option<&ProgressBar>) -> Result<(), SolverError> {
+    /// Runs `steps` more steps (fewer if the run ends first), checking for blow-up every few
+    /// steps and at the end.
+    pub fn advance(&mut self, steps: usize, progress: Option<&ProgressBar>) -> Result<(), SolverError> {
+        let end = (self.step + steps).min(self.n_steps);
         let every = (self.n_steps / 200).max(1);
-        while self.step < self.n_steps {
+        while self.step < end {
             self.step();
-            if self.step % CHECK_EVERY == 0 || self.step == self.n_steps {
+            if self.step % CHECK_EVERY == 0 {
                 self.check()?;
             }
             if let Some(pb) = progress {
@@ -245,7 +247,12 @@ impl<'a> CpuSolver<'a> {
                 }
             }
         }
-        Ok(())
+        self.check()
+    }
+
+    /// Runs the remaining steps (see [`CpuSolver::advance`]).
+    pub fn run(&mut self, progress: Option<&ProgressBar>) -> Result<(), SolverError> {
+        self.advance(self.n_steps - self.step, progress)
     }
 
     fn check(&self) -> Result<(), SolverError> {

@@ -1,0 +1,118 @@
+//! `railvib sweep <sweep.toml>`: the paper's parameter study (defect type x size x speed),
+//! each case a full prediction in its own run folder, then the study tables and plots.
+
+use std::path::Path;
+
+use anyhow::Context;
+use clap::Args;
+
+use crate::prediction::{self, LoadsSource, vector_ppv};
+use crate::report::run_folder::{RunFolder, scenario_hash};
+use crate::scenario::Scenario;
+use crate::scenario::presets::preset;
+use crate::solver::backend::{Backend, BackendSelection};
+use crate::sweep::{BaseScenario, Case, CaseResult, DefectKind, StudyIndicators, SweepArgs, SweepSpec, run_sweep};
+use crate::track::DefectSpec;
+
+/// Arguments of `railvib sweep`.
+#[derive(Debug, Args)]
+pub struct SweepCommand {
+    #[command(flatten)]
+    pub sweep: SweepArgs,
+    #[command(flatten)]
+    pub backend: BackendSelection,
+}
+
+/// The base scenario of a sweep, validated.
+fn base_scenario(spec: &SweepSpec, sweep_file: &Path) -> anyhow::Result<Scenario> {
+    let dir = sweep_file.parent().unwrap_or(Path::new("."));
+    let s = match spec.base(dir) {
+        BaseScenario::Preset(name) => preset(&name)?.scenario()?,
+        BaseScenario::File(path) => Scenario::load(&path).with_context(|| format!("base scenario {}", path.display()))?,
+    };
+    if s.train.is_none() {
+        anyhow::bail!("the sweep's base scenario has no [train] table: a sweep varies the train's defect and speed");
+    }
+    Ok(s)
+}
+
+/// The base scenario with the case's defect (at the base's first defect position, or x = 0)
+/// and speed; one passage, no field series (the study needs the indicators only).
+pub fn case_scenario(base: &Scenario, case: &Case) -> Scenario {
+    let mut s = base.clone();
+    s.resolve_train_tables();
+    let x = s.defects.as_ref().and_then(|d| d.list.first()).map_or(0.0, DefectSpec::x);
+    let (h, l) = (case.size_m, case.length_m.unwrap_or(case.size_m));
+    let defect = match case.defect {
+        DefectKind::Ramp => DefectSpec::Ramp { x, height: h, length: l },
+        DefectKind::StepUp => DefectSpec::StepUp { x, height: h },
+        DefectKind::StepDown => DefectSpec::StepDown { x, height: h },
+        DefectKind::Pulse => DefectSpec::Pulse { x, height: h, length: l },
+        DefectKind::NegativePulse => DefectSpec::Gap { x, length: h },
+        DefectKind::WheelFlat => DefectSpec::WheelFlat { x, length: h, wheelset: 0 },
+    };
+    s.title = format!("{} ({})", base.title, case.id);
+    if let Some(t) = s.train.as_mut() {
+        t.speed_kmh = case.speed_kmh();
+    }
+    if let Some(d) = s.defects.as_mut() {
+        d.list = vec![defect];
+    }
+    if let Some(c) = s.coupling.as_mut() {
+        c.reference = false;
+    }
+    if let Some(f) = s.fields.as_mut() {
+        f.snapshots = false;
+        f.vtu_interval = 0.0;
+    }
+    s
+}
+
+/// The study's four indicators at every receiver of the defect passage.
+fn study_result(p: &prediction::Prediction) -> CaseResult {
+    let r = &p.passages[0];
+    CaseResult {
+        receivers: r
+            .indicators
+            .iter()
+            .zip(&p.distances)
+            .map(|(i, &d)| StudyIndicators {
+                name: i.receiver.clone(),
+                distance_m: d,
+                a_w: i.iso2631.a_w_rms,
+                kb_fmax: i.din4150_2.kb_f_max,
+                ppv: vector_ppv(i),
+                vdb: i.fta.levels.overall_vdb_re_5e8_m_s,
+            })
+            .collect(),
+    }
+}
+
+/// Executes `railvib sweep`.
+pub fn run(args: &SweepCommand) -> anyhow::Result<()> {
+    let (spec, text) = SweepSpec::load(&args.sweep.sweep_file)?;
+    let base = base_scenario(&spec, &args.sweep.sweep_file)?;
+    let backend: Backend = args.backend.resolve()?;
+    if !args.sweep.quiet {
+        eprintln!("soil backend: {}", backend.record());
+    }
+    let runner = |case: &Case, folder: &mut RunFolder| -> anyhow::Result<CaseResult> {
+        let s = case_scenario(&base, case);
+        let p = prediction::predict(&s, LoadsSource::VehicleTrack, &backend, true)?;
+        prediction::report::write(&p, folder)?;
+        Ok(study_result(&p))
+    };
+    let outcome = run_sweep(&spec, &text, &args.sweep.options(&scenario_hash(&base.to_toml())), &runner)?;
+    if !args.sweep.quiet {
+        println!(
+            "sweep: {} cases run, {} skipped (complete), {} failed, {} not yet run; folder {}",
+            outcome.ran.len(),
+            outcome.skipped.len(),
+            outcome.failed.len(),
+            outcome.incomplete,
+            args.sweep.out_dir().display()
+        );
+    }
+    outcome.check()?;
+    Ok(())
+}
