@@ -18,8 +18,14 @@ fn scratch(name: &str) -> PathBuf {
 
 /// Runs railvib with `args`; returns (success, stderr).
 fn railvib(args: &[&str]) -> (bool, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_railvib")).args(args).output().expect("railvib runs");
-    (out.status.success(), String::from_utf8_lossy(&out.stderr).into_owned())
+    let out = Command::new(env!("CARGO_BIN_EXE_railvib"))
+        .args(args)
+        .output()
+        .expect("railvib runs");
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
 }
 
 fn run_ok(args: &[&str]) {
@@ -31,16 +37,31 @@ fn run_ok(args: &[&str]) {
 fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
     let text = std::fs::read_to_string(path).unwrap();
     let mut lines = text.lines();
-    let header = lines.next().unwrap().split(',').map(str::to_string).collect();
-    let rows = lines.map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
+    let header = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(str::to_string)
+        .collect();
+    let rows = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
     (header, rows)
 }
 
 /// Largest |a - b| over two equally shaped tables, relative to the largest |a|.
 fn relative_difference(a: &[Vec<f64>], b: &[Vec<f64>]) -> f64 {
     assert_eq!(a.len(), b.len());
-    let peak = a.iter().flatten().skip(1).fold(0.0f64, |m, v| m.max(v.abs()));
-    let diff = a.iter().zip(b).flat_map(|(x, y)| x.iter().zip(y).skip(1).map(|(p, q)| (p - q).abs())).fold(0.0, f64::max);
+    let peak = a
+        .iter()
+        .flatten()
+        .skip(1)
+        .fold(0.0f64, |m, v| m.max(v.abs()));
+    let diff = a
+        .iter()
+        .zip(b)
+        .flat_map(|(x, y)| x.iter().zip(y).skip(1).map(|(p, q)| (p - q).abs()))
+        .fold(0.0, f64::max);
     diff / peak
 }
 
@@ -48,9 +69,18 @@ fn relative_difference(a: &[Vec<f64>], b: &[Vec<f64>]) -> f64 {
 fn tiny_run_writes_every_output_consistently_and_reproduces() {
     let dir = scratch("run");
     let run = dir.join("run");
-    run_ok(&["run", TINY, "--output", run.to_str().unwrap(), "--quiet", "--backend", "cpu"]);
+    run_ok(&[
+        "run",
+        TINY,
+        "--output",
+        run.to_str().unwrap(),
+        "--quiet",
+        "--backend",
+        "cpu",
+    ]);
 
-    let manifest: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(run.join("manifest.json")).unwrap()).unwrap();
+    let manifest: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(run.join("manifest.json")).unwrap()).unwrap();
     assert_eq!(manifest["status"], "complete");
     let passage_files = [
         "sleeper_loads.csv",
@@ -68,40 +98,78 @@ fn tiny_run_writes_every_output_consistently_and_reproduces() {
         for f in passage_files {
             assert!(run.join(passage).join(f).is_file(), "{passage}/{f} missing");
         }
-        assert!(run.join("fields").join(format!("{passage}_ppv_map.vtu")).is_file());
-        assert!(run.join("fields").join(format!("{passage}_surface.pvd")).is_file());
+        assert!(
+            run.join("fields")
+                .join(format!("{passage}_ppv_map.vtu"))
+                .is_file()
+        );
+        assert!(
+            run.join("fields")
+                .join(format!("{passage}_surface.pvd"))
+                .is_file()
+        );
     }
     for f in ["scenario.resolved.toml", "summary.md", "backend.json"] {
         assert!(run.join(f).is_file(), "{f} missing");
     }
-    for png in ["velocity_10m", "spectra_10m", "ppv_decay", "contact_forces", "sleeper_loads", "ppv_map", "snapshots"] {
-        let (w, h) = png_size(&run.join("plots").join(format!("{png}.png"))).unwrap_or_else(|e| panic!("{png}.png: {e}"));
+    for png in [
+        "velocity_10m",
+        "spectra_10m",
+        "ppv_decay",
+        "contact_forces",
+        "sleeper_loads",
+        "ppv_map",
+        "snapshots",
+    ] {
+        let (w, h) = png_size(&run.join("plots").join(format!("{png}.png")))
+            .unwrap_or_else(|e| panic!("{png}.png: {e}"));
         assert!(w >= 600 && h >= 400, "{png}.png is {w}x{h}");
     }
     // Every file the manifest lists exists with its recorded size; nothing else is left.
     for f in manifest["files"].as_array().unwrap() {
         let p = run.join(f["path"].as_str().unwrap());
-        assert_eq!(std::fs::metadata(&p).unwrap().len(), f["bytes"].as_u64().unwrap(), "{}", p.display());
+        assert_eq!(
+            std::fs::metadata(&p).unwrap().len(),
+            f["bytes"].as_u64().unwrap(),
+            "{}",
+            p.display()
+        );
     }
 
     // The indicators' PPV is the receivers' PPV: vector form from receivers.csv (written with
     // 7 significant digits, hence the 1e-5 tolerance).
     let (header, rows) = read_csv(&run.join("defect/receivers.csv"));
     let indicators: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(run.join("defect/indicators.json")).unwrap()).unwrap();
+        serde_json::from_str(&std::fs::read_to_string(run.join("defect/indicators.json")).unwrap())
+            .unwrap();
     for (r, ind) in indicators.as_array().unwrap().iter().enumerate() {
-        assert_eq!(header[1 + 3 * r], format!("{}.vx", ind["receiver"].as_str().unwrap()));
+        assert_eq!(
+            header[1 + 3 * r],
+            format!("{}.vx", ind["receiver"].as_str().unwrap())
+        );
         let ppv = rows
             .iter()
-            .map(|row| (row[1 + 3 * r].powi(2) + row[2 + 3 * r].powi(2) + row[3 + 3 * r].powi(2)).sqrt())
+            .map(|row| {
+                (row[1 + 3 * r].powi(2) + row[2 + 3 * r].powi(2) + row[3 + 3 * r].powi(2)).sqrt()
+            })
             .fold(0.0, f64::max);
         let reported = ind["ppv"]["vector"]["value"].as_f64().unwrap();
-        assert!(ppv > 0.0 && ((ppv - reported) / ppv).abs() < 1e-5, "receiver {r}: csv PPV {ppv} vs indicators {reported}");
+        assert!(
+            ppv > 0.0 && ((ppv - reported) / ppv).abs() < 1e-5,
+            "receiver {r}: csv PPV {ppv} vs indicators {reported}"
+        );
     }
     // The defect raises the PPV above the smooth reference at every receiver.
-    let reference: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(run.join("reference/indicators.json")).unwrap()).unwrap();
-    for (d, r) in indicators.as_array().unwrap().iter().zip(reference.as_array().unwrap()) {
+    let reference: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(run.join("reference/indicators.json")).unwrap(),
+    )
+    .unwrap();
+    for (d, r) in indicators
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(reference.as_array().unwrap())
+    {
         assert!(d["ppv"]["vector"]["value"].as_f64() > r["ppv"]["vector"]["value"].as_f64());
     }
 
@@ -109,23 +177,47 @@ fn tiny_run_writes_every_output_consistently_and_reproduces() {
     // (--from the run folder) gives the same receiver traces. Loads are written with 10
     // significant digits and resampled to f32, so traces agree to f32 round-off (1e-5 of peak).
     let again = dir.join("from");
-    run_ok(&["run", TINY, "--from", run.to_str().unwrap(), "--output", again.to_str().unwrap(), "--quiet", "--backend", "cpu"]);
+    run_ok(&[
+        "run",
+        TINY,
+        "--from",
+        run.to_str().unwrap(),
+        "--output",
+        again.to_str().unwrap(),
+        "--quiet",
+        "--backend",
+        "cpu",
+    ]);
     for passage in ["defect", "reference"] {
         let (_, a) = read_csv(&run.join(passage).join("receivers.csv"));
         let (_, b) = read_csv(&again.join(passage).join("receivers.csv"));
         let d = relative_difference(&a, &b);
-        assert!(d < 1e-5, "{passage}: traces from --from differ by {d:e} of peak");
+        assert!(
+            d < 1e-5,
+            "{passage}: traces from --from differ by {d:e} of peak"
+        );
     }
 
     // The resolved scenario repeats the run exactly (same inputs, deterministic backend).
     let repeat = dir.join("repeat");
     let resolved = run.join("scenario.resolved.toml");
-    run_ok(&["run", resolved.to_str().unwrap(), "--output", repeat.to_str().unwrap(), "--quiet", "--backend", "cpu"]);
+    run_ok(&[
+        "run",
+        resolved.to_str().unwrap(),
+        "--output",
+        repeat.to_str().unwrap(),
+        "--quiet",
+        "--backend",
+        "cpu",
+    ]);
     assert_eq!(
         std::fs::read(run.join("defect/receivers.csv")).unwrap(),
         std::fs::read(repeat.join("defect/receivers.csv")).unwrap()
     );
-    assert_eq!(std::fs::read(&resolved).unwrap(), std::fs::read(repeat.join("scenario.resolved.toml")).unwrap());
+    assert_eq!(
+        std::fs::read(&resolved).unwrap(),
+        std::fs::read(repeat.join("scenario.resolved.toml")).unwrap()
+    );
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -134,11 +226,23 @@ fn an_existing_output_folder_is_refused_and_kept() {
     let dir = scratch("exists");
     let keep = dir.join("keep.txt");
     std::fs::write(&keep, "earlier results").unwrap();
-    let (ok, err) = railvib(&["run", TINY, "--output", dir.to_str().unwrap(), "--quiet", "--backend", "cpu"]);
+    let (ok, err) = railvib(&[
+        "run",
+        TINY,
+        "--output",
+        dir.to_str().unwrap(),
+        "--quiet",
+        "--backend",
+        "cpu",
+    ]);
     assert!(!ok);
     assert!(err.contains("already exists"), "{err}");
     assert_eq!(std::fs::read_to_string(&keep).unwrap(), "earlier results");
-    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1, "nothing may be added to an existing folder");
+    assert_eq!(
+        std::fs::read_dir(&dir).unwrap().count(),
+        1,
+        "nothing may be added to an existing folder"
+    );
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -155,18 +259,41 @@ fn variant(dir: &Path, from: &str, to: &str) -> PathBuf {
 fn bad_train_scenarios_are_refused_with_the_field_named() {
     let dir = scratch("bad");
     let cases = [
-        ("name = \"r8\"\nx = 0.0\ny = 8.0", "name = \"r8\"\nx = 0.0\ny = 40.0", "receiver 'r8'"),
-        ("kind = \"ramp\"\nx = 0.0", "kind = \"ramp\"\nx = 90.0", "defects.list[0].x"),
+        (
+            "name = \"r8\"\nx = 0.0\ny = 8.0",
+            "name = \"r8\"\nx = 0.0\ny = 40.0",
+            "receiver 'r8'",
+        ),
+        (
+            "kind = \"ramp\"\nx = 0.0",
+            "kind = \"ramp\"\nx = 90.0",
+            "defects.list[0].x",
+        ),
         ("export_to = 4.0", "export_to = 9.0", "track.export_from"),
         ("speed_kmh = 120.0", "speed_kmh = 0.0", "train.speed_kmh"),
-        ("height = 0.005", "height = -0.005", "defects.list[0].height"),
+        (
+            "height = 0.005",
+            "height = -0.005",
+            "defects.list[0].height",
+        ),
     ];
     for (from, to, field) in cases {
         let p = variant(&dir, from, to);
         let out = dir.join("out");
-        let (ok, err) = railvib(&["run", p.to_str().unwrap(), "--output", out.to_str().unwrap(), "--quiet", "--backend", "cpu"]);
+        let (ok, err) = railvib(&[
+            "run",
+            p.to_str().unwrap(),
+            "--output",
+            out.to_str().unwrap(),
+            "--quiet",
+            "--backend",
+            "cpu",
+        ]);
         assert!(!ok, "{to:?} was accepted");
-        assert!(err.contains(field), "{to:?}: the message should name {field}:\n{err}");
+        assert!(
+            err.contains(field),
+            "{to:?}: the message should name {field}:\n{err}"
+        );
         let _ = std::fs::remove_dir_all(&out);
     }
     std::fs::remove_dir_all(&dir).ok();

@@ -12,8 +12,14 @@ fn scratch(name: &str) -> PathBuf {
 }
 
 fn railvib(args: &[&str]) -> (bool, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_railvib")).args(args).output().expect("railvib runs");
-    (out.status.success(), String::from_utf8_lossy(&out.stderr).into_owned())
+    let out = Command::new(env!("CARGO_BIN_EXE_railvib"))
+        .args(args)
+        .output()
+        .expect("railvib runs");
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
 }
 
 fn sweep_file(dir: &Path, speeds: &str) -> PathBuf {
@@ -31,7 +37,12 @@ fn tables(out: &Path) -> Vec<(String, Vec<u8>)> {
         .unwrap()
         .map(|e| e.unwrap().path())
         .filter(|p| p.extension().is_some_and(|e| e == "csv" || e == "md"))
-        .map(|p| (p.file_name().unwrap().to_string_lossy().into_owned(), std::fs::read(&p).unwrap()))
+        .map(|p| {
+            (
+                p.file_name().unwrap().to_string_lossy().into_owned(),
+                std::fs::read(&p).unwrap(),
+            )
+        })
         .collect();
     files.sort();
     files
@@ -43,19 +54,43 @@ fn interrupted_and_resumed_sweep_gives_the_uninterrupted_tables() {
     let file = sweep_file(&dir, "[100.0, 120.0]");
     let f = file.to_str().unwrap();
     let whole = dir.join("whole");
-    let (ok, err) = railvib(&["sweep", f, "--out", whole.to_str().unwrap(), "--quiet", "--backend", "cpu"]);
+    let (ok, err) = railvib(&[
+        "sweep",
+        f,
+        "--out",
+        whole.to_str().unwrap(),
+        "--quiet",
+        "--backend",
+        "cpu",
+    ]);
     assert!(ok, "{err}");
     let split = dir.join("split");
     let s = split.to_str().unwrap();
     // The first half only (as if the job had been stopped), then the whole grid again.
-    let (ok, err) = railvib(&["sweep", f, "--out", s, "--shard", "1/2", "--quiet", "--backend", "cpu"]);
+    let (ok, err) = railvib(&[
+        "sweep",
+        f,
+        "--out",
+        s,
+        "--shard",
+        "1/2",
+        "--quiet",
+        "--backend",
+        "cpu",
+    ]);
     assert!(ok, "{err}");
-    assert!(!split.join("tables").exists(), "tables appear only once every case is complete");
+    assert!(
+        !split.join("tables").exists(),
+        "tables appear only once every case is complete"
+    );
     let (ok, err) = railvib(&["sweep", f, "--out", s, "--quiet", "--backend", "cpu"]);
     assert!(ok, "{err}");
     let (a, b) = (tables(&whole), tables(&split));
     assert!(!a.is_empty());
-    assert_eq!(a, b, "resumed sweep tables differ from the uninterrupted ones");
+    assert_eq!(
+        a, b,
+        "resumed sweep tables differ from the uninterrupted ones"
+    );
     for case in ["ramp-5mm-100kmh", "ramp-10mm-120kmh"] {
         assert!(whole.join("cases").join(case).join("result.json").is_file());
     }
@@ -66,7 +101,13 @@ fn interrupted_and_resumed_sweep_gives_the_uninterrupted_tables() {
 fn a_sweep_with_an_empty_axis_is_refused() {
     let dir = scratch("empty");
     let file = sweep_file(&dir, "[]");
-    let (ok, err) = railvib(&["sweep", file.to_str().unwrap(), "--out", dir.join("o").to_str().unwrap(), "--quiet"]);
+    let (ok, err) = railvib(&[
+        "sweep",
+        file.to_str().unwrap(),
+        "--out",
+        dir.join("o").to_str().unwrap(),
+        "--quiet",
+    ]);
     assert!(!ok);
     assert!(err.contains("speeds_kmh is empty"), "{err}");
     std::fs::remove_dir_all(&dir).ok();

@@ -31,11 +31,22 @@ pub fn run(args: &InitArgs) -> anyhow::Result<()> {
         return Ok(());
     }
     let p = preset(&args.preset)?;
-    let path = args.file.clone().unwrap_or_else(|| PathBuf::from(format!("{}.toml", p.name)));
+    let path = args
+        .file
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(format!("{}.toml", p.name)));
     if path.exists() {
-        bail!("{} exists: choose another file name (railvib init never overwrites a file)", path.display());
+        bail!(
+            "{} exists: choose another file name (railvib init never overwrites a file)",
+            path.display()
+        );
     }
     write_atomic(&path, p.text.as_bytes())?;
-    println!("wrote {} (preset '{}'); run it with `railvib run {}`", path.display(), p.name, path.display());
+    println!(
+        "wrote {} (preset '{}'); run it with `railvib run {}`",
+        path.display(),
+        p.name,
+        path.display()
+    );
     Ok(())
 }

@@ -45,7 +45,11 @@ pub struct RunArgs {
 fn scenario_of(args: &RunArgs) -> anyhow::Result<(Scenario, String)> {
     match &args.scenario {
         Some(path) => {
-            let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("run").to_string();
+            let stem = path
+                .file_stem()
+                .and_then(|s| s.to_str())
+                .unwrap_or("run")
+                .to_string();
             Ok((Scenario::load(path)?, stem))
         }
         None => {
@@ -60,13 +64,26 @@ fn loads_from(path: &Path) -> anyhow::Result<LoadsSource> {
     if path.is_dir() {
         let defect = path.join("defect").join("sleeper_loads.csv");
         if !defect.is_file() {
-            bail!("--from {}: no defect/sleeper_loads.csv in that folder (is it a railvib run folder?)", path.display());
+            bail!(
+                "--from {}: no defect/sleeper_loads.csv in that folder (is it a railvib run folder?)",
+                path.display()
+            );
         }
         let reference = path.join("reference").join("sleeper_loads.csv");
-        let reference = if reference.is_file() { Some(SleeperLoads::read_csv(&reference)?) } else { None };
-        return Ok(LoadsSource::Given { defect: SleeperLoads::read_csv(&defect)?, reference });
+        let reference = if reference.is_file() {
+            Some(SleeperLoads::read_csv(&reference)?)
+        } else {
+            None
+        };
+        return Ok(LoadsSource::Given {
+            defect: SleeperLoads::read_csv(&defect)?,
+            reference,
+        });
     }
-    Ok(LoadsSource::Given { defect: SleeperLoads::read_csv(path)?, reference: None })
+    Ok(LoadsSource::Given {
+        defect: SleeperLoads::read_csv(path)?,
+        reference: None,
+    })
 }
 
 /// A new run folder: `--output` if new or empty, else the next free runs/<stem>-NNN.
@@ -80,11 +97,17 @@ fn open_folder(args: &RunArgs, stem: &str, hash: &str) -> anyhow::Result<RunFold
 /// Executes `railvib run`.
 pub fn run(args: &RunArgs) -> anyhow::Result<()> {
     if let Some(n) = args.threads {
-        rayon::ThreadPoolBuilder::new().num_threads(n).build_global().context("--threads")?;
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global()
+            .context("--threads")?;
     }
     let (scenario, stem) = scenario_of(args)?;
     let source = match &args.from {
-        Some(p) if scenario.train.is_none() => bail!("--from {}: only a scenario with [train] takes sleeper loads", p.display()),
+        Some(p) if scenario.train.is_none() => bail!(
+            "--from {}: only a scenario with [train] takes sleeper loads",
+            p.display()
+        ),
         Some(p) => loads_from(p)?,
         None => LoadsSource::VehicleTrack,
     };
@@ -94,7 +117,10 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
         eprintln!("soil backend: {record}");
     }
     let mut folder = open_folder(args, &stem, &scenario_hash(&scenario.to_toml()))?;
-    folder.write_file("backend.json", serde_json::to_string_pretty(&record)?.as_bytes())?;
+    folder.write_file(
+        "backend.json",
+        serde_json::to_string_pretty(&record)?.as_bytes(),
+    )?;
     let result = if scenario.train.is_some() {
         run_prediction(&scenario, source, &backend, &mut folder, args.quiet)
     } else {
@@ -129,12 +155,25 @@ fn run_prediction(
     let report = Instant::now();
     prediction::report::write(&p, folder)?;
     if !quiet {
-        let mut line: Vec<String> = p.stage_times.iter().map(|(s, t)| format!("{s} {t:.1} s")).collect();
+        let mut line: Vec<String> = p
+            .stage_times
+            .iter()
+            .map(|(s, t)| format!("{s} {t:.1} s"))
+            .collect();
         line.push(format!("report {:.1} s", report.elapsed().as_secs_f64()));
-        println!("wall time: {} (total {:.1} s)", line.join(", "), start.elapsed().as_secs_f64());
+        println!(
+            "wall time: {} (total {:.1} s)",
+            line.join(", "),
+            start.elapsed().as_secs_f64()
+        );
         for r in &p.passages {
             if let Some(d) = &r.decay {
-                println!("{} passage: PPV = {:.3e} d^-{:.2} m/s (vector form)", r.kind.label(), d.a, d.q);
+                println!(
+                    "{} passage: PPV = {:.3e} d^-{:.2} m/s (vector form)",
+                    r.kind.label(),
+                    d.a,
+                    d.q
+                );
             }
         }
     }
@@ -142,7 +181,12 @@ fn run_prediction(
 }
 
 /// The soil stage alone, driven by the scenario's `[[loads]]`.
-fn run_soil_only(scenario: &Scenario, backend: &Backend, folder: &mut RunFolder, quiet: bool) -> anyhow::Result<()> {
+fn run_soil_only(
+    scenario: &Scenario,
+    backend: &Backend,
+    folder: &mut RunFolder,
+    quiet: bool,
+) -> anyhow::Result<()> {
     let built = scenario.build()?;
     for w in &built.warnings {
         eprintln!("warning: {w}");
@@ -150,12 +194,24 @@ fn run_soil_only(scenario: &Scenario, backend: &Backend, folder: &mut RunFolder,
     let model = &built.model;
     if !quiet {
         eprintln!("{}", model.stats);
-        eprintln!("time step {:.4e} s (stability limit {:.4e} s), {} steps", model.dt, model.dt_limit, built.n_steps);
+        eprintln!(
+            "time step {:.4e} s (stability limit {:.4e} s), {} steps",
+            model.dt, model.dt_limit, built.n_steps
+        );
     }
-    folder.write_file("scenario.resolved.toml", built.resolved.to_toml().as_bytes())?;
+    folder.write_file(
+        "scenario.resolved.toml",
+        built.resolved.to_toml().as_bytes(),
+    )?;
     let pb = stage_bar(quiet, built.n_steps as u64, "soil");
     let start = Instant::now();
-    let out = backend.run(model, &built.loads, &built.receivers, built.n_steps, Some(&pb))?;
+    let out = backend.run(
+        model,
+        &built.loads,
+        &built.receivers,
+        built.n_steps,
+        Some(&pb),
+    )?;
     pb.finish_and_clear();
     let wall = start.elapsed().as_secs_f64();
     folder.write_file("receivers.csv", out.traces.to_csv().as_bytes())?;
@@ -172,9 +228,11 @@ fn run_soil_only(scenario: &Scenario, backend: &Backend, folder: &mut RunFolder,
         rate / 1e6
     );
     for (i, name) in out.traces.names.iter().enumerate() {
-        let peak = (0..3).map(|c| out.traces.component(i, c)).fold(vec![0.0; out.traces.time.len()], |acc, v| {
-            acc.iter().zip(&v).map(|(a, b)| a + b * b).collect()
-        });
+        let peak = (0..3)
+            .map(|c| out.traces.component(i, c))
+            .fold(vec![0.0; out.traces.time.len()], |acc, v| {
+                acc.iter().zip(&v).map(|(a, b)| a + b * b).collect()
+            });
         let ppv = peak.iter().fold(0.0f64, |m, s| m.max(s.sqrt()));
         summary.push_str(&format!("receiver {name}: PPV (vector) {ppv:.4e} m/s\n"));
     }

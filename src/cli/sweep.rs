@@ -11,7 +11,9 @@ use crate::report::run_folder::{RunFolder, scenario_hash};
 use crate::scenario::Scenario;
 use crate::scenario::presets::preset;
 use crate::solver::backend::{Backend, BackendSelection};
-use crate::sweep::{BaseScenario, Case, CaseResult, DefectKind, StudyIndicators, SweepArgs, SweepSpec, run_sweep};
+use crate::sweep::{
+    BaseScenario, Case, CaseResult, DefectKind, StudyIndicators, SweepArgs, SweepSpec, run_sweep,
+};
 use crate::track::DefectSpec;
 
 /// Arguments of `railvib sweep`.
@@ -28,10 +30,14 @@ fn base_scenario(spec: &SweepSpec, sweep_file: &Path) -> anyhow::Result<Scenario
     let dir = sweep_file.parent().unwrap_or(Path::new("."));
     let s = match spec.base(dir) {
         BaseScenario::Preset(name) => preset(&name)?.scenario()?,
-        BaseScenario::File(path) => Scenario::load(&path).with_context(|| format!("base scenario {}", path.display()))?,
+        BaseScenario::File(path) => {
+            Scenario::load(&path).with_context(|| format!("base scenario {}", path.display()))?
+        }
     };
     if s.train.is_none() {
-        anyhow::bail!("the sweep's base scenario has no [train] table: a sweep varies the train's defect and speed");
+        anyhow::bail!(
+            "the sweep's base scenario has no [train] table: a sweep varies the train's defect and speed"
+        );
     }
     Ok(s)
 }
@@ -41,15 +47,31 @@ fn base_scenario(spec: &SweepSpec, sweep_file: &Path) -> anyhow::Result<Scenario
 pub fn case_scenario(base: &Scenario, case: &Case) -> Scenario {
     let mut s = base.clone();
     s.resolve_train_tables();
-    let x = s.defects.as_ref().and_then(|d| d.list.first()).map_or(0.0, DefectSpec::x);
+    let x = s
+        .defects
+        .as_ref()
+        .and_then(|d| d.list.first())
+        .map_or(0.0, DefectSpec::x);
     let (h, l) = (case.size_m, case.length_m.unwrap_or(case.size_m));
     let defect = match case.defect {
-        DefectKind::Ramp => DefectSpec::Ramp { x, height: h, length: l },
+        DefectKind::Ramp => DefectSpec::Ramp {
+            x,
+            height: h,
+            length: l,
+        },
         DefectKind::StepUp => DefectSpec::StepUp { x, height: h },
         DefectKind::StepDown => DefectSpec::StepDown { x, height: h },
-        DefectKind::Pulse => DefectSpec::Pulse { x, height: h, length: l },
+        DefectKind::Pulse => DefectSpec::Pulse {
+            x,
+            height: h,
+            length: l,
+        },
         DefectKind::NegativePulse => DefectSpec::Gap { x, length: h },
-        DefectKind::WheelFlat => DefectSpec::WheelFlat { x, length: h, wheelset: 0 },
+        DefectKind::WheelFlat => DefectSpec::WheelFlat {
+            x,
+            length: h,
+            wheelset: 0,
+        },
     };
     s.title = format!("{} ({})", base.title, case.id);
     if let Some(t) = s.train.as_mut() {
@@ -102,7 +124,12 @@ pub fn run(args: &SweepCommand) -> anyhow::Result<()> {
         prediction::report::write(&p, folder)?;
         Ok(study_result(&p))
     };
-    let outcome = run_sweep(&spec, &text, &args.sweep.options(&scenario_hash(&base.to_toml())), &runner)?;
+    let outcome = run_sweep(
+        &spec,
+        &text,
+        &args.sweep.options(&scenario_hash(&base.to_toml())),
+        &runner,
+    )?;
     if !args.sweep.quiet {
         println!(
             "sweep: {} cases run, {} skipped (complete), {} failed, {} not yet run; folder {}",

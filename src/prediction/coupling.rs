@@ -27,7 +27,12 @@ pub struct CouplingConfig {
 
 impl Default for CouplingConfig {
     fn default() -> Self {
-        Self { footprint_length: 0.6, footprint_width: 2.6, reference: true, tail: 0.3 }
+        Self {
+            footprint_length: 0.6,
+            footprint_width: 2.6,
+            reference: true,
+            tail: 0.3,
+        }
     }
 }
 
@@ -64,12 +69,31 @@ pub fn sleeper_load_set(
     half_model: bool,
 ) -> Result<LoadSet, LoadError> {
     let half_width = cfg.footprint_width / 2.0;
-    let (y, share) = if half_model { ([0.0, half_width], 0.5) } else { ([-half_width, half_width], 1.0) };
+    let (y, share) = if half_model {
+        ([0.0, half_width], 0.5)
+    } else {
+        ([-half_width, half_width], 1.0)
+    };
     let mut set = LoadSet::default();
     for (k, (&x, force)) in loads.x.iter().zip(&loads.force).enumerate() {
-        let fp = Footprint { x: [x - cfg.footprint_length / 2.0, x + cfg.footprint_length / 2.0], y };
-        let f = TimeFunction::Table { time: loads.times.clone(), value: force.iter().map(|f| f * share).collect() };
-        set.add_footprint(model, fp, [0.0, 0.0, -1.0], f, &format!("sleeper {k} at x = {x:.3} m"))?;
+        let fp = Footprint {
+            x: [
+                x - cfg.footprint_length / 2.0,
+                x + cfg.footprint_length / 2.0,
+            ],
+            y,
+        };
+        let f = TimeFunction::Table {
+            time: loads.times.clone(),
+            value: force.iter().map(|f| f * share).collect(),
+        };
+        set.add_footprint(
+            model,
+            fp,
+            [0.0, 0.0, -1.0],
+            f,
+            &format!("sleeper {k} at x = {x:.3} m"),
+        )?;
     }
     Ok(set)
 }

@@ -22,7 +22,11 @@ pub struct FieldsConfig {
 
 impl Default for FieldsConfig {
     fn default() -> Self {
-        Self { snapshots: true, vtu_interval: 0.05, volume_stride: 0 }
+        Self {
+            snapshots: true,
+            vtu_interval: 0.05,
+            volume_stride: 0,
+        }
     }
 }
 
@@ -30,7 +34,10 @@ impl FieldsConfig {
     /// Checks every field; the message names it.
     pub fn validate(&self) -> Result<(), String> {
         if !(self.vtu_interval.is_finite() && self.vtu_interval >= 0.0) {
-            return Err(format!("fields.vtu_interval = {}: must be >= 0 s (0 = no series)", self.vtu_interval));
+            return Err(format!(
+                "fields.vtu_interval = {}: must be >= 0 s (0 = no series)",
+                self.vtu_interval
+            ));
         }
         Ok(())
     }
@@ -47,7 +54,12 @@ impl FieldsConfig {
     /// Every step at which a surface frame is read: the series and the snapshot times.
     pub fn frame_steps(&self, dt: f64, n_steps: usize, snapshot_times: &[f64]) -> Vec<usize> {
         let mut steps = self.series_steps(dt, n_steps);
-        steps.extend(snapshot_times.iter().map(|t| snapshot_step(*t, dt)).filter(|&n| n >= 1 && n <= n_steps));
+        steps.extend(
+            snapshot_times
+                .iter()
+                .map(|t| snapshot_step(*t, dt))
+                .filter(|&n| n >= 1 && n <= n_steps),
+        );
         steps.sort_unstable();
         steps.dedup();
         steps
@@ -68,14 +80,21 @@ pub fn surface_quads(model: &SoilModel) -> Vec<[u32; 4]> {
         .map(|sf| {
             let nodes = model.connectivity[sf.element as usize];
             HEX8_FACES[sf.face as usize].map(|a| {
-                model.surface_nodes.binary_search(&nodes[a]).expect("surface face nodes are surface nodes") as u32
+                model
+                    .surface_nodes
+                    .binary_search(&nodes[a])
+                    .expect("surface face nodes are surface nodes") as u32
             })
         })
         .collect()
 }
 
 /// A per-surface-node value drawn as plan-view quads (mean of the face's four nodes).
-pub fn surface_field(model: &SoilModel, quads: &[[u32; 4]], node_value: impl Fn(usize) -> f64) -> SurfaceField {
+pub fn surface_field(
+    model: &SoilModel,
+    quads: &[[u32; 4]],
+    node_value: impl Fn(usize) -> f64,
+) -> SurfaceField {
     SurfaceField::Quads(
         quads
             .iter()

@@ -18,9 +18,9 @@ use anyhow::{Context, bail};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use crate::metrics::assessment::{AssessmentConfig, ReceiverIndicators, assess_receiver};
-use crate::metrics::spectrum::TrainPassage;
 use crate::metrics::decay::{DecayFit, fit_decay};
 use crate::metrics::record::ReceiverTrace;
+use crate::metrics::spectrum::TrainPassage;
 use crate::scenario::{Built, Scenario};
 use crate::solver::backend::Backend;
 use crate::track::{DefectConfig, SleeperLoads, StageOutput};
@@ -50,7 +50,10 @@ pub enum LoadsSource {
     /// Run the vehicle/track stage.
     VehicleTrack,
     /// Reuse earlier results: the defect passage's loads and, if given, the reference's.
-    Given { defect: SleeperLoads, reference: Option<SleeperLoads> },
+    Given {
+        defect: SleeperLoads,
+        reference: Option<SleeperLoads>,
+    },
 }
 
 /// Everything one passage produced.
@@ -87,8 +90,10 @@ pub fn stage_bar(quiet: bool, len: u64, stage: &str) -> ProgressBar {
     }
     let pb = ProgressBar::with_draw_target(Some(len), ProgressDrawTarget::stderr());
     pb.set_style(
-        ProgressStyle::with_template("{prefix:>22} {bar:36} {percent:>3}%  {elapsed} elapsed, ETA {eta}")
-            .expect("valid template"),
+        ProgressStyle::with_template(
+            "{prefix:>22} {bar:36} {percent:>3}%  {elapsed} elapsed, ETA {eta}",
+        )
+        .expect("valid template"),
     );
     pb.set_prefix(stage.to_string());
     pb
@@ -109,14 +114,27 @@ fn train_passage(s: &Scenario) -> Option<TrainPassage> {
 /// Times at which the first bogie crosses the section of the first defect (or x = 0): from
 /// half a wheelbase before its leading axle until half a wheelbase after its trailing one.
 fn snapshot_times(s: &Scenario, count: usize) -> Vec<f64> {
-    let (Some(train), Some(track)) = (&s.train, &s.track) else { return Vec::new() };
-    let Some(car) = train.consist().into_iter().next() else { return Vec::new() };
-    let x_defect = s.defects.as_ref().and_then(|d| d.list.first()).map_or(0.0, crate::track::DefectSpec::x);
+    let (Some(train), Some(track)) = (&s.train, &s.track) else {
+        return Vec::new();
+    };
+    let Some(car) = train.consist().into_iter().next() else {
+        return Vec::new();
+    };
+    let x_defect = s
+        .defects
+        .as_ref()
+        .and_then(|d| d.list.first())
+        .map_or(0.0, crate::track::DefectSpec::x);
     let first_axle = track.export_from - track.lead_in;
     let wheelbase = car.axles[1] - car.axles[0];
     let t_front = (x_defect - first_axle + car.axles[0]) / train.speed();
-    let (t0, t1) = (t_front - 0.5 * wheelbase / train.speed(), t_front + 1.5 * wheelbase / train.speed());
-    (0..count).map(|k| t0 + (t1 - t0) * k as f64 / (count.max(2) - 1) as f64).collect()
+    let (t0, t1) = (
+        t_front - 0.5 * wheelbase / train.speed(),
+        t_front + 1.5 * wheelbase / train.speed(),
+    );
+    (0..count)
+        .map(|k| t0 + (t1 - t0) * k as f64 / (count.max(2) - 1) as f64)
+        .collect()
 }
 
 impl Scenario {
@@ -134,11 +152,20 @@ impl Scenario {
 }
 
 /// Runs the whole prediction of a train scenario on `backend`.
-pub fn predict(scenario: &Scenario, source: LoadsSource, backend: &Backend, quiet: bool) -> anyhow::Result<Prediction> {
+pub fn predict(
+    scenario: &Scenario,
+    source: LoadsSource,
+    backend: &Backend,
+    quiet: bool,
+) -> anyhow::Result<Prediction> {
     let mut s = scenario.clone();
     s.resolve_train_tables();
-    let (Some(train), Some(track), Some(defects), Some(coupling)) = (&s.train, &s.track, &s.defects, &s.coupling) else {
-        bail!("the scenario has no [train] table: `railvib run` on a point-load scenario runs the soil stage alone");
+    let (Some(train), Some(track), Some(defects), Some(coupling)) =
+        (&s.train, &s.track, &s.defects, &s.coupling)
+    else {
+        bail!(
+            "the scenario has no [train] table: `railvib run` on a point-load scenario runs the soil stage alone"
+        );
     };
     coupling.validate().map_err(anyhow::Error::msg)?;
     let mut stage_times = Vec::new();
@@ -173,7 +200,10 @@ pub fn predict(scenario: &Scenario, source: LoadsSource, backend: &Backend, quie
 
     // Step 2: soil, one model for every passage.
     let start = Instant::now();
-    let duration = passages.iter().map(|p| coupling.duration(&p.2)).fold(0.0, f64::max);
+    let duration = passages
+        .iter()
+        .map(|p| coupling.duration(&p.2))
+        .fold(0.0, f64::max);
     s.solver.duration.get_or_insert(duration);
     let built = s.build()?;
     for w in &built.warnings {
@@ -192,17 +222,37 @@ pub fn predict(scenario: &Scenario, source: LoadsSource, backend: &Backend, quie
         eprintln!("{}", model.stats);
         eprintln!(
             "soil stage: time step {:.4e} s (stability limit {:.4e} s), {} steps, {:.2} s simulated",
-            model.dt, model.dt_limit, built.n_steps, built.n_steps as f64 * model.dt
+            model.dt,
+            model.dt_limit,
+            built.n_steps,
+            built.n_steps as f64 * model.dt
         );
     }
     let mut soil_runs = Vec::new();
     for (kind, _, loads) in &passages {
-        let mut set = coupling::sleeper_load_set(model, loads, coupling, half_model)
-            .with_context(|| format!("applying the {} passage's sleeper loads to the soil model", kind.label()))?;
+        let mut set =
+            coupling::sleeper_load_set(model, loads, coupling, half_model).with_context(|| {
+                format!(
+                    "applying the {} passage's sleeper loads to the soil model",
+                    kind.label()
+                )
+            })?;
         set.resample(model.dt, built.n_steps);
-        let pb = stage_bar(quiet, built.n_steps as u64, &format!("soil ({})", kind.label()));
-        let run = run_with_frames(backend, model, &set, &built.receivers, built.n_steps, &frame_steps, Some(&pb))
-            .with_context(|| format!("soil stage, {} passage", kind.label()))?;
+        let pb = stage_bar(
+            quiet,
+            built.n_steps as u64,
+            &format!("soil ({})", kind.label()),
+        );
+        let run = run_with_frames(
+            backend,
+            model,
+            &set,
+            &built.receivers,
+            built.n_steps,
+            &frame_steps,
+            Some(&pb),
+        )
+        .with_context(|| format!("soil stage, {} passage", kind.label()))?;
         pb.finish_and_clear();
         soil_runs.push(run);
     }
@@ -223,8 +273,9 @@ pub fn predict(scenario: &Scenario, source: LoadsSource, backend: &Backend, quie
             let [vx, vy, vz] = [0, 1, 2].map(|c| traces.component(r, c));
             let trace = ReceiverTrace::xyz(name, &vx, &vy, &vz);
             indicators.push(
-                assess_receiver(&trace, run.output.dt, &cfg)
-                    .with_context(|| format!("indicators of receiver '{name}', {} passage", kind.label()))?,
+                assess_receiver(&trace, run.output.dt, &cfg).with_context(|| {
+                    format!("indicators of receiver '{name}', {} passage", kind.label())
+                })?,
             );
         }
         let points: Vec<(f64, f64)> = distances
@@ -233,7 +284,11 @@ pub fn predict(scenario: &Scenario, source: LoadsSource, backend: &Backend, quie
             .filter(|(d, _)| **d > 0.0)
             .map(|(d, i)| (*d, vector_ppv(i)))
             .collect();
-        let decay = if points.len() >= 2 { fit_decay(&points).ok() } else { None };
+        let decay = if points.len() >= 2 {
+            fit_decay(&points).ok()
+        } else {
+            None
+        };
         results.push(PassageResult {
             kind,
             track: track_out,
@@ -245,10 +300,19 @@ pub fn predict(scenario: &Scenario, source: LoadsSource, backend: &Backend, quie
         });
     }
     stage_times.push(("indicators".to_string(), start.elapsed().as_secs_f64()));
-    Ok(Prediction { built, distances, passages: results, snapshot_times, stage_times })
+    Ok(Prediction {
+        built,
+        distances,
+        passages: results,
+        snapshot_times,
+        stage_times,
+    })
 }
 
 /// PPV in vector form (Swiss standard), the PPV the prediction reports and maps.
 pub fn vector_ppv(i: &ReceiverIndicators) -> f64 {
-    i.ppv.vector.as_ref().map_or(i.ppv.max_component.value, |p| p.value)
+    i.ppv
+        .vector
+        .as_ref()
+        .map_or(i.ppv.max_component.value, |p| p.value)
 }

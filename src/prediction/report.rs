@@ -6,7 +6,9 @@ use anyhow::Context;
 
 use crate::io::vtu::{Encoding, Grid, Values, VtuSeries};
 use crate::metrics::assessment;
-use crate::report::plots::{self, Abscissa, ColourMap, DecaySeries, FreqAxis, PowerLaw, Series, SurfaceMap, VMarker};
+use crate::report::plots::{
+    self, Abscissa, ColourMap, DecaySeries, FreqAxis, PowerLaw, Series, SurfaceMap, VMarker,
+};
 use crate::report::run_folder::RunFolder;
 use crate::report::summary::{Column, DecayFit, IndicatorRow, Summary};
 
@@ -20,10 +22,14 @@ const FOCUS_DISTANCE: f64 = 10.0;
 pub fn write(p: &Prediction, folder: &mut RunFolder) -> anyhow::Result<String> {
     let model = &p.built.model;
     let quads = surface_quads(model);
-    let mut files = vec![
-        ("scenario.resolved.toml".to_string(), "the scenario with every default written out (rerun it to repeat this run)".to_string()),
-    ];
-    folder.write_file("scenario.resolved.toml", p.built.resolved.to_toml().as_bytes())?;
+    let mut files = vec![(
+        "scenario.resolved.toml".to_string(),
+        "the scenario with every default written out (rerun it to repeat this run)".to_string(),
+    )];
+    folder.write_file(
+        "scenario.resolved.toml",
+        p.built.resolved.to_toml().as_bytes(),
+    )?;
     for r in &p.passages {
         files.extend(write_passage(p, r, &quads, folder)?);
     }
@@ -52,67 +58,150 @@ fn write_passage(
     let model = &p.built.model;
     let dir = r.kind.label();
     let mut files = Vec::new();
-    let mut add = |name: String, what: &str| files.push((name, format!("{} passage: {what}", r.kind.label())));
-    folder.write_with(&format!("{dir}/sleeper_loads.csv"), |f| r.loads.write_csv(f))?;
-    add(format!("{dir}/sleeper_loads.csv"), "force of each sleeper on the ground (N), as applied to the soil");
+    let mut add = |name: String, what: &str| {
+        files.push((name, format!("{} passage: {what}", r.kind.label())))
+    };
+    folder.write_with(&format!("{dir}/sleeper_loads.csv"), |f| {
+        r.loads.write_csv(f)
+    })?;
+    add(
+        format!("{dir}/sleeper_loads.csv"),
+        "force of each sleeper on the ground (N), as applied to the soil",
+    );
     if let Some(t) = &r.track {
-        folder.write_with(&format!("{dir}/contact_forces.csv"), |f| t.contact.write_csv(f))?;
+        folder.write_with(&format!("{dir}/contact_forces.csv"), |f| {
+            t.contact.write_csv(f)
+        })?;
         folder.write_with(&format!("{dir}/vehicle.csv"), |f| t.vehicle.write_csv(f))?;
-        folder.write_file(&format!("{dir}/track_summary.json"), t.summary_json().as_bytes())?;
-        add(format!("{dir}/contact_forces.csv"), "wheel/rail contact force per wheel (N)");
-        add(format!("{dir}/vehicle.csv"), "vehicle displacements and accelerations");
-        add(format!("{dir}/track_summary.json"), "vehicle/track stage: time step, Hertz constant, foundation, extreme forces");
+        folder.write_file(
+            &format!("{dir}/track_summary.json"),
+            t.summary_json().as_bytes(),
+        )?;
+        add(
+            format!("{dir}/contact_forces.csv"),
+            "wheel/rail contact force per wheel (N)",
+        );
+        add(
+            format!("{dir}/vehicle.csv"),
+            "vehicle displacements and accelerations",
+        );
+        add(
+            format!("{dir}/track_summary.json"),
+            "vehicle/track stage: time step, Hertz constant, foundation, extreme forces",
+        );
     }
-    folder.write_file(&format!("{dir}/receivers.csv"), r.soil.traces.to_csv().as_bytes())?;
-    add(format!("{dir}/receivers.csv"), "receiver velocities vx, vy, vz (m/s)");
-    folder.write_file(&format!("{dir}/ppv_map.csv"), r.soil.ppv.to_csv(model).as_bytes())?;
-    add(format!("{dir}/ppv_map.csv"), "surface PPV, vector form (m/s), per surface node");
-    csv_with(folder, &format!("{dir}/indicators.csv"), |f| assessment::write_csv(f, &r.indicators))?;
-    csv_with(folder, &format!("{dir}/indicators.json"), |f| assessment::write_json(f, &r.indicators))?;
-    csv_with(folder, &format!("{dir}/bands.csv"), |f| assessment::write_bands_csv(f, &r.indicators))?;
-    csv_with(folder, &format!("{dir}/spectra.csv"), |f| assessment::write_spectra_csv(f, &r.indicators))?;
-    add(format!("{dir}/indicators.csv"), "indicators per receiver (also .json, bands.csv, spectra.csv)");
+    folder.write_file(
+        &format!("{dir}/receivers.csv"),
+        r.soil.traces.to_csv().as_bytes(),
+    )?;
+    add(
+        format!("{dir}/receivers.csv"),
+        "receiver velocities vx, vy, vz (m/s)",
+    );
+    folder.write_file(
+        &format!("{dir}/ppv_map.csv"),
+        r.soil.ppv.to_csv(model).as_bytes(),
+    )?;
+    add(
+        format!("{dir}/ppv_map.csv"),
+        "surface PPV, vector form (m/s), per surface node",
+    );
+    csv_with(folder, &format!("{dir}/indicators.csv"), |f| {
+        assessment::write_csv(f, &r.indicators)
+    })?;
+    csv_with(folder, &format!("{dir}/indicators.json"), |f| {
+        assessment::write_json(f, &r.indicators)
+    })?;
+    csv_with(folder, &format!("{dir}/bands.csv"), |f| {
+        assessment::write_bands_csv(f, &r.indicators)
+    })?;
+    csv_with(folder, &format!("{dir}/spectra.csv"), |f| {
+        assessment::write_spectra_csv(f, &r.indicators)
+    })?;
+    add(
+        format!("{dir}/indicators.csv"),
+        "indicators per receiver (also .json, bands.csv, spectra.csv)",
+    );
 
     // ParaView: the PPV map and the surface velocity series on the surface quads.
-    let points: Vec<[f64; 3]> = model.surface_nodes.iter().map(|&n| model.coords[n as usize]).collect();
+    let points: Vec<[f64; 3]> = model
+        .surface_nodes
+        .iter()
+        .map(|&n| model.coords[n as usize])
+        .collect();
     let ppv: Vec<f32> = r.soil.ppv.ppv.clone();
     let grid = Grid::quads_of(&points, quads).point("ppv_vector_m_s", Values::ScalarF32(&ppv));
-    folder.write_with(&format!("fields/{dir}_ppv_map.vtu"), |f| crate::io::vtu::save_vtu(&grid, Encoding::Base64, f))?;
-    add(format!("fields/{dir}_ppv_map.vtu"), "surface PPV map for ParaView");
+    folder.write_with(&format!("fields/{dir}_ppv_map.vtu"), |f| {
+        crate::io::vtu::save_vtu(&grid, Encoding::Base64, f)
+    })?;
+    add(
+        format!("fields/{dir}_ppv_map.vtu"),
+        "surface PPV map for ParaView",
+    );
     let fields = p.built.resolved.fields.clone().unwrap_or_default();
     let series_steps = fields.series_steps(model.dt, p.built.n_steps);
     if !series_steps.is_empty() {
-        let tmp = folder.path().join("fields").join(format!(".{dir}_surface.partial"));
+        let tmp = folder
+            .path()
+            .join("fields")
+            .join(format!(".{dir}_surface.partial"));
         std::fs::create_dir_all(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
         let mut series = VtuSeries::new(&tmp, &format!("{dir}_surface"), Encoding::Base64);
-        for frame in r.frames.iter().filter(|f| series_steps.contains(&super::fields::snapshot_step(f.time, model.dt))) {
-            let grid = Grid::quads_of(&points, quads).point("velocity_m_s", Values::VectorF32(&frame.velocity));
+        for frame in r
+            .frames
+            .iter()
+            .filter(|f| series_steps.contains(&super::fields::snapshot_step(f.time, model.dt)))
+        {
+            let grid = Grid::quads_of(&points, quads)
+                .point("velocity_m_s", Values::VectorF32(&frame.velocity));
             series.push(frame.time, &grid)?;
         }
         let pvd = series.finish()?;
         // Move the finished series into place file by file through the run folder.
         for entry in std::fs::read_dir(&tmp)? {
             let path = entry?.path();
-            let name = path.file_name().and_then(|n| n.to_str()).context("series file name")?.to_string();
+            let name = path
+                .file_name()
+                .and_then(|n| n.to_str())
+                .context("series file name")?
+                .to_string();
             let bytes = std::fs::read(&path)?;
             folder.write_file(&format!("fields/{name}"), &bytes)?;
         }
         std::fs::remove_dir_all(&tmp)?;
-        let pvd_name = pvd.file_name().and_then(|n| n.to_str()).unwrap_or("series.pvd");
-        add(format!("fields/{pvd_name}"), "surface velocity time series for ParaView (open the .pvd)");
+        let pvd_name = pvd
+            .file_name()
+            .and_then(|n| n.to_str())
+            .unwrap_or("series.pvd");
+        add(
+            format!("fields/{pvd_name}"),
+            "surface velocity time series for ParaView (open the .pvd)",
+        );
     }
     Ok(files)
 }
 
 /// Index of the receiver nearest to `d` from the track.
 fn nearest(distances: &[f64], d: f64) -> Option<usize> {
-    (0..distances.len()).min_by(|&a, &b| (distances[a] - d).abs().total_cmp(&(distances[b] - d).abs()))
+    (0..distances.len()).min_by(|&a, &b| {
+        (distances[a] - d)
+            .abs()
+            .total_cmp(&(distances[b] - d).abs())
+    })
 }
 
-fn write_plots(p: &Prediction, quads: &[[u32; 4]], folder: &mut RunFolder) -> anyhow::Result<Vec<(String, String)>> {
+fn write_plots(
+    p: &Prediction,
+    quads: &[[u32; 4]],
+    folder: &mut RunFolder,
+) -> anyhow::Result<Vec<(String, String)>> {
     let model = &p.built.model;
     let mut files = Vec::new();
-    let mut plot = |folder: &mut RunFolder, name: &str, what: &str, f: &dyn Fn(&std::path::Path) -> Result<(), plots::PlotError>| -> anyhow::Result<()> {
+    let mut plot = |folder: &mut RunFolder,
+                    name: &str,
+                    what: &str,
+                    f: &dyn Fn(&std::path::Path) -> Result<(), plots::PlotError>|
+     -> anyhow::Result<()> {
         folder.write_with(&format!("plots/{name}"), f)?;
         files.push((format!("plots/{name}"), what.to_string()));
         Ok(())
@@ -123,10 +212,21 @@ fn write_plots(p: &Prediction, quads: &[[u32; 4]], folder: &mut RunFolder) -> an
         let vz: Vec<Series> = p
             .passages
             .iter()
-            .map(|r| Series::new(r.kind.label(), r.soil.traces.time.clone(), r.soil.traces.component(r10, 2)))
+            .map(|r| {
+                Series::new(
+                    r.kind.label(),
+                    r.soil.traces.time.clone(),
+                    r.soil.traces.component(r10, 2),
+                )
+            })
             .collect();
         let title = format!("Vertical velocity at {d:.0} m ({name})");
-        plot(folder, "velocity_10m.png", "vertical velocity at 10 m, with and without the defect", &|f| plots::velocity_histories(f, &title, &vz))?;
+        plot(
+            folder,
+            "velocity_10m.png",
+            "vertical velocity at 10 m, with and without the defect",
+            &|f| plots::velocity_histories(f, &title, &vz),
+        )?;
         let spectra: Vec<Series> = p
             .passages
             .iter()
@@ -142,12 +242,20 @@ fn write_plots(p: &Prediction, quads: &[[u32; 4]], folder: &mut RunFolder) -> an
                 pf.marks(80.0)
                     .into_iter()
                     .filter(|m| m.order == 1)
-                    .map(|m| VMarker { x: m.hz, label: format!("f_{}", m.kind) })
+                    .map(|m| VMarker {
+                        x: m.hz,
+                        label: format!("f_{}", m.kind),
+                    })
                     .collect()
             })
             .unwrap_or_default();
         let title = format!("Normalised spectrum of vz at {d:.0} m");
-        plot(folder, "spectra_10m.png", "normalised amplitude spectra at 10 m with passage frequencies", &|f| plots::spectra(f, &title, &spectra, &marks, FreqAxis::Log))?;
+        plot(
+            folder,
+            "spectra_10m.png",
+            "normalised amplitude spectra at 10 m with passage frequencies",
+            &|f| plots::spectra(f, &title, &spectra, &marks, FreqAxis::Log),
+        )?;
     }
     let decay: Vec<DecaySeries> = p
         .passages
@@ -160,24 +268,68 @@ fn write_plots(p: &Prediction, quads: &[[u32; 4]], folder: &mut RunFolder) -> an
         })
         .collect();
     if p.distances.len() >= 2 && p.distances.iter().all(|d| *d > 0.0) {
-        plot(folder, "ppv_decay.png", "PPV (vector) against distance with the fitted A d^-q", &|f| plots::ppv_decay(f, "PPV against distance", &decay))?;
+        plot(
+            folder,
+            "ppv_decay.png",
+            "PPV (vector) against distance with the fitted A d^-q",
+            &|f| plots::ppv_decay(f, "PPV against distance", &decay),
+        )?;
     }
     if let Some(t) = p.passages.iter().find_map(|r| r.track.as_ref()) {
         let wheels: Vec<Series> = (0..t.contact.labels.len().min(4))
-            .map(|j| Series::new(t.contact.labels[j].clone(), t.contact.times.clone(), t.contact.force[j].clone()))
+            .map(|j| {
+                Series::new(
+                    t.contact.labels[j].clone(),
+                    t.contact.times.clone(),
+                    t.contact.force[j].clone(),
+                )
+            })
             .collect();
-        plot(folder, "contact_forces.png", "contact forces of the first four wheels (defect passage)", &|f| plots::contact_forces(f, "Wheel/rail contact forces (defect passage)", &wheels, Abscissa::Time))?;
+        plot(
+            folder,
+            "contact_forces.png",
+            "contact forces of the first four wheels (defect passage)",
+            &|f| {
+                plots::contact_forces(
+                    f,
+                    "Wheel/rail contact forces (defect passage)",
+                    &wheels,
+                    Abscissa::Time,
+                )
+            },
+        )?;
     }
     let loads = &p.passages[0].loads;
-    let x_defect = p.built.resolved.defects.as_ref().and_then(|d| d.list.first()).map_or(0.0, |d| d.x());
+    let x_defect = p
+        .built
+        .resolved
+        .defects
+        .as_ref()
+        .and_then(|d| d.list.first())
+        .map_or(0.0, |d| d.x());
     let mut order: Vec<usize> = (0..loads.x.len()).collect();
-    order.sort_by(|&a, &b| (loads.x[a] - x_defect).abs().total_cmp(&(loads.x[b] - x_defect).abs()));
+    order.sort_by(|&a, &b| {
+        (loads.x[a] - x_defect)
+            .abs()
+            .total_cmp(&(loads.x[b] - x_defect).abs())
+    });
     let near: Vec<Series> = order
         .iter()
         .take(3)
-        .map(|&k| Series::new(format!("sleeper at x = {:.2} m", loads.x[k]), loads.times.clone(), loads.force[k].clone()))
+        .map(|&k| {
+            Series::new(
+                format!("sleeper at x = {:.2} m", loads.x[k]),
+                loads.times.clone(),
+                loads.force[k].clone(),
+            )
+        })
         .collect();
-    plot(folder, "sleeper_loads.png", "loads of the three sleepers nearest the defect", &|f| plots::sleeper_loads(f, "Sleeper loads near the defect", &near))?;
+    plot(
+        folder,
+        "sleeper_loads.png",
+        "loads of the three sleepers nearest the defect",
+        &|f| plots::sleeper_loads(f, "Sleeper loads near the defect", &near),
+    )?;
 
     let track = track_lines(p);
     let ppv_map = SurfaceMap {
@@ -190,7 +342,12 @@ fn write_plots(p: &Prediction, quads: &[[u32; 4]], folder: &mut RunFolder) -> an
     };
     let ppv = &p.passages[0].soil.ppv.ppv;
     let field = surface_field(model, quads, |i| ppv[i] as f64);
-    plot(folder, "ppv_map.png", "bird's-eye map of surface PPV (vector form)", &|f| plots::surface_map(f, &ppv_map, &field))?;
+    plot(
+        folder,
+        "ppv_map.png",
+        "bird's-eye map of surface PPV (vector form)",
+        &|f| plots::surface_map(f, &ppv_map, &field),
+    )?;
     let snaps: Vec<(f64, plots::SurfaceField)> = p
         .snapshot_times
         .iter()
@@ -199,7 +356,10 @@ fn write_plots(p: &Prediction, quads: &[[u32; 4]], folder: &mut RunFolder) -> an
                 .frames
                 .iter()
                 .min_by(|a, b| (a.time - t).abs().total_cmp(&(b.time - t).abs()))?;
-            Some((frame.time, surface_field(model, quads, |i| frame.velocity[i][2] as f64)))
+            Some((
+                frame.time,
+                surface_field(model, quads, |i| frame.velocity[i][2] as f64),
+            ))
         })
         .collect();
     if !snaps.is_empty() {
@@ -211,7 +371,12 @@ fn write_plots(p: &Prediction, quads: &[[u32; 4]], folder: &mut RunFolder) -> an
             range: None,
             track,
         };
-        plot(folder, "snapshots.png", "snapshots of vertical surface velocity as the first bogie crosses the defect", &|f| plots::surface_snapshots(f, &map, &snaps, 3))?;
+        plot(
+            folder,
+            "snapshots.png",
+            "snapshots of vertical surface velocity as the first bogie crosses the defect",
+            &|f| plots::surface_snapshots(f, &map, &snaps, 3),
+        )?;
     }
     Ok(files)
 }
@@ -219,7 +384,11 @@ fn write_plots(p: &Prediction, quads: &[[u32; 4]], folder: &mut RunFolder) -> an
 /// Rails and the embankment crest edges in plan view.
 fn track_lines(p: &Prediction) -> Vec<Vec<(f64, f64)>> {
     let m = &p.built.resolved.mesh;
-    let (x0, x1) = if m.x_symmetry { (0.0, m.length) } else { (-m.length / 2.0, m.length / 2.0) };
+    let (x0, x1) = if m.x_symmetry {
+        (0.0, m.length)
+    } else {
+        (-m.length / 2.0, m.length / 2.0)
+    };
     let mut lines = vec![vec![(x0, 0.7175), (x1, 0.7175)]];
     if !m.half_model {
         lines.push(vec![(x0, -0.7175), (x1, -0.7175)]);
@@ -243,24 +412,56 @@ fn summary(p: &Prediction, files: Vec<(String, String)>) -> Summary {
     let mut facts = vec![];
     if let Some(t) = &s.train {
         let cars = t.consist();
-        facts.push(("train".to_string(), format!("{} cars, {:.0} km/h", cars.len(), t.speed_kmh)));
+        facts.push((
+            "train".to_string(),
+            format!("{} cars, {:.0} km/h", cars.len(), t.speed_kmh),
+        ));
     }
     if let Some(d) = &s.defects {
-        let what = if d.list.is_empty() { "smooth track".to_string() } else { d.list.iter().map(|d| format!("{d:?}")).collect::<Vec<_>>().join(", ") };
+        let what = if d.list.is_empty() {
+            "smooth track".to_string()
+        } else {
+            d.list
+                .iter()
+                .map(|d| d.to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
         facts.push(("defects".to_string(), what));
     }
     let mesh = vec![
         ("elements".to_string(), stats.elements.to_string()),
         ("nodes".to_string(), stats.nodes.to_string()),
-        ("element sizes".to_string(), format!("{:.3} m .. {:.3} m", stats.min_edge, stats.max_edge)),
-        ("highest frequency resolved".to_string(), format!("{:.1} Hz at {} elements per S wavelength", stats.max_frequency, stats.elements_per_wavelength)),
-        ("time step".to_string(), format!("{:.4e} s, {} steps", p.built.model.dt, p.built.n_steps)),
+        (
+            "element sizes".to_string(),
+            format!("{:.3} m .. {:.3} m", stats.min_edge, stats.max_edge),
+        ),
+        (
+            "highest frequency resolved".to_string(),
+            format!(
+                "{:.1} Hz at {} elements per S wavelength",
+                stats.max_frequency, stats.elements_per_wavelength
+            ),
+        ),
+        (
+            "time step".to_string(),
+            format!("{:.4e} s, {} steps", p.built.model.dt, p.built.n_steps),
+        ),
     ];
-    let columns = ["PPV vector", "PPV max component", "a_w", "KB_F,max", "VdB re 5e-8 m/s"]
-        .iter()
-        .zip(["mm/s", "mm/s", "mm/s^2", "-", "dB"])
-        .map(|(n, u)| Column { name: n.to_string(), unit: u.to_string() })
-        .collect();
+    let columns = [
+        "PPV vector",
+        "PPV max component",
+        "a_w",
+        "KB_F,max",
+        "VdB re 5e-8 m/s",
+    ]
+    .iter()
+    .zip(["mm/s", "mm/s", "mm/s^2", "-", "dB"])
+    .map(|(n, u)| Column {
+        name: n.to_string(),
+        unit: u.to_string(),
+    })
+    .collect();
     let mut receivers = Vec::new();
     for r in &p.passages {
         for (i, ind) in r.indicators.iter().enumerate() {
@@ -280,10 +481,21 @@ fn summary(p: &Prediction, files: Vec<(String, String)>) -> Summary {
     let decay = p
         .passages
         .iter()
-        .filter_map(|r| r.decay.as_ref().map(|d| DecayFit { label: r.kind.label().to_string(), a: d.a * 1e3, q: d.q, unit: "mm/s".to_string() }))
+        .filter_map(|r| {
+            r.decay.as_ref().map(|d| DecayFit {
+                label: r.kind.label().to_string(),
+                a: d.a * 1e3,
+                q: d.q,
+                unit: "mm/s".to_string(),
+            })
+        })
         .collect();
     Summary {
-        title: if s.title.is_empty() { "railvib prediction".to_string() } else { s.title.clone() },
+        title: if s.title.is_empty() {
+            "railvib prediction".to_string()
+        } else {
+            s.title.clone()
+        },
         scenario: facts,
         mesh,
         stage_times_s: p.stage_times.clone(),

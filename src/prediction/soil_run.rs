@@ -7,10 +7,10 @@ use indicatif::ProgressBar;
 use crate::soil::loads::LoadSet;
 use crate::soil::model::SoilModel;
 use crate::soil::receivers::Receiver;
+use crate::solver::RunOutput;
 use crate::solver::backend::{Backend, BackendError};
 use crate::solver::cpu::CpuSolver;
 use crate::solver::gpu::{GpuOptions, GpuSolver};
-use crate::solver::RunOutput;
 
 /// Vertical velocity of the surface nodes (`model.surface_nodes` order) at one time.
 #[derive(Debug, Clone, PartialEq)]
@@ -93,10 +93,19 @@ pub fn run_with_frames(
         let velocity = model
             .surface_nodes
             .iter()
-            .map(|&i| [0, 1, 2].map(|c| (after[c * nn + i as usize] - before[c * nn + i as usize]) * inv_dt))
+            .map(|&i| {
+                [0, 1, 2]
+                    .map(|c| (after[c * nn + i as usize] - before[c * nn + i as usize]) * inv_dt)
+            })
             .collect();
-        frames.push(SurfaceFrame { time: (n as f64 - 0.5) * model.dt, velocity });
+        frames.push(SurfaceFrame {
+            time: (n as f64 - 0.5) * model.dt,
+            velocity,
+        });
     }
     stepper.advance(n_steps - done, pb)?;
-    Ok(FramedRun { output: stepper.finish()?, frames })
+    Ok(FramedRun {
+        output: stepper.finish()?,
+        frames,
+    })
 }

@@ -11,8 +11,8 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 mod build;
-mod train;
 pub mod presets;
+mod train;
 
 pub use build::{BuildError, Built};
 
@@ -22,8 +22,8 @@ pub use crate::metrics::assessment::AssessmentConfig;
 pub use crate::prediction::coupling::CouplingConfig;
 pub use crate::prediction::fields::FieldsConfig;
 pub use crate::soil::material::Material;
-pub use crate::track::{DefectConfig, TrackConfig, TrainConfig};
 pub use crate::soil::mesh::structured::{Embankment, Layer, MeshSpec};
+pub use crate::track::{DefectConfig, TrackConfig, TrainConfig};
 
 /// A complete scenario.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -341,7 +341,10 @@ impl Scenario {
         }
         match self.solver.duration {
             Some(d) if !(d > 0.0 && d.is_finite()) => {
-                return Err(invalid("solver.duration", format!("{d} must be positive (s)")));
+                return Err(invalid(
+                    "solver.duration",
+                    format!("{d} must be positive (s)"),
+                ));
             }
             None if self.train.is_none() => {
                 return Err(invalid(

@@ -33,7 +33,13 @@ pub const PRESETS: &[Preset] = &[
 pub fn preset(name: &str) -> Result<&'static Preset, ScenarioError> {
     PRESETS.iter().find(|p| p.name == name).ok_or_else(|| {
         let names: Vec<&str> = PRESETS.iter().map(|p| p.name).collect();
-        invalid("preset", format!("'{name}' is not a built-in scenario; valid: {}", names.join(", ")))
+        invalid(
+            "preset",
+            format!(
+                "'{name}' is not a built-in scenario; valid: {}",
+                names.join(", ")
+            ),
+        )
     })
 }
 

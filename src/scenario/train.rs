@@ -7,17 +7,25 @@ impl Scenario {
     /// Validates `[train]`, `[track]`, `[defects]`, `[coupling]`, `[assessment]`, `[fields]`.
     pub(super) fn validate_train(&self) -> Result<(), ScenarioError> {
         if let Some(a) = &self.assessment {
-            a.validate().map_err(|e| invalid("assessment", e.to_string()))?;
+            a.validate()
+                .map_err(|e| invalid("assessment", e.to_string()))?;
         }
         if let Some(f) = &self.fields {
             f.validate().map_err(|e| invalid("fields", e))?;
         }
         let Some(train) = &self.train else {
-            for (name, present) in
-                [("track", self.track.is_some()), ("defects", self.defects.is_some()), ("coupling", self.coupling.is_some())]
-            {
+            for (name, present) in [
+                ("track", self.track.is_some()),
+                ("defects", self.defects.is_some()),
+                ("coupling", self.coupling.is_some()),
+            ] {
                 if present {
-                    return Err(invalid(name, format!("[{name}] needs a [train] table (it describes the train's passage)")));
+                    return Err(invalid(
+                        name,
+                        format!(
+                            "[{name}] needs a [train] table (it describes the train's passage)"
+                        ),
+                    ));
                 }
             }
             return Ok(());
@@ -38,7 +46,10 @@ impl Scenario {
 
         let m = &self.mesh;
         if m.x_symmetry {
-            return Err(invalid("mesh.x_symmetry", "a train scenario needs the whole length along the track: set it to false"));
+            return Err(invalid(
+                "mesh.x_symmetry",
+                "a train scenario needs the whole length along the track: set it to false",
+            ));
         }
         let half = m.length / 2.0;
         let reach = coupling.footprint_length / 2.0;
@@ -68,7 +79,10 @@ impl Scenario {
             if coupling.footprint_width > e.crest_width {
                 return Err(invalid(
                     "coupling.footprint_width",
-                    format!("{} m is wider than the embankment crest ({} m)", coupling.footprint_width, e.crest_width),
+                    format!(
+                        "{} m is wider than the embankment crest ({} m)",
+                        coupling.footprint_width, e.crest_width
+                    ),
                 ));
             }
         }

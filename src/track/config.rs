@@ -506,6 +506,30 @@ impl DefectSpec {
     }
 }
 
+impl std::fmt::Display for DefectSpec {
+    /// E.g. "ramp 5 mm over 200 mm at x = 0.00 m".
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let mm = |v: f64| v * 1e3;
+        match *self {
+            DefectSpec::Ramp { height, length, .. } => {
+                write!(f, "ramp {:.1} mm over {:.0} mm", mm(height), mm(length))?
+            }
+            DefectSpec::StepUp { height, .. } => write!(f, "step-up joint {:.1} mm", mm(height))?,
+            DefectSpec::StepDown { height, .. } => {
+                write!(f, "step-down joint {:.1} mm", mm(height))?
+            }
+            DefectSpec::Pulse { height, length, .. } => {
+                write!(f, "pulse joint {:.1} mm x {:.0} mm", mm(height), mm(length))?
+            }
+            DefectSpec::Gap { length, .. } => write!(f, "gap {:.0} mm", mm(length))?,
+            DefectSpec::WheelFlat {
+                length, wheelset, ..
+            } => write!(f, "wheel flat {:.0} mm on wheelset {wheelset}", mm(length))?,
+        }
+        write!(f, " at x = {:.2} m", self.x())
+    }
+}
+
 impl DefectConfig {
     /// The paper's reference size of each defect type, at `x`.
     pub fn reference(kind: &str, x: f64) -> Option<DefectSpec> {
