@@ -2,31 +2,14 @@
 //! short car, a coarse soil mesh): every output file appears with consistent content, the
 //! written sleeper loads and resolved scenario reproduce the run, bad input is refused.
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
+mod e2e_support;
 
+use std::path::{Path, PathBuf};
+
+use e2e_support::{railvib, scratch};
 use railvib::report::plots::png_size;
 
 const TINY: &str = "tests/fixtures/tiny_train.toml";
-
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("railvib-e2e-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-/// Runs railvib with `args`; returns (success, stderr).
-fn railvib(args: &[&str]) -> (bool, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_railvib"))
-        .args(args)
-        .output()
-        .expect("railvib runs");
-    (
-        out.status.success(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
 
 fn run_ok(args: &[&str]) {
     let (ok, err) = railvib(args);

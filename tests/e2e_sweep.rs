@@ -1,26 +1,11 @@
 //! `railvib sweep` on the tiny train scenario: a 2 x 2 grid (ramp heights x speeds) stopped
 //! after half its cases and resumed ends with the same tables as an uninterrupted sweep.
 
+mod e2e_support;
+
+use e2e_support::{railvib, scratch};
+
 use std::path::{Path, PathBuf};
-use std::process::Command;
-
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("railvib-e2e-sweep-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn railvib(args: &[&str]) -> (bool, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_railvib"))
-        .args(args)
-        .output()
-        .expect("railvib runs");
-    (
-        out.status.success(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
 
 fn sweep_file(dir: &Path, speeds: &str) -> PathBuf {
     let base = std::fs::canonicalize("tests/fixtures/tiny_train.toml").unwrap();

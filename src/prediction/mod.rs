@@ -219,7 +219,10 @@ pub fn predict(
     let fields = built.resolved.fields.clone().unwrap_or_default();
     let frame_steps = fields.frame_steps(model.dt, built.n_steps, &snapshot_times);
     if !quiet {
-        eprintln!("{}", model.stats);
+        eprintln!(
+            "{}; region of interest resolves {:.1} Hz",
+            model.stats, built.roi_frequency
+        );
         eprintln!(
             "soil stage: time step {:.4e} s (stability limit {:.4e} s), {} steps, {:.2} s simulated",
             model.dt,

@@ -439,8 +439,8 @@ fn summary(p: &Prediction, files: Vec<(String, String)>) -> Summary {
         (
             "highest frequency resolved".to_string(),
             format!(
-                "{:.1} Hz at {} elements per S wavelength",
-                stats.max_frequency, stats.elements_per_wavelength
+                "{:.1} Hz in the region of interest ({:.1} Hz over the whole mesh) at {} elements per S wavelength",
+                p.built.roi_frequency, stats.max_frequency, stats.elements_per_wavelength
             ),
         ),
         (

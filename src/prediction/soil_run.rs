@@ -28,7 +28,7 @@ pub struct FramedRun {
 }
 
 enum Stepper<'a> {
-    Cpu(CpuSolver<'a>),
+    Cpu(Box<CpuSolver<'a>>),
     Gpu(Box<GpuSolver<'a>>),
 }
 
@@ -70,7 +70,7 @@ pub fn run_with_frames(
     pb: Option<&ProgressBar>,
 ) -> Result<FramedRun, BackendError> {
     let mut stepper = match backend {
-        Backend::Cpu => Stepper::Cpu(CpuSolver::new(model, loads, receivers, n_steps)?),
+        Backend::Cpu => Stepper::Cpu(Box::new(CpuSolver::new(model, loads, receivers, n_steps)?)),
         Backend::Gpu(device) => Stepper::Gpu(Box::new(GpuSolver::new(
             device,
             model,

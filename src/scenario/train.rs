@@ -75,16 +75,16 @@ impl Scenario {
                 ));
             }
         }
-        if let Some(e) = &self.embankment {
-            if coupling.footprint_width > e.crest_width {
-                return Err(invalid(
-                    "coupling.footprint_width",
-                    format!(
-                        "{} m is wider than the embankment crest ({} m)",
-                        coupling.footprint_width, e.crest_width
-                    ),
-                ));
-            }
+        if let Some(e) = &self.embankment
+            && coupling.footprint_width > e.crest_width
+        {
+            return Err(invalid(
+                "coupling.footprint_width",
+                format!(
+                    "{} m is wider than the embankment crest ({} m)",
+                    coupling.footprint_width, e.crest_width
+                ),
+            ));
         }
         Ok(())
     }

@@ -1,8 +1,9 @@
 //! Grouped bar charts (sweep tables: an indicator per defect for several sizes).
 
 use super::chart::palette;
-use super::{FONT, PLOT_SIZE, PlotError, check_finite, draw_err, render, tick};
-use plotters::coord::Shift;
+use super::{
+    Area, FONT, PLOT_SIZE, Panel, PlotError, check_finite, draw_err, panels, render, tick,
+};
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::path::Path;
@@ -23,8 +24,6 @@ pub struct BarChart {
     pub categories: Vec<String>,
     pub groups: Vec<BarGroup>,
 }
-
-type Area<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
 
 impl BarChart {
     /// Writes the chart as a [`PLOT_SIZE`] PNG.
@@ -135,26 +134,14 @@ pub fn bar_panels(
     charts: &[BarChart],
     cols: usize,
 ) -> Result<(), PlotError> {
-    if charts.is_empty() {
-        return Err(PlotError::Empty {
-            plot: title.to_string(),
-            what: "the list of panels".to_string(),
-        });
+    panels(path, title, charts, cols, 800)
+}
+
+impl Panel for BarChart {
+    fn validate(&self) -> Result<(), PlotError> {
+        BarChart::validate(self)
     }
-    for c in charts {
-        c.validate()?;
+    fn draw_on(&self, area: &Area<'_>) -> Result<(), PlotError> {
+        BarChart::draw_on(self, area)
     }
-    let cols = cols.clamp(1, charts.len());
-    let rows = charts.len().div_ceil(cols);
-    let size = (cols as u32 * 800, rows as u32 * 560 + 50);
-    render(path, title, size, |root| {
-        let body = root
-            .margin(8, 0, 0, 0)
-            .titled(title, (FONT, 28))
-            .map_err(draw_err(title))?;
-        for (chart, panel) in charts.iter().zip(body.split_evenly((rows, cols))) {
-            chart.draw_on(&panel)?;
-        }
-        Ok(())
-    })
 }

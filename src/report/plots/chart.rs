@@ -1,8 +1,9 @@
 //! The generic line chart every x-y plot is built from: linear or log axes, several series
 //! with a legend, optional labelled vertical markers, single or in a grid of panels.
 
-use super::{FONT, PLOT_SIZE, PlotError, Series, check_finite, draw_err, render, tick};
-use plotters::coord::Shift;
+use super::{
+    Area, FONT, PLOT_SIZE, Panel, PlotError, Series, check_finite, draw_err, panels, render, tick,
+};
 use plotters::coord::ranged1d::{DefaultFormatting, KeyPointHint, ValueFormatter};
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
@@ -87,8 +88,6 @@ const PALETTE: [RGBColor; 10] = [
 pub(super) fn palette(i: usize) -> RGBColor {
     PALETTE[i % PALETTE.len()]
 }
-
-type Area<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
 
 impl LineChart {
     /// Writes the chart as a [`PLOT_SIZE`] PNG.
@@ -471,33 +470,21 @@ impl Ranged for LogAxis {
     }
 }
 
-/// Several charts in a grid of `cols` columns under a common title, one PNG.
+/// Several line charts in a grid of `cols` columns under a common title, one PNG.
 pub fn line_panels(
     path: &Path,
     title: &str,
     charts: &[LineChart],
     cols: usize,
 ) -> Result<(), PlotError> {
-    if charts.is_empty() {
-        return Err(PlotError::Empty {
-            plot: title.to_string(),
-            what: "the list of panels".to_string(),
-        });
+    panels(path, title, charts, cols, 760)
+}
+
+impl Panel for LineChart {
+    fn validate(&self) -> Result<(), PlotError> {
+        LineChart::validate(self)
     }
-    for c in charts {
-        c.validate()?;
+    fn draw_on(&self, area: &Area<'_>) -> Result<(), PlotError> {
+        LineChart::draw_on(self, area)
     }
-    let cols = cols.clamp(1, charts.len());
-    let rows = charts.len().div_ceil(cols);
-    let size = (cols as u32 * 760, rows as u32 * 560 + 50);
-    render(path, title, size, |root| {
-        let body = root
-            .margin(8, 0, 0, 0)
-            .titled(title, (FONT, 28))
-            .map_err(draw_err(title))?;
-        for (chart, panel) in charts.iter().zip(body.split_evenly((rows, cols))) {
-            chart.draw_on(&panel)?;
-        }
-        Ok(())
-    })
 }

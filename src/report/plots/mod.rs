@@ -122,17 +122,55 @@ fn draw_err<E: std::fmt::Debug>(plot: &str) -> impl Fn(E) -> PlotError + '_ {
     }
 }
 
+/// A drawing area of a bitmap plot.
+type Area<'a> =
+    plotters::drawing::DrawingArea<plotters::backend::BitMapBackend<'a>, plotters::coord::Shift>;
+
+/// A chart that can be drawn as one panel of a grid ([`panels`]).
+trait Panel {
+    fn validate(&self) -> Result<(), PlotError>;
+    fn draw_on(&self, area: &Area<'_>) -> Result<(), PlotError>;
+}
+
+/// Several charts in a grid of `cols` columns under a common title, one PNG; each panel is
+/// `panel_width` pixels wide.
+fn panels<P: Panel>(
+    path: &Path,
+    title: &str,
+    charts: &[P],
+    cols: usize,
+    panel_width: u32,
+) -> Result<(), PlotError> {
+    if charts.is_empty() {
+        return Err(PlotError::Empty {
+            plot: title.to_string(),
+            what: "the list of panels".to_string(),
+        });
+    }
+    for c in charts {
+        c.validate()?;
+    }
+    let cols = cols.clamp(1, charts.len());
+    let rows = charts.len().div_ceil(cols);
+    let size = (cols as u32 * panel_width, rows as u32 * 560 + 50);
+    render(path, title, size, |root| {
+        let body = root
+            .margin(8, 0, 0, 0)
+            .titled(title, (FONT, 28))
+            .map_err(draw_err(title))?;
+        for (chart, panel) in charts.iter().zip(body.split_evenly((rows, cols))) {
+            chart.draw_on(&panel)?;
+        }
+        Ok(())
+    })
+}
+
 /// Opens a white canvas of `size` at `path`, runs `draw` on it and writes the PNG.
 fn render(
     path: &Path,
     plot: &str,
     size: (u32, u32),
-    draw: impl FnOnce(
-        &plotters::drawing::DrawingArea<
-            plotters::backend::BitMapBackend<'_>,
-            plotters::coord::Shift,
-        >,
-    ) -> Result<(), PlotError>,
+    draw: impl FnOnce(&Area<'_>) -> Result<(), PlotError>,
 ) -> Result<(), PlotError> {
     use plotters::prelude::*;
     ensure_font();

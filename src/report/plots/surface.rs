@@ -2,8 +2,7 @@
 //! a colour bar and the track drawn on top.
 
 use super::colour::ColourMap;
-use super::{FONT, PlotError, check_finite, draw_err, render, tick};
-use plotters::coord::Shift;
+use super::{Area, FONT, PlotError, check_finite, draw_err, render, tick};
 use plotters::prelude::*;
 use std::borrow::Cow;
 use std::path::Path;
@@ -134,8 +133,6 @@ pub struct SurfaceMap {
     /// Track lines (rails, sleeper ends, embankment edges) as (x, y) polylines [m].
     pub track: Vec<Vec<(f64, f64)>>,
 }
-
-type Area<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
 
 const BAR_W: u32 = 160;
 const X_AREA: u32 = 58;
