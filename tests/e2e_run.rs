@@ -91,6 +91,11 @@ fn tiny_run_writes_every_output_consistently_and_reproduces() {
                 .join(format!("{passage}_surface.pvd"))
                 .is_file()
         );
+        assert!(
+            run.join("fields")
+                .join(format!("{passage}_volume.pvd"))
+                .is_file()
+        );
     }
     for f in ["scenario.resolved.toml", "summary.md", "backend.json"] {
         assert!(run.join(f).is_file(), "{f} missing");

@@ -51,6 +51,17 @@ impl FieldsConfig {
         (1..=n_steps / every).map(|k| k * every).collect()
     }
 
+    /// Steps of the volume frames: every `volume_stride`-th series frame.
+    pub fn volume_steps(&self, dt: f64, n_steps: usize) -> Vec<usize> {
+        if self.volume_stride == 0 {
+            return Vec::new();
+        }
+        self.series_steps(dt, n_steps)
+            .into_iter()
+            .step_by(self.volume_stride)
+            .collect()
+    }
+
     /// Every step at which a surface frame is read: the series and the snapshot times.
     pub fn frame_steps(&self, dt: f64, n_steps: usize, snapshot_times: &[f64]) -> Vec<usize> {
         let mut steps = self.series_steps(dt, n_steps);

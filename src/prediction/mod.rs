@@ -24,7 +24,7 @@ use crate::metrics::spectrum::TrainPassage;
 use crate::scenario::{Built, Scenario};
 use crate::solver::backend::Backend;
 use crate::track::{DefectConfig, SleeperLoads, StageOutput};
-use soil_run::{SurfaceFrame, run_with_frames};
+use soil_run::{FieldFrame, run_with_frames};
 
 /// Which passage of a prediction.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -63,7 +63,7 @@ pub struct PassageResult {
     pub track: Option<StageOutput>,
     pub loads: SleeperLoads,
     pub soil: crate::solver::RunOutput,
-    pub frames: Vec<SurfaceFrame>,
+    pub frames: Vec<FieldFrame>,
     /// Indicators per receiver, in the scenario's receiver order.
     pub indicators: Vec<ReceiverIndicators>,
     /// PPV (vector form) against distance fitted as A d^-q, when >= 2 distances.
@@ -218,6 +218,7 @@ pub fn predict(
     };
     let fields = built.resolved.fields.clone().unwrap_or_default();
     let frame_steps = fields.frame_steps(model.dt, built.n_steps, &snapshot_times);
+    let volume_steps = fields.volume_steps(model.dt, built.n_steps);
     if !quiet {
         eprintln!(
             "{}; region of interest resolves {:.1} Hz",
@@ -253,6 +254,7 @@ pub fn predict(
             &built.receivers,
             built.n_steps,
             &frame_steps,
+            &volume_steps,
             Some(&pb),
         )
         .with_context(|| format!("soil stage, {} passage", kind.label()))?;

@@ -140,45 +140,73 @@ fn write_passage(
     );
     let fields = p.built.resolved.fields.clone().unwrap_or_default();
     let series_steps = fields.series_steps(model.dt, p.built.n_steps);
-    if !series_steps.is_empty() {
-        let tmp = folder
-            .path()
-            .join("fields")
-            .join(format!(".{dir}_surface.partial"));
-        std::fs::create_dir_all(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
-        let mut series = VtuSeries::new(&tmp, &format!("{dir}_surface"), Encoding::Base64);
-        for frame in r
-            .frames
-            .iter()
-            .filter(|f| series_steps.contains(&super::fields::snapshot_step(f.time, model.dt)))
-        {
-            let grid = Grid::quads_of(&points, quads)
-                .point("velocity_m_s", Values::VectorF32(&frame.velocity));
-            series.push(frame.time, &grid)?;
-        }
-        let pvd = series.finish()?;
-        // Move the finished series into place file by file through the run folder.
-        for entry in std::fs::read_dir(&tmp)? {
-            let path = entry?.path();
-            let name = path
-                .file_name()
-                .and_then(|n| n.to_str())
-                .context("series file name")?
-                .to_string();
-            let bytes = std::fs::read(&path)?;
-            folder.write_file(&format!("fields/{name}"), &bytes)?;
-        }
-        std::fs::remove_dir_all(&tmp)?;
-        let pvd_name = pvd
-            .file_name()
-            .and_then(|n| n.to_str())
-            .unwrap_or("series.pvd");
+    let surface: Vec<(f64, Grid)> = r
+        .frames
+        .iter()
+        .filter(|f| series_steps.contains(&f.step))
+        .map(|f| {
+            let grid =
+                Grid::quads_of(&points, quads).point("velocity_m_s", Values::VectorF32(&f.surface));
+            (f.time, grid)
+        })
+        .collect();
+    if let Some(pvd) = write_series(folder, &format!("{dir}_surface"), &surface)? {
         add(
-            format!("fields/{pvd_name}"),
+            pvd,
             "surface velocity time series for ParaView (open the .pvd)",
         );
     }
+    let volume: Vec<(f64, Grid)> = r
+        .frames
+        .iter()
+        .filter_map(|f| {
+            let v = f.volume.as_ref()?;
+            let grid = Grid::hexes_of(&model.coords, &model.connectivity)
+                .point("velocity_m_s", Values::VectorF32(v));
+            Some((f.time, grid))
+        })
+        .collect();
+    if let Some(pvd) = write_series(folder, &format!("{dir}_volume"), &volume)? {
+        add(
+            pvd,
+            "volume velocity time series for ParaView (every fields.volume_stride-th frame)",
+        );
+    }
     Ok(files)
+}
+
+/// Writes a VTU time series `fields/<stem>_NNNNN.vtu` + `fields/<stem>.pvd`: built in a
+/// hidden folder, then moved in through the run folder (atomic, listed in the manifest).
+/// Returns the .pvd's run-folder path, or None for no frames.
+fn write_series(
+    folder: &mut RunFolder,
+    stem: &str,
+    frames: &[(f64, Grid)],
+) -> anyhow::Result<Option<String>> {
+    if frames.is_empty() {
+        return Ok(None);
+    }
+    let tmp = folder
+        .path()
+        .join("fields")
+        .join(format!(".{stem}.partial"));
+    std::fs::create_dir_all(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
+    let mut series = VtuSeries::new(&tmp, stem, Encoding::Base64);
+    for (time, grid) in frames {
+        series.push(*time, grid)?;
+    }
+    series.finish()?;
+    for entry in std::fs::read_dir(&tmp)? {
+        let path = entry?.path();
+        let name = path
+            .file_name()
+            .and_then(|n| n.to_str())
+            .context("series file name")?
+            .to_string();
+        folder.write_file(&format!("fields/{name}"), &std::fs::read(&path)?)?;
+    }
+    std::fs::remove_dir_all(&tmp)?;
+    Ok(Some(format!("fields/{stem}.pvd")))
 }
 
 /// Index of the receiver nearest to `d` from the track.
@@ -358,7 +386,7 @@ fn write_plots(
                 .min_by(|a, b| (a.time - t).abs().total_cmp(&(b.time - t).abs()))?;
             Some((
                 frame.time,
-                surface_field(model, quads, |i| frame.velocity[i][2] as f64),
+                surface_field(model, quads, |i| frame.surface[i][2] as f64),
             ))
         })
         .collect();

@@ -12,19 +12,22 @@ use crate::solver::backend::{Backend, BackendError};
 use crate::solver::cpu::CpuSolver;
 use crate::solver::gpu::{GpuOptions, GpuSolver};
 
-/// Vertical velocity of the surface nodes (`model.surface_nodes` order) at one time.
+/// The velocity field at one step n: (u_n - u_{n-1}) / dt.
 #[derive(Debug, Clone, PartialEq)]
-pub struct SurfaceFrame {
-    /// Time of the velocity sample (s): (n - 1/2) dt for the step pair n-1, n.
+pub struct FieldFrame {
+    pub step: usize,
+    /// Time of the velocity sample (s): (n - 1/2) dt.
     pub time: f64,
-    /// [vx, vy, vz] per surface node (m/s).
-    pub velocity: Vec<[f32; 3]>,
+    /// [vx, vy, vz] per surface node, `model.surface_nodes` order (m/s).
+    pub surface: Vec<[f32; 3]>,
+    /// [vx, vy, vz] per model node, at the volume steps only (m/s).
+    pub volume: Option<Vec<[f32; 3]>>,
 }
 
-/// A run with frames captured at `frame_steps` (sorted, each >= 1).
+/// A run with frames captured at the requested steps.
 pub struct FramedRun {
     pub output: RunOutput,
-    pub frames: Vec<SurfaceFrame>,
+    pub frames: Vec<FieldFrame>,
 }
 
 enum Stepper<'a> {
@@ -58,8 +61,9 @@ impl Stepper<'_> {
     }
 }
 
-/// Runs `n_steps` steps of `model` from rest on `backend`, reading the surface velocity
-/// (u_n - u_{n-1}) / dt at every step n of `frame_steps`.
+/// Runs `n_steps` steps of `model` from rest on `backend`, reading the velocity
+/// (u_n - u_{n-1}) / dt at every step n of `frame_steps` (sorted, each >= 1): on the surface,
+/// and over the whole volume at the steps also in `volume_steps`.
 pub fn run_with_frames(
     backend: &Backend,
     model: &SoilModel,
@@ -67,6 +71,7 @@ pub fn run_with_frames(
     receivers: &[Receiver],
     n_steps: usize,
     frame_steps: &[usize],
+    volume_steps: &[usize],
     pb: Option<&ProgressBar>,
 ) -> Result<FramedRun, BackendError> {
     let mut stepper = match backend {
@@ -90,17 +95,19 @@ pub fn run_with_frames(
         done = n;
         let nn = model.n_nodes;
         let inv_dt = 1.0 / model.dt as f32;
-        let velocity = model
-            .surface_nodes
-            .iter()
-            .map(|&i| {
-                [0, 1, 2]
-                    .map(|c| (after[c * nn + i as usize] - before[c * nn + i as usize]) * inv_dt)
-            })
-            .collect();
-        frames.push(SurfaceFrame {
+        let velocity =
+            |i: usize| [0, 1, 2].map(|c| (after[c * nn + i] - before[c * nn + i]) * inv_dt);
+        frames.push(FieldFrame {
+            step: n,
             time: (n as f64 - 0.5) * model.dt,
-            velocity,
+            surface: model
+                .surface_nodes
+                .iter()
+                .map(|&i| velocity(i as usize))
+                .collect(),
+            volume: volume_steps
+                .contains(&n)
+                .then(|| (0..nn).map(velocity).collect()),
         });
     }
     stepper.advance(n_steps - done, pb)?;
