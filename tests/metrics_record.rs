@@ -255,6 +255,6 @@ fn assess_command_writes_files_and_never_overwrites() {
     assert!((fc - 120.0 / 3.6 / 26.4).abs() < 1e-12);
     assert!(json[0]["din4150_2"]["kb_ftr"].as_f64().is_some());
     let err = assess::run(&args(input, out)).unwrap_err().to_string();
-    assert!(err.contains("never overwritten"), "{err}");
+    assert!(err.contains("already exists"), "{err}");
     std::fs::remove_dir_all(&dir).unwrap();
 }

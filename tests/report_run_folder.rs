@@ -17,20 +17,18 @@ fn an_existing_non_empty_folder_is_refused_and_left_intact() {
     let d = fresh("refuse");
     std::fs::create_dir_all(&d).unwrap();
     std::fs::write(d.join("earlier.csv"), "keep me").unwrap();
-    let e = RunFolder::create(&d, "h", OnExisting::Refuse).unwrap_err();
+    let e = RunFolder::create(&d, "h").unwrap_err();
     assert!(matches!(e, RunFolderError::Exists { .. }));
-    assert!(e.to_string().contains("--overwrite"), "{e}");
+    assert!(e.to_string().contains("already exists"), "{e}");
     assert_eq!(
         std::fs::read_to_string(d.join("earlier.csv")).unwrap(),
         "keep me"
     );
     assert!(!d.join(MANIFEST_FILE).exists());
-    // Explicit opt-in reuses it; an empty folder is adopted without it.
-    let mut f = RunFolder::create(&d, "h", OnExisting::Overwrite).unwrap();
-    f.write_file("earlier.csv", b"new").unwrap();
+    // An empty folder is adopted.
     let e = fresh("empty");
     std::fs::create_dir_all(&e).unwrap();
-    RunFolder::create(&e, "h", OnExisting::Refuse).unwrap();
+    RunFolder::create(&e, "h").unwrap();
 }
 
 #[test]
@@ -45,7 +43,7 @@ fn allocation_numbers_runs_without_reuse() {
 #[test]
 fn files_are_atomic_and_listed_and_the_status_is_recorded() {
     let d = fresh("files");
-    let mut f = RunFolder::create(&d, &scenario_hash("speed = 120"), OnExisting::Refuse).unwrap();
+    let mut f = RunFolder::create(&d, &scenario_hash("speed = 120")).unwrap();
     let m = read_manifest(&d).unwrap().unwrap();
     assert_eq!(m.status, RunStatus::Running);
     f.write_file("receivers.csv", b"a,b\n1,2\n").unwrap();
@@ -73,7 +71,7 @@ fn files_are_atomic_and_listed_and_the_status_is_recorded() {
 #[test]
 fn a_failed_write_leaves_no_file_under_the_final_name() {
     let d = fresh("failed-write");
-    let mut f = RunFolder::create(&d, "h", OnExisting::Refuse).unwrap();
+    let mut f = RunFolder::create(&d, "h").unwrap();
     let e = f.write_with("plot.png", |tmp| {
         std::fs::write(tmp, b"half").unwrap();
         Err("drawing failed")
@@ -101,7 +99,7 @@ fn a_failed_write_leaves_no_file_under_the_final_name() {
 #[test]
 fn an_incomplete_run_restarts_clean_and_a_complete_one_is_kept() {
     let d = fresh("restart");
-    let mut f = RunFolder::create(&d, "h", OnExisting::Refuse).unwrap();
+    let mut f = RunFolder::create(&d, "h").unwrap();
     f.write_file("partial.csv", b"1").unwrap();
     std::fs::write(d.join("notes.txt"), "user's own").unwrap();
     drop(f); // the process died: status stays "running"

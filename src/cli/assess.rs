@@ -8,7 +8,8 @@ use crate::metrics::ppv::BuildingClass;
 use crate::metrics::record::{ReadOptions, VelocityRecord};
 use crate::metrics::spectrum::TrainPassage;
 use crate::metrics::vdb::EventFrequency;
-use anyhow::{Context, bail};
+use crate::report::run_folder::{RunFolder, scenario_hash};
+use anyhow::Context;
 use std::path::{Path, PathBuf};
 
 /// Unit of the velocity columns of the input.
@@ -121,7 +122,6 @@ pub fn run(args: &AssessArgs) -> anyhow::Result<()> {
     let cfg = args.config();
     cfg.validate()?;
     let out = args.out_dir();
-    refuse_existing(&out)?;
     let scale = match args.unit {
         VelocityUnit::MetrePerSecond => 1.0,
         VelocityUnit::MillimetrePerSecond => 1e-3,
@@ -137,7 +137,8 @@ pub fn run(args: &AssessArgs) -> anyhow::Result<()> {
     let results = assessment::assess_record(&record, &cfg)
         .with_context(|| format!("assessing {}", args.input.display()))?;
     print!("{}", table(&results));
-    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+    let settings = toml::to_string(&cfg).context("assessment settings")?;
+    let mut folder = RunFolder::create(&out, &scenario_hash(&settings))?;
     let files = [
         (
             "indicators.csv",
@@ -148,27 +149,14 @@ pub fn run(args: &AssessArgs) -> anyhow::Result<()> {
         ("indicators.json", assessment::write_json),
     ];
     for (name, write) in files {
-        let path = out.join(name);
-        write(&path, &results).with_context(|| format!("writing {}", path.display()))?;
+        folder.write_with(name, |path| write(path, &results))?;
     }
+    folder.write_file("assessment.toml", settings.as_bytes())?;
+    folder.complete()?;
     println!(
-        "wrote indicators.csv, bands.csv, spectra.csv, indicators.json to {}",
+        "wrote indicators.csv, bands.csv, spectra.csv, indicators.json, assessment.toml to {}",
         out.display()
     );
-    Ok(())
-}
-
-fn refuse_existing(out: &Path) -> anyhow::Result<()> {
-    if out.exists() {
-        let empty = out.is_dir() && std::fs::read_dir(out)?.next().is_none();
-        if !empty {
-            bail!(
-                "output folder {} already exists and is not empty; results are never overwritten: \
-                 pass another --out or move it away",
-                out.display()
-            );
-        }
-    }
     Ok(())
 }
 

@@ -10,7 +10,7 @@ use anyhow::{Context, bail};
 use clap::Args;
 
 use crate::prediction::{self, LoadsSource, stage_bar};
-use crate::report::run_folder::{OnExisting, RunFolder, scenario_hash};
+use crate::report::run_folder::{RunFolder, scenario_hash};
 use crate::scenario::Scenario;
 use crate::scenario::presets::{self, DEFAULT_PRESET};
 use crate::solver::backend::{Backend, BackendSelection};
@@ -89,7 +89,7 @@ fn loads_from(path: &Path) -> anyhow::Result<LoadsSource> {
 /// A new run folder: `--output` if new or empty, else the next free runs/<stem>-NNN.
 fn open_folder(args: &RunArgs, stem: &str, hash: &str) -> anyhow::Result<RunFolder> {
     Ok(match &args.output {
-        Some(p) => RunFolder::create(p, hash, OnExisting::Refuse)?,
+        Some(p) => RunFolder::create(p, hash)?,
         None => RunFolder::allocate(Path::new("runs"), stem, hash)?,
     })
 }

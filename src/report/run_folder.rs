@@ -15,8 +15,8 @@ pub const MANIFEST_FILE: &str = "manifest.json";
 #[derive(Debug, thiserror::Error)]
 pub enum RunFolderError {
     #[error(
-        "output folder {path} already exists and is not empty: choose another folder, or pass \
-         --overwrite to replace its files (nothing was written)"
+        "output folder {path} already exists and is not empty: choose another folder or move \
+         it away (nothing was written)"
     )]
     Exists { path: PathBuf },
     #[error("output path {path} exists and is not a folder")]
@@ -42,16 +42,6 @@ fn io_err(action: &'static str, path: &Path) -> impl FnOnce(std::io::Error) -> R
         path,
         source,
     }
-}
-
-/// What to do when the requested output folder exists and holds files.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum OnExisting {
-    /// Refuse with [`RunFolderError::Exists`] (the default: nothing is lost).
-    #[default]
-    Refuse,
-    /// Reuse the folder: files written by this run replace same-named ones (explicit opt-in).
-    Overwrite,
 }
 
 /// State of a run as recorded in its manifest.
@@ -175,19 +165,15 @@ pub struct RunFolder {
 
 impl RunFolder {
     /// Creates (or, when empty, adopts) the folder `path`. An existing non-empty folder is
-    /// refused unless `on_existing` is [`OnExisting::Overwrite`].
-    pub fn create(
-        path: &Path,
-        scenario_hash: &str,
-        on_existing: OnExisting,
-    ) -> Result<Self, RunFolderError> {
+    /// refused: nothing of an earlier run is ever replaced.
+    pub fn create(path: &Path, scenario_hash: &str) -> Result<Self, RunFolderError> {
         if path.exists() {
             if !path.is_dir() {
                 return Err(RunFolderError::NotAFolder {
                     path: path.to_path_buf(),
                 });
             }
-            if !is_empty_dir(path)? && on_existing == OnExisting::Refuse {
+            if !is_empty_dir(path)? {
                 return Err(RunFolderError::Exists {
                     path: path.to_path_buf(),
                 });
@@ -242,7 +228,7 @@ impl RunFolder {
                 }
                 Self::start(path.to_path_buf(), scenario_hash)
             }
-            None => Self::create(path, scenario_hash, OnExisting::Refuse),
+            None => Self::create(path, scenario_hash),
         }
     }
 

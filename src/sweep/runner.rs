@@ -6,9 +6,7 @@ use super::case::{Case, Shard, expand};
 use super::result::{CaseResult, RESULT_FILE};
 use super::spec::SweepSpec;
 use super::tables::write_study;
-use crate::report::run_folder::{
-    OnExisting, RunFolder, RunStatus, read_manifest, scenario_hash, write_atomic,
-};
+use crate::report::run_folder::{RunFolder, RunStatus, read_manifest, scenario_hash, write_atomic};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
@@ -134,7 +132,7 @@ fn run_case(out: &Path, case: &Case, base_hash: &str, runner: &dyn CaseRunner) -
     let mut folder = if dir.exists() {
         RunFolder::restart_incomplete(&dir, &hash)?
     } else {
-        RunFolder::create(&dir, &hash, OnExisting::Refuse)?
+        RunFolder::create(&dir, &hash)?
     };
     let json = serde_json::to_string_pretty(case).map_err(|e| SweepError::BadResult {
         case: case.id.clone(),
