@@ -51,20 +51,16 @@ impl FieldsConfig {
         (1..=n_steps / every).map(|k| k * every).collect()
     }
 
-    /// Steps of the volume frames: every `volume_stride`-th series frame.
-    pub fn volume_steps(&self, dt: f64, n_steps: usize) -> Vec<usize> {
-        if self.volume_stride == 0 {
-            return Vec::new();
-        }
-        self.series_steps(dt, n_steps)
-            .into_iter()
-            .step_by(self.volume_stride)
-            .collect()
-    }
-
-    /// Every step at which a surface frame is read: the series and the snapshot times.
-    pub fn frame_steps(&self, dt: f64, n_steps: usize, snapshot_times: &[f64]) -> Vec<usize> {
-        let mut steps = self.series_steps(dt, n_steps);
+    /// The steps at which a run reads its fields: the series frames, the snapshot times, and
+    /// of the series every `volume_stride`-th also over the whole volume.
+    pub fn frame_plan(&self, dt: f64, n_steps: usize, snapshot_times: &[f64]) -> FramePlan {
+        let series = self.series_steps(dt, n_steps);
+        let volume = if self.volume_stride == 0 {
+            Vec::new()
+        } else {
+            series.iter().copied().step_by(self.volume_stride).collect()
+        };
+        let mut steps = series;
         steps.extend(
             snapshot_times
                 .iter()
@@ -73,8 +69,16 @@ impl FieldsConfig {
         );
         steps.sort_unstable();
         steps.dedup();
-        steps
+        FramePlan { steps, volume }
     }
+}
+
+/// Steps at which a soil run reads its velocity field (sorted, each >= 1); `volume` is the
+/// subset read over every node, the rest on the surface only.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct FramePlan {
+    pub steps: Vec<usize>,
+    pub volume: Vec<usize>,
 }
 
 /// The step whose frame time (n - 1/2) dt is closest to `t`.

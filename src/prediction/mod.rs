@@ -217,8 +217,7 @@ pub fn predict(
         Vec::new()
     };
     let fields = built.resolved.fields.clone().unwrap_or_default();
-    let frame_steps = fields.frame_steps(model.dt, built.n_steps, &snapshot_times);
-    let volume_steps = fields.volume_steps(model.dt, built.n_steps);
+    let plan = fields.frame_plan(model.dt, built.n_steps, &snapshot_times);
     if !quiet {
         eprintln!(
             "{}; region of interest resolves {:.1} Hz",
@@ -253,8 +252,7 @@ pub fn predict(
             &set,
             &built.receivers,
             built.n_steps,
-            &frame_steps,
-            &volume_steps,
+            &plan,
             Some(&pb),
         )
         .with_context(|| format!("soil stage, {} passage", kind.label()))?;

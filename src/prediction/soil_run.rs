@@ -4,6 +4,7 @@
 
 use indicatif::ProgressBar;
 
+use super::fields::FramePlan;
 use crate::soil::loads::LoadSet;
 use crate::soil::model::SoilModel;
 use crate::soil::receivers::Receiver;
@@ -62,16 +63,15 @@ impl Stepper<'_> {
 }
 
 /// Runs `n_steps` steps of `model` from rest on `backend`, reading the velocity
-/// (u_n - u_{n-1}) / dt at every step n of `frame_steps` (sorted, each >= 1): on the surface,
-/// and over the whole volume at the steps also in `volume_steps`.
+/// (u_n - u_{n-1}) / dt at every step n of `plan`: on the surface, and over the whole volume
+/// at its volume steps.
 pub fn run_with_frames(
     backend: &Backend,
     model: &SoilModel,
     loads: &LoadSet,
     receivers: &[Receiver],
     n_steps: usize,
-    frame_steps: &[usize],
-    volume_steps: &[usize],
+    plan: &FramePlan,
     pb: Option<&ProgressBar>,
 ) -> Result<FramedRun, BackendError> {
     let mut stepper = match backend {
@@ -86,8 +86,8 @@ pub fn run_with_frames(
         )?)),
     };
     let mut done = 0;
-    let mut frames = Vec::with_capacity(frame_steps.len());
-    for &n in frame_steps.iter().filter(|&&n| n >= 1 && n <= n_steps) {
+    let mut frames = Vec::with_capacity(plan.steps.len());
+    for &n in plan.steps.iter().filter(|&&n| n >= 1 && n <= n_steps) {
         stepper.advance(n - 1 - done, pb)?;
         let before = stepper.displacement()?;
         stepper.advance(1, pb)?;
@@ -105,7 +105,8 @@ pub fn run_with_frames(
                 .iter()
                 .map(|&i| velocity(i as usize))
                 .collect(),
-            volume: volume_steps
+            volume: plan
+                .volume
                 .contains(&n)
                 .then(|| (0..nn).map(velocity).collect()),
         });
