@@ -286,3 +286,32 @@ fn bad_train_scenarios_are_refused_with_the_field_named() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn every_preset_parses_and_init_writes_it_once() {
+    for p in railvib::scenario::presets::PRESETS {
+        p.scenario()
+            .unwrap_or_else(|e| panic!("preset {}: {e}", p.name));
+    }
+    let dir = scratch("init");
+    let file = dir.join("mine.toml");
+    let f = file.to_str().unwrap();
+    let (ok, err) = railvib(&["init", f]);
+    assert!(ok, "{err}");
+    let written = std::fs::read_to_string(&file).unwrap();
+    assert_eq!(written, railvib::scenario::presets::PRESETS[0].text);
+    // Every key of the resolved default scenario is named in the commented file.
+    let mut resolved = railvib::scenario::Scenario::from_toml_str(&written).unwrap();
+    resolved.resolve_train_tables();
+    let toml = resolved.to_toml();
+    for line in toml.lines().filter(|l| l.contains(" = ")) {
+        let key = line.split(" = ").next().unwrap().trim();
+        assert!(
+            written.contains(key),
+            "key {key} is not in the commented default scenario"
+        );
+    }
+    let (ok, err) = railvib(&["init", f]);
+    assert!(!ok && err.contains("never overwrites"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -23,6 +23,11 @@ pub const PRESETS: &[Preset] = &[
         text: include_str!("../../examples/watermael.toml"),
     },
     Preset {
+        name: "embankment",
+        description: "Footprint loads on an embankment over two layers with an inclined interface (soil only)",
+        text: include_str!("../../examples/embankment.toml"),
+    },
+    Preset {
         name: "lamb",
         description: "Lamb's problem: a vertical Ricker point force on a half-space (quarter model)",
         text: include_str!("../../examples/lamb.toml"),
