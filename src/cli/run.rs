@@ -66,7 +66,8 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
         println!("{}", model.stats);
         println!(
             "region of interest resolves up to {:.1} Hz at {} elements per S wavelength",
-            built.roi_frequency, built.resolved.mesh.elements_per_wavelength
+            built.roi_frequency,
+            built.resolved.mesh.elements_per_wavelength()
         );
         println!(
             "time step {:.4e} s (stability limit {:.4e} s), {} steps",

@@ -1,7 +1,6 @@
 //! VTK XML unstructured grids (`.vtu`) of hexahedra or quadrangles with named point and cell
 //! arrays, and ParaView collections (`.pvd`) for time series. ASCII or inline base64 binary.
 
-use crate::soil::mesh::gmsh::face_nodes;
 use crate::soil::mesh::{FaceKind, Mesh};
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
@@ -444,7 +443,7 @@ pub fn face_quads(mesh: &Mesh, keep: impl Fn(&FaceKind) -> bool) -> Vec<[u32; 4]
     mesh.boundary
         .iter()
         .filter(|f| keep(&f.kind))
-        .map(|f| face_nodes(mesh, f))
+        .map(|f| mesh.face_nodes(f))
         .collect()
 }
 

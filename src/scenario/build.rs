@@ -1,8 +1,10 @@
 //! From a validated scenario to the soil stage's inputs: mesh, model, loads, receivers.
 
-use crate::scenario::{History, LoadKind, Scenario};
+use crate::scenario::{History, LoadKind, MeshConfig, Scenario};
 use crate::soil::loads::{Footprint, LoadError, LoadSet, TimeFunction};
-use crate::soil::mesh::structured::{SpecError, generate};
+use crate::soil::mesh::MeshExtent;
+use crate::soil::mesh::check::MeshCheckError;
+use crate::soil::mesh::structured::SpecError;
 use crate::soil::model::{AbsorbingLayers, ModelError, ModelOptions, SoilModel};
 use crate::soil::receivers::{Receiver, ReceiverOutside};
 
@@ -15,6 +17,8 @@ pub struct Built {
     pub loads: LoadSet,
     pub receivers: Vec<Receiver>,
     pub n_steps: usize,
+    /// Bounding box and symmetry planes of the mesh (generated or read).
+    pub extent: MeshExtent,
     /// Non-fatal problems (e.g. elements too coarse for `mesh.frequency_max`).
     pub warnings: Vec<String>,
     /// Highest frequency (Hz) resolved in the region of interest at
@@ -27,6 +31,10 @@ pub struct Built {
 pub enum BuildError {
     #[error(transparent)]
     Mesh(#[from] SpecError),
+    #[error("mesh.file = {path}: {what}")]
+    MeshFile { path: String, what: String },
+    #[error(transparent)]
+    MeshCheck(#[from] MeshCheckError),
     #[error(transparent)]
     Model(#[from] ModelError),
     #[error(transparent)]
@@ -40,11 +48,12 @@ impl Scenario {
     /// every default (mesh sizes, absorbing damping, Ricker delays, the time step).
     pub fn build(&self) -> Result<Built, BuildError> {
         let mut r = self.clone();
-        let m = &mut r.mesh;
-        m.max_element_size.get_or_insert(m.element_size);
-        m.roi_length.get_or_insert(m.length);
-        m.roi_width.get_or_insert(m.width);
-        m.roi_depth.get_or_insert(m.depth);
+        if let MeshConfig::Structured(m) = &mut r.mesh {
+            m.max_element_size.get_or_insert(m.element_size);
+            m.roi_length.get_or_insert(m.length);
+            m.roi_width.get_or_insert(m.width);
+            m.roi_depth.get_or_insert(m.depth);
+        }
         let cs_min = r
             .soil
             .materials
@@ -67,7 +76,8 @@ impl Scenario {
                 t0.get_or_insert(1.5 / *f0);
             }
         }
-        let mesh = generate(&r.mesh, &r.soil.layers, r.embankment.as_ref())?;
+        let built_mesh = r.mesh.build(&r.soil, r.embankment.as_ref())?;
+        let mesh = built_mesh.mesh;
         let opts = ModelOptions {
             dashpots: r.absorbing.dashpots,
             absorbing,
@@ -76,15 +86,22 @@ impl Scenario {
         };
         let model = SoilModel::assemble(&mesh, &r.soil.materials, &opts)?;
         r.solver.dt = Some(model.dt);
-        let mut warnings = Vec::new();
-        let n = r.mesh.elements_per_wavelength;
-        let roi_frequency = model.resolved_frequency_in(n, |c| r.mesh.in_region_of_interest(c));
-        if let Some(f) = r.mesh.frequency_max
+        let mut warnings = built_mesh.warnings;
+        let n = r.mesh.elements_per_wavelength();
+        // A file mesh's region of interest is all of it (the mesh check judges each element).
+        let roi_frequency = match &r.mesh {
+            MeshConfig::Structured(m) => {
+                model.resolved_frequency_in(n, |c| m.in_region_of_interest(c))
+            }
+            MeshConfig::File(_) => model.resolved_frequency_in(n, |_| true),
+        };
+        if let MeshConfig::Structured(m) = &r.mesh
+            && let Some(f) = m.frequency_max
             && roi_frequency < f
         {
             warnings.push(format!(
                     "mesh.element_size = {} m is too coarse for mesh.frequency_max = {f} Hz: with {n} elements per S wavelength the region of interest resolves {roi_frequency:.1} Hz",
-                    r.mesh.element_size
+                    m.element_size
                 ));
         }
         let n_steps = (r.solver.duration / model.dt).ceil() as usize;
@@ -117,6 +134,27 @@ impl Scenario {
                     };
                     loads.add_footprint(&model, fp, l.direction, f, &format!("{field}.x_range"))?
                 }
+                LoadKind::Surface => {
+                    let name = l.surface.as_deref().unwrap_or_default();
+                    let faces: Vec<[u32; 4]> = mesh
+                        .loaded_faces(name)
+                        .map(|b| mesh.face_nodes(b))
+                        .collect();
+                    if faces.is_empty() {
+                        let known = mesh.loaded_surface_names();
+                        return Err(LoadError::UnknownSurface {
+                            field: format!("{field}.surface"),
+                            name: name.to_string(),
+                            known: if known.is_empty() {
+                                "none".to_string()
+                            } else {
+                                known.join(", ")
+                            },
+                        }
+                        .into());
+                    }
+                    loads.add_surface(&model, &faces, l.direction, f)
+                }
             };
         }
         loads.resample(model.dt, n_steps);
@@ -131,6 +169,7 @@ impl Scenario {
             loads,
             receivers,
             n_steps,
+            extent: mesh.extent(),
             warnings,
             roi_frequency,
         })

@@ -11,8 +11,10 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 mod build;
+mod mesh;
 
 pub use build::{BuildError, Built};
+pub use mesh::{MeshConfig, MeshFile};
 
 use serde::{Deserialize, Serialize};
 
@@ -29,7 +31,7 @@ pub struct Scenario {
     pub soil: Soil,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub embankment: Option<Embankment>,
-    pub mesh: MeshSpec,
+    pub mesh: MeshConfig,
     #[serde(default)]
     pub absorbing: Absorbing,
     #[serde(default)]
@@ -46,6 +48,8 @@ pub struct Scenario {
 #[serde(deny_unknown_fields)]
 pub struct Soil {
     pub materials: Vec<Material>,
+    /// Layers for the generated mesh (a mesh from `mesh.file` names materials itself).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub layers: Vec<Layer>,
 }
 
@@ -88,13 +92,16 @@ pub enum LoadKind {
     Point,
     /// Uniform traction over the plan rectangle x_range x y_range on the top surface.
     Footprint,
+    /// Uniform traction over the named loaded surface `surface` of a Gmsh mesh.
+    Surface,
 }
 
 fn default_down() -> [f64; 3] {
     [0.0, 0.0, -1.0]
 }
 
-/// `[[loads]]`: one load. Force = direction * history(t) (N; for a footprint, the resultant).
+/// `[[loads]]`: one load. Force = direction * history(t) (N; for a footprint or a surface,
+/// the resultant).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LoadSpec {
@@ -108,6 +115,9 @@ pub struct LoadSpec {
     /// Footprint extent along y (m).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub y_range: Option<[f64; 2]>,
+    /// Surface load: the Gmsh physical surface (any name but the reserved ones).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub surface: Option<String>,
     /// Unit-free direction multiplying the history (default [0, 0, -1], downward).
     #[serde(default = "default_down")]
     pub direction: [f64; 3],
@@ -202,13 +212,19 @@ impl Scenario {
         Ok(s)
     }
 
-    /// Reads, parses and validates a scenario file.
+    /// Reads, parses and validates a scenario file; a relative `mesh.file` is made absolute
+    /// against the file's folder (with `from_toml_str` it stays relative to the working
+    /// directory).
     pub fn load(path: &std::path::Path) -> Result<Self, ScenarioError> {
         let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
             path: path.display().to_string(),
             source,
         })?;
-        Self::from_toml_str(&text)
+        let mut s: Scenario = toml::from_str(&text)?;
+        s.mesh
+            .resolve_path(path.parent().unwrap_or(std::path::Path::new("")));
+        s.validate()?;
+        Ok(s)
     }
 
     /// Checks every value that the mesh generator and the model do not check themselves.
@@ -242,6 +258,7 @@ impl Scenario {
                 format!("'{}' is not in soil.materials", e.material),
             ));
         }
+        self.mesh.validate(&self.soil, self.embankment.as_ref())?;
         if !(self.absorbing.thickness >= 0.0 && self.absorbing.thickness.is_finite()) {
             return Err(invalid(
                 "absorbing.thickness",
@@ -269,6 +286,12 @@ impl Scenario {
                     return Err(invalid(
                         f("x_range"),
                         "a footprint load needs x_range = [x0, x1] and y_range = [y0, y1]",
+                    ));
+                }
+                LoadKind::Surface if l.surface.is_none() => {
+                    return Err(invalid(
+                        f("surface"),
+                        "a surface load needs surface = \"<physical surface of the Gmsh mesh>\"",
                     ));
                 }
                 _ => {}

@@ -1,5 +1,5 @@
-//! External loads: point forces and uniform tractions over rectangular surface footprints,
-//! each with a time function, turned into the contract's load entries (dof, load, weight) and
+//! External loads: point forces, uniform tractions over rectangular surface footprints and
+//! over named mesh surfaces (Gmsh physical surfaces), each with a time function, turned into the contract's load entries (dof, load, weight) and
 //! histories resampled at the model's time step.
 
 use crate::soil::element::{inverse_map, shape};
@@ -70,6 +70,12 @@ pub enum LoadError {
         field: String,
         x: [f64; 2],
         y: [f64; 2],
+    },
+    #[error("{field} = '{name}': the mesh has no such loaded surface (it has: {known})")]
+    UnknownSurface {
+        field: String,
+        name: String,
+        known: String,
     },
     #[error("{field}: footprint x {x:?} y {y:?} must have x0 < x1 and y0 < y1")]
     FootprintEmpty {
@@ -158,6 +164,36 @@ impl LoadSet {
         }
         self.functions.push(f);
         Ok(load as usize)
+    }
+
+    /// A uniform traction over the quads `faces` (node indices, as from
+    /// [`Mesh::face_nodes`]) whose resultant is `direction` * f(t) (N): consistent nodal forces
+    /// by 2x2 Gauss quadrature, scaled by the total area so the resultant is exact.
+    ///
+    /// [`Mesh::face_nodes`]: crate::soil::mesh::Mesh::face_nodes
+    pub fn add_surface(
+        &mut self,
+        model: &SoilModel,
+        faces: &[[u32; 4]],
+        direction: [f64; 3],
+        f: TimeFunction,
+    ) -> usize {
+        let mut weights: Vec<(u32, f64)> = Vec::new();
+        for nodes in faces {
+            let xf = nodes.map(|n| model.coords[n as usize]);
+            for p in face_quadrature(&xf, 2, [-1.0, 1.0], [-1.0, 1.0]) {
+                for (&node, &n) in nodes.iter().zip(&p.shape) {
+                    weights.push((node, p.area * n));
+                }
+            }
+        }
+        let total: f64 = weights.iter().map(|w| w.1).sum();
+        let load = self.functions.len() as u32;
+        for (node, w) in weights {
+            self.push(model, node, load, w / total, direction);
+        }
+        self.functions.push(f);
+        load as usize
     }
 
     fn push(&mut self, model: &SoilModel, node: u32, load: u32, w: f64, direction: [f64; 3]) {

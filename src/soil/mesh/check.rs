@@ -3,7 +3,7 @@
 //! missing absorbing faces, untagged outer faces, and element size against the highest
 //! frequency asked for (S wavelength / elements per wavelength).
 
-use super::gmsh::{GmshTags, face_nodes};
+use super::gmsh::GmshTags;
 use super::{FaceKind, HEX8_FACES, HEX8_REFERENCE, Mesh};
 use std::collections::HashMap;
 use std::fmt;
@@ -493,7 +493,7 @@ fn untagged_outer_faces(
         }
     }
     for face in &mesh.boundary {
-        let mut key = face_nodes(mesh, face);
+        let mut key = mesh.face_nodes(face);
         key.sort_unstable();
         faces.remove(&key);
     }

@@ -211,12 +211,6 @@ pub fn save_msh(mesh: &Mesh, path: &Path) -> Result<(), MshError> {
         .map_err(io_err)
 }
 
-/// The four mesh nodes of a boundary face, counter-clockwise seen from outside.
-pub(crate) fn face_nodes(mesh: &Mesh, face: &BoundaryFace) -> [u32; 4] {
-    let element = &mesh.elements[face.element as usize];
-    HEX8_FACES[face.face as usize].map(|local| element[local])
-}
-
 /// Writes `mesh` as MSH 4.1 ASCII: one volume entity and physical volume per region, one
 /// surface entity and physical surface per face kind. Node tag = index + 1, hexahedron tag =
 /// index + 1, boundary face tags follow in `mesh.boundary` order, so [`parse_msh`] returns
@@ -231,7 +225,7 @@ pub fn write_msh(mesh: &Mesh, out: &mut impl Write) -> io::Result<()> {
         }
         kinds
     };
-    let quad_nodes: Vec<[u32; 4]> = mesh.boundary.iter().map(|f| face_nodes(mesh, f)).collect();
+    let quad_nodes: Vec<[u32; 4]> = mesh.boundary.iter().map(|f| mesh.face_nodes(f)).collect();
     let bbox = |nodes: &mut dyn Iterator<Item = u32>| {
         let mut b = [
             f64::INFINITY,

@@ -61,6 +61,81 @@ pub struct Mesh {
     pub boundary: Vec<BoundaryFace>,
 }
 
+/// Where a mesh lies and which symmetry planes it models, derived from its nodes and faces.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MeshExtent {
+    /// Smallest node coordinates (m).
+    pub lo: [f64; 3],
+    /// Largest node coordinates (m).
+    pub hi: [f64; 3],
+    /// Only y >= 0 is modelled: `Symmetry` faces lie on y = 0 at the side of the mesh.
+    pub half_model: bool,
+    /// Only x >= 0 is modelled: `Symmetry` faces lie on x = 0 at the side of the mesh.
+    pub x_symmetry: bool,
+}
+
+impl Mesh {
+    /// The four nodes of boundary face `face`, counter-clockwise seen from outside.
+    pub fn face_nodes(&self, face: &BoundaryFace) -> [u32; 4] {
+        let element = &self.elements[face.element as usize];
+        HEX8_FACES[face.face as usize].map(|local| element[local])
+    }
+
+    /// Bounding box and symmetry planes. A symmetry plane counts only where it is the side
+    /// of the box (a plane x = 0 or y = 0 inside the mesh would be a modelling error).
+    pub fn extent(&self) -> MeshExtent {
+        let mut lo = [f64::INFINITY; 3];
+        let mut hi = [f64::NEG_INFINITY; 3];
+        for p in &self.nodes {
+            for i in 0..3 {
+                lo[i] = lo[i].min(p[i]);
+                hi[i] = hi[i].max(p[i]);
+            }
+        }
+        let tol = 1e-9 * (0..3).map(|i| hi[i] - lo[i]).fold(0.0, f64::max);
+        let on_plane = |axis: usize| {
+            lo[axis].abs() <= tol
+                && self
+                    .boundary
+                    .iter()
+                    .filter(|b| b.kind == FaceKind::Symmetry)
+                    .any(|b| {
+                        self.face_nodes(b)
+                            .iter()
+                            .all(|&n| self.nodes[n as usize][axis].abs() <= tol)
+                    })
+        };
+        MeshExtent {
+            lo,
+            hi,
+            half_model: on_plane(1),
+            x_symmetry: on_plane(0),
+        }
+    }
+
+    /// The faces of loaded surface `name` (a Gmsh physical surface that is not reserved).
+    pub fn loaded_faces<'a>(&'a self, name: &'a str) -> impl Iterator<Item = &'a BoundaryFace> {
+        self.boundary
+            .iter()
+            .filter(move |b| matches!(&b.kind, FaceKind::Loaded(n) if n == name))
+    }
+
+    /// Names of the loaded surfaces, sorted, each once.
+    pub fn loaded_surface_names(&self) -> Vec<&str> {
+        let mut names: Vec<&str> = self
+            .boundary
+            .iter()
+            .filter_map(|b| match &b.kind {
+                FaceKind::Loaded(n) => Some(n.as_str()),
+                _ => None,
+            })
+            .collect();
+        names.sort_unstable();
+        names.dedup();
+        names
+    }
+}
+
 pub mod check;
 pub mod gmsh;
 pub mod structured;
