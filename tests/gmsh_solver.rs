@@ -75,6 +75,11 @@ fn lamb_block_from_msh_gives_the_generator_traces() {
         generated.model.connectivity.len()
     );
     assert_eq!(file.extent, generated.extent);
+    let s = &generated.resolved;
+    assert_eq!(
+        s.mesh.extent(&s.soil.layers, None).unwrap(),
+        generated.extent
+    );
     assert!(file.extent.half_model && file.extent.x_symmetry);
     assert_eq!(file.model.dt, generated.model.dt);
 

@@ -179,7 +179,7 @@ pub fn predict(scenario: &Scenario, source: LoadsSource, backend: &Backend, quie
         eprintln!("warning: {w}");
     }
     let model = &built.model;
-    let half_model = built.resolved.mesh.half_model;
+    let half_model = built.extent.half_model;
     let snapshot_times = if built.resolved.fields.as_ref().is_some_and(|f| f.snapshots) {
         snapshot_times(&built.resolved, 6)
     } else {

@@ -218,8 +218,9 @@ fn write_plots(p: &Prediction, quads: &[[u32; 4]], folder: &mut RunFolder) -> an
 
 /// Rails and the embankment crest edges in plan view.
 fn track_lines(p: &Prediction) -> Vec<Vec<(f64, f64)>> {
-    let m = &p.built.resolved.mesh;
-    let (x0, x1) = if m.x_symmetry { (0.0, m.length) } else { (-m.length / 2.0, m.length / 2.0) };
+    // The mesh's own extent: a generated mesh's length and symmetry, or a Gmsh mesh's box.
+    let m = &p.built.extent;
+    let (x0, x1) = (m.lo[0], m.hi[0]);
     let mut lines = vec![vec![(x0, 0.7175), (x1, 0.7175)]];
     if !m.half_model {
         lines.push(vec![(x0, -0.7175), (x1, -0.7175)]);
