@@ -209,6 +209,46 @@ fn trench_screens_the_ground_behind_it() {
 }
 
 #[test]
+fn surface_load_resultant_is_the_history_and_check_warnings_reach_the_build() {
+    let mut s = Scenario::load(&repo("examples/trench.toml")).unwrap();
+    if let MeshConfig::File(f) = &mut s.mesh {
+        f.frequency_max = Some(30.0);
+    }
+    let b = s.build().unwrap();
+    // Uniform traction over the 16 m x 1.5 m strip: the nodal weights of the one load sum to
+    // the direction (0, 0, -1), to f32 round-off of the summed weights.
+    let n = b.model.n_nodes as u32;
+    let sum = |c: u32| -> f64 {
+        b.loads
+            .entries
+            .iter()
+            .filter(|e| e.dof / n == c)
+            .map(|e| e.weight as f64)
+            .sum()
+    };
+    assert_eq!(b.loads.len(), 1);
+    assert!(
+        (sum(2) + 1.0).abs() < 1e-6 && sum(0) == 0.0 && sum(1) == 0.0,
+        "{}",
+        sum(2)
+    );
+    // Every loaded node lies on the strip.
+    for e in &b.loads.entries {
+        let p = b.model.coords[(e.dof % n) as usize];
+        assert!(p[2] == 0.0 && p[1] <= 1.5, "{p:?}");
+    }
+    // Elements of 1 m resolve 21 Hz at 8 per S wavelength in the top layer (c_S 170 m/s):
+    // the mesh check's warning for 30 Hz names the file and the region.
+    assert!(
+        b.warnings
+            .iter()
+            .any(|w| w.contains("mesh.file") && w.contains("region 'top_layer'")),
+        "{:?}",
+        b.warnings
+    );
+}
+
+#[test]
 fn surface_load_names_the_field_and_the_surfaces_there_are() {
     let mut s = Scenario::load(&repo("examples/trench.toml")).unwrap();
     s.loads[0].surface = Some("trakc".into());
