@@ -297,3 +297,23 @@ fn file_mesh_errors_name_the_field() {
     let e = s.build().unwrap_err().to_string();
     assert!(e.contains("mesh.file") && e.contains("no_such.msh"), "{e}");
 }
+
+#[test]
+fn train_scenario_checks_the_track_against_the_file_mesh_extent() {
+    let mut s = Scenario::load(&repo("examples/watermael.toml")).unwrap();
+    let msh = repo("meshes/watermael_embankment.msh");
+    s.mesh = Scenario::from_toml_str(&format!(
+        "[soil]\nmaterials = [{{ name = \"m\", young = 1e8, poisson = 0.3, density = 1600.0 }}]\n[mesh]\nfile = {:?}\n[solver]\nduration = 1.0\n",
+        msh.display().to_string()
+    ))
+    .unwrap()
+    .mesh;
+    s.soil.layers.clear();
+    s.embankment = None;
+    // The mesh is 16 m long (x in [-8, 8]); the preset loads sleepers over [-13, 13] m.
+    let e = s.validate().unwrap_err().to_string();
+    assert!(
+        e.contains("track.export_from") && e.contains("x in [-8, 8] m") && e.contains("mesh.file"),
+        "{e}"
+    );
+}

@@ -7,28 +7,31 @@ use indicatif::ProgressBar;
 use crate::soil::loads::LoadSet;
 use crate::soil::model::SoilModel;
 use crate::soil::receivers::Receiver;
+use crate::solver::RunOutput;
 use crate::solver::backend::{Backend, BackendError};
 use crate::solver::cpu::CpuSolver;
 use crate::solver::gpu::{GpuOptions, GpuSolver};
-use crate::solver::RunOutput;
 
-/// Vertical velocity of the surface nodes (`model.surface_nodes` order) at one time.
+/// The velocity field at one step n: (u_n - u_{n-1}) / dt.
 #[derive(Debug, Clone, PartialEq)]
-pub struct SurfaceFrame {
-    /// Time of the velocity sample (s): (n - 1/2) dt for the step pair n-1, n.
+pub struct FieldFrame {
+    pub step: usize,
+    /// Time of the velocity sample (s): (n - 1/2) dt.
     pub time: f64,
-    /// [vx, vy, vz] per surface node (m/s).
-    pub velocity: Vec<[f32; 3]>,
+    /// [vx, vy, vz] per surface node, `model.surface_nodes` order (m/s).
+    pub surface: Vec<[f32; 3]>,
+    /// [vx, vy, vz] per model node, at the volume steps only (m/s).
+    pub volume: Option<Vec<[f32; 3]>>,
 }
 
-/// A run with frames captured at `frame_steps` (sorted, each >= 1).
+/// A run with frames captured at the requested steps.
 pub struct FramedRun {
     pub output: RunOutput,
-    pub frames: Vec<SurfaceFrame>,
+    pub frames: Vec<FieldFrame>,
 }
 
 enum Stepper<'a> {
-    Cpu(CpuSolver<'a>),
+    Cpu(Box<CpuSolver<'a>>),
     Gpu(Box<GpuSolver<'a>>),
 }
 
@@ -49,10 +52,7 @@ impl Stepper<'_> {
 
     fn finish(self) -> Result<RunOutput, BackendError> {
         match self {
-            Stepper::Cpu(mut s) => {
-                s.advance(0, None)?;
-                Ok(s.finish())
-            }
+            Stepper::Cpu(s) => Ok(s.finish()),
             Stepper::Gpu(mut s) => {
                 s.run(None)?;
                 Ok(s.finish())
@@ -61,8 +61,9 @@ impl Stepper<'_> {
     }
 }
 
-/// Runs `n_steps` steps of `model` from rest on `backend`, reading the surface velocity
-/// (u_n - u_{n-1}) / dt at every step n of `frame_steps`.
+/// Runs `n_steps` steps of `model` from rest on `backend`, reading the velocity
+/// (u_n - u_{n-1}) / dt at every step n of `frame_steps` (sorted, each >= 1): on the surface,
+/// and over the whole volume at the steps also in `volume_steps`.
 pub fn run_with_frames(
     backend: &Backend,
     model: &SoilModel,
@@ -70,10 +71,11 @@ pub fn run_with_frames(
     receivers: &[Receiver],
     n_steps: usize,
     frame_steps: &[usize],
+    volume_steps: &[usize],
     pb: Option<&ProgressBar>,
 ) -> Result<FramedRun, BackendError> {
     let mut stepper = match backend {
-        Backend::Cpu => Stepper::Cpu(CpuSolver::new(model, loads, receivers, n_steps)?),
+        Backend::Cpu => Stepper::Cpu(Box::new(CpuSolver::new(model, loads, receivers, n_steps)?)),
         Backend::Gpu(device) => Stepper::Gpu(Box::new(GpuSolver::new(
             device,
             model,
@@ -93,13 +95,24 @@ pub fn run_with_frames(
         done = n;
         let nn = model.n_nodes;
         let inv_dt = 1.0 / model.dt as f32;
-        let velocity = model
-            .surface_nodes
-            .iter()
-            .map(|&i| [0, 1, 2].map(|c| (after[c * nn + i as usize] - before[c * nn + i as usize]) * inv_dt))
-            .collect();
-        frames.push(SurfaceFrame { time: (n as f64 - 0.5) * model.dt, velocity });
+        let velocity =
+            |i: usize| [0, 1, 2].map(|c| (after[c * nn + i] - before[c * nn + i]) * inv_dt);
+        frames.push(FieldFrame {
+            step: n,
+            time: (n as f64 - 0.5) * model.dt,
+            surface: model
+                .surface_nodes
+                .iter()
+                .map(|&i| velocity(i as usize))
+                .collect(),
+            volume: volume_steps
+                .contains(&n)
+                .then(|| (0..nn).map(velocity).collect()),
+        });
     }
     stepper.advance(n_steps - done, pb)?;
-    Ok(FramedRun { output: stepper.finish()?, frames })
+    Ok(FramedRun {
+        output: stepper.finish()?,
+        frames,
+    })
 }

@@ -190,6 +190,27 @@ impl MeshConfig {
         })
     }
 
+    /// Along-track extent [x0, x1] (m) and whether x = 0 is a symmetry plane, for checks
+    /// before the build: from the generator's keys, or from the file's box and faces.
+    pub fn x_extent(&self) -> Result<([f64; 2], bool), ScenarioError> {
+        Ok(match self {
+            MeshConfig::Structured(m) if m.x_symmetry => ([0.0, m.length], true),
+            MeshConfig::Structured(m) => ([-m.length / 2.0, m.length / 2.0], false),
+            MeshConfig::File(f) => {
+                let e = f.read().map_err(ScenarioError::Mesh)?.mesh.extent();
+                ([e.lo[0], e.hi[0]], e.x_symmetry)
+            }
+        })
+    }
+
+    /// The scenario field that sets `key` of the generator (`mesh.<key>`), or `mesh.file`.
+    pub fn field(&self, key: &str) -> String {
+        match self {
+            MeshConfig::Structured(_) => format!("mesh.{key}"),
+            MeshConfig::File(_) => "mesh.file".to_string(),
+        }
+    }
+
     /// Makes a relative `file` absolute against `dir` (the scenario file's folder).
     pub(super) fn resolve_path(&mut self, dir: &Path) {
         if let MeshConfig::File(f) = self
