@@ -44,21 +44,22 @@ impl Scenario {
         let coupling = self.coupling.clone().unwrap_or_default();
         coupling.validate().map_err(|e| invalid("coupling", e))?;
 
-        let m = &self.mesh;
-        if m.x_symmetry {
+        let ([x0, x1], x_symmetry) = self.mesh.x_extent()?;
+        if x_symmetry {
             return Err(invalid(
-                "mesh.x_symmetry",
-                "a train scenario needs the whole length along the track: set it to false",
+                self.mesh.field("x_symmetry"),
+                "a train scenario needs the whole length along the track: model x < 0 too",
             ));
         }
-        let half = m.length / 2.0;
         let reach = coupling.footprint_length / 2.0;
-        if track.export_from - reach < -half || track.export_to + reach > half {
+        if track.export_from - reach < x0 || track.export_to + reach > x1 {
             return Err(invalid(
                 "track.export_from",
                 format!(
-                    "the loaded sleepers [{}, {}] m (+/- half a footprint, {reach} m) must lie on the soil model, x in [{}, {}] m (mesh.length = {})",
-                    track.export_from, track.export_to, -half, half, m.length
+                    "the loaded sleepers [{}, {}] m (+/- half a footprint, {reach} m) must lie on the soil model, x in [{x0}, {x1}] m ({})",
+                    track.export_from,
+                    track.export_to,
+                    self.mesh.field("length")
                 ),
             ));
         }
