@@ -98,14 +98,16 @@ fn write_passage(
         format!("{dir}/receivers.csv"),
         "receiver velocities vx, vy, vz (m/s)",
     );
-    folder.write_file(
-        &format!("{dir}/ppv_map.csv"),
-        r.soil.ppv.to_csv(model).as_bytes(),
-    )?;
-    add(
-        format!("{dir}/ppv_map.csv"),
-        "surface PPV, vector form (m/s), per surface node",
-    );
+    if p.built.resolved.output.ppv_map {
+        folder.write_file(
+            &format!("{dir}/ppv_map.csv"),
+            r.soil.ppv.to_csv(model).as_bytes(),
+        )?;
+        add(
+            format!("{dir}/ppv_map.csv"),
+            "surface PPV, vector form (m/s), per surface node",
+        );
+    }
     csv_with(folder, &format!("{dir}/indicators.csv"), |f| {
         assessment::write_csv(f, &r.indicators)
     })?;
