@@ -23,11 +23,7 @@ fn model(k: f64) -> SoilModel {
         2.0 * k
     ))
     .unwrap();
-    let layer = Layer {
-        material: "soil".into(),
-        depth: None,
-        dip_deg: 0.0,
-    };
+    let layer = Layer::homogeneous("soil");
     let mesh = generate(&spec, &[layer], None).unwrap();
     let soil = Material::from_wave_speed("soil", 200.0, 0.3, 1900.0);
     SoilModel::assemble(&mesh, &[soil], &Default::default()).unwrap()

@@ -27,16 +27,7 @@ fn model(n: usize) -> SoilModel {
         elements_per_wavelength: 10.0,
         frequency_max: None,
     };
-    let mesh = generate(
-        &spec,
-        &[Layer {
-            material: "soil".into(),
-            depth: None,
-            dip_deg: 0.0,
-        }],
-        None,
-    )
-    .unwrap();
+    let mesh = generate(&spec, &[Layer::homogeneous("soil")], None).unwrap();
     let mat = Material {
         beta: 4e-4,
         ..Material::from_wave_speed("soil", 171.0, 0.3, 1600.0)

@@ -33,16 +33,7 @@ fn run(size: f64, layers: Option<AbsorbingLayers>) -> Vec<f64> {
         elements_per_wavelength: 10.0,
         frequency_max: None,
     };
-    let mesh = generate(
-        &spec,
-        &[Layer {
-            material: "soil".into(),
-            depth: None,
-            dip_deg: 0.0,
-        }],
-        None,
-    )
-    .unwrap();
+    let mesh = generate(&spec, &[Layer::homogeneous("soil")], None).unwrap();
     let mat = Material::from_wave_speed("soil", 100.0, 0.25, 2000.0);
     let opts = ModelOptions {
         dashpots: true,

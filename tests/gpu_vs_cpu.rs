@@ -44,11 +44,7 @@ fn case() -> Case {
             depth: Some(2.5),
             dip_deg: 8.0,
         },
-        Layer {
-            material: "sand".into(),
-            depth: None,
-            dip_deg: 0.0,
-        },
+        Layer::homogeneous("sand"),
     ];
     let embankment = Embankment {
         material: "fill".into(),

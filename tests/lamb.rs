@@ -104,16 +104,7 @@ fn lamb_errors(h: f64) -> Vec<f64> {
         elements_per_wavelength: 10.0,
         frequency_max: None,
     };
-    let mesh = generate(
-        &spec,
-        &[Layer {
-            material: "soil".into(),
-            depth: None,
-            dip_deg: 0.0,
-        }],
-        None,
-    )
-    .unwrap();
+    let mesh = generate(&spec, &[Layer::homogeneous("soil")], None).unwrap();
     let opts = ModelOptions {
         dashpots: true,
         // Dashpots only: the Rayleigh wave reaches about one wavelength (11 m at f0) deep, so

@@ -43,11 +43,7 @@ fn layers() -> Vec<Layer> {
             depth: Some(3.0),
             dip_deg: 18.0,
         },
-        Layer {
-            material: "bottom".into(),
-            depth: None,
-            dip_deg: 0.0,
-        },
+        Layer::homogeneous("bottom"),
     ]
 }
 

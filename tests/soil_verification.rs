@@ -26,16 +26,7 @@ fn box_mesh(n: usize, h: f64) -> Mesh {
         elements_per_wavelength: 10.0,
         frequency_max: None,
     };
-    generate(
-        &spec,
-        &[Layer {
-            material: "soil".into(),
-            depth: None,
-            dip_deg: 0.0,
-        }],
-        None,
-    )
-    .unwrap()
+    generate(&spec, &[Layer::homogeneous("soil")], None).unwrap()
 }
 
 fn soil(beta: f64) -> Material {

@@ -62,11 +62,7 @@ pub fn bench_model(
         "length = {}\nwidth = {k}\ndepth = {k}\nelement_size = 1.0",
         2.0 * k
     ))?;
-    let layer = Layer {
-        material: "soil".into(),
-        depth: None,
-        dip_deg: 0.0,
-    };
+    let layer = Layer::homogeneous("soil");
     let mesh = generate(&spec, &[layer], None)?;
     let material = Material::from_wave_speed("soil", 200.0, 0.3, 1900.0);
     let model = SoilModel::assemble(&mesh, &[material], &ModelOptions::default())?;

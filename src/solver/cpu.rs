@@ -550,16 +550,7 @@ mod tests {
             elements_per_wavelength: 10.0,
             frequency_max: None,
         };
-        let mesh = generate(
-            &spec,
-            &[Layer {
-                material: "s".into(),
-                depth: None,
-                dip_deg: 0.0,
-            }],
-            None,
-        )
-        .unwrap();
+        let mesh = generate(&spec, &[Layer::homogeneous("s")], None).unwrap();
         let mat = Material {
             beta: 1e-3,
             ..Material::from_wave_speed("s", 100.0, 0.3, 1800.0)

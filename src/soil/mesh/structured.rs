@@ -98,6 +98,17 @@ pub struct Layer {
     pub dip_deg: f64,
 }
 
+impl Layer {
+    /// A single layer of `material` down to the bottom: a homogeneous half-space.
+    pub fn homogeneous(material: &str) -> Self {
+        Layer {
+            material: material.into(),
+            depth: None,
+            dip_deg: 0.0,
+        }
+    }
+}
+
 /// The trapezoidal embankment (`[embankment]`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -189,11 +189,7 @@ mod tests {
         use crate::soil::mesh::structured::{Layer, MeshSpec, generate};
         let spec: MeshSpec =
             toml::from_str("length = 8.0\nwidth = 4.0\ndepth = 4.0\nelement_size = 1.0").unwrap();
-        let layer = Layer {
-            material: "soil".into(),
-            depth: None,
-            dip_deg: 0.0,
-        };
+        let layer = Layer::homogeneous("soil");
         let mesh = generate(&spec, &[layer], None).unwrap();
         let soil = Material::from_wave_speed("soil", 200.0, 0.3, 1900.0);
         SoilModel::assemble(&mesh, &[soil], &Default::default()).unwrap()
