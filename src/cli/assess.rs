@@ -10,7 +10,7 @@ use crate::metrics::spectrum::TrainPassage;
 use crate::metrics::vdb::EventFrequency;
 use crate::report::run_folder::{RunFolder, scenario_hash};
 use anyhow::Context;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// Unit of the velocity columns of the input.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
@@ -139,16 +139,7 @@ pub fn run(args: &AssessArgs) -> anyhow::Result<()> {
     print!("{}", table(&results));
     let settings = toml::to_string(&cfg).context("assessment settings")?;
     let mut folder = RunFolder::create(&out, &scenario_hash(&settings))?;
-    let files = [
-        (
-            "indicators.csv",
-            assessment::write_csv as fn(&Path, &[ReceiverIndicators]) -> std::io::Result<()>,
-        ),
-        ("bands.csv", assessment::write_bands_csv),
-        ("spectra.csv", assessment::write_spectra_csv),
-        ("indicators.json", assessment::write_json),
-    ];
-    for (name, write) in files {
+    for (name, write) in assessment::FILES {
         folder.write_with(name, |path| write(path, &results))?;
     }
     folder.write_file("assessment.toml", settings.as_bytes())?;

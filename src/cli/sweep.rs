@@ -47,11 +47,7 @@ fn base_scenario(spec: &SweepSpec, sweep_file: &Path) -> anyhow::Result<Scenario
 pub fn case_scenario(base: &Scenario, case: &Case) -> Scenario {
     let mut s = base.clone();
     s.resolve_train_tables();
-    let x = s
-        .defects
-        .as_ref()
-        .and_then(|d| d.list.first())
-        .map_or(0.0, DefectSpec::x);
+    let x = s.defect_section();
     let (h, l) = (case.size_m, case.length_m.unwrap_or(case.size_m));
     let defect = match case.defect {
         DefectKind::Ramp => DefectSpec::Ramp {

@@ -433,6 +433,18 @@ pub fn csv_row(r: &ReceiverIndicators) -> String {
     .join(",")
 }
 
+/// A writer of one indicator file.
+pub type Writer = fn(&Path, &[ReceiverIndicators]) -> std::io::Result<()>;
+
+/// Every indicator file of a set of receivers, by file name: what `railvib assess` and each
+/// passage of a prediction write.
+pub const FILES: [(&str, Writer); 4] = [
+    ("indicators.csv", write_csv),
+    ("indicators.json", write_json),
+    ("bands.csv", write_bands_csv),
+    ("spectra.csv", write_spectra_csv),
+];
+
 /// Writes the indicators, one row per receiver.
 pub fn write_csv(path: &Path, results: &[ReceiverIndicators]) -> std::io::Result<()> {
     let mut f = std::io::BufWriter::new(std::fs::File::create(path)?);

@@ -120,11 +120,7 @@ fn snapshot_times(s: &Scenario, count: usize) -> Vec<f64> {
     let Some(car) = train.consist().into_iter().next() else {
         return Vec::new();
     };
-    let x_defect = s
-        .defects
-        .as_ref()
-        .and_then(|d| d.list.first())
-        .map_or(0.0, crate::track::DefectSpec::x);
+    let x_defect = s.defect_section();
     let first_axle = track.export_from - track.lead_in;
     let wheelbase = car.axles[1] - car.axles[0];
     let t_front = (x_defect - first_axle + car.axles[0]) / train.speed();

@@ -39,15 +39,6 @@ pub fn write(p: &Prediction, folder: &mut RunFolder) -> anyhow::Result<String> {
     Ok(summary)
 }
 
-fn csv_with(
-    folder: &mut RunFolder,
-    name: &str,
-    write: impl FnOnce(&std::path::Path) -> std::io::Result<()>,
-) -> anyhow::Result<()> {
-    folder.write_with(name, write)?;
-    Ok(())
-}
-
 /// The files of one passage, under `<label>/` and `fields/`.
 fn write_passage(
     p: &Prediction,
@@ -108,18 +99,9 @@ fn write_passage(
             "surface PPV, vector form (m/s), per surface node",
         );
     }
-    csv_with(folder, &format!("{dir}/indicators.csv"), |f| {
-        assessment::write_csv(f, &r.indicators)
-    })?;
-    csv_with(folder, &format!("{dir}/indicators.json"), |f| {
-        assessment::write_json(f, &r.indicators)
-    })?;
-    csv_with(folder, &format!("{dir}/bands.csv"), |f| {
-        assessment::write_bands_csv(f, &r.indicators)
-    })?;
-    csv_with(folder, &format!("{dir}/spectra.csv"), |f| {
-        assessment::write_spectra_csv(f, &r.indicators)
-    })?;
+    for (name, write) in assessment::FILES {
+        folder.write_with(&format!("{dir}/{name}"), |f| write(f, &r.indicators))?;
+    }
     add(
         format!("{dir}/indicators.csv"),
         "indicators per receiver (also .json, bands.csv, spectra.csv)",
@@ -330,13 +312,7 @@ fn write_plots(
         )?;
     }
     let loads = &p.passages[0].loads;
-    let x_defect = p
-        .built
-        .resolved
-        .defects
-        .as_ref()
-        .and_then(|d| d.list.first())
-        .map_or(0.0, |d| d.x());
+    let x_defect = p.built.resolved.defect_section();
     let mut order: Vec<usize> = (0..loads.x.len()).collect();
     order.sort_by(|&a, &b| {
         (loads.x[a] - x_defect)

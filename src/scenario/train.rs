@@ -4,6 +4,15 @@
 use super::{Scenario, ScenarioError, invalid};
 
 impl Scenario {
+    /// x of the section through the first defect (m), or 0 on smooth track: where the
+    /// receivers, the snapshots and the plots look.
+    pub fn defect_section(&self) -> f64 {
+        self.defects
+            .as_ref()
+            .and_then(|d| d.list.first())
+            .map_or(0.0, crate::track::DefectSpec::x)
+    }
+
     /// Validates `[train]`, `[track]`, `[defects]`, `[coupling]`, `[assessment]`, `[fields]`.
     pub(super) fn validate_train(&self) -> Result<(), ScenarioError> {
         if let Some(a) = &self.assessment {
