@@ -242,14 +242,12 @@ fn stable_step_rule() {
     );
 }
 
-fn point_load_run() -> Vec<[f32; 3]> {
-    let mesh = box_mesh(8, 0.5);
-    let model = SoilModel::assemble(&mesh, &[soil(2e-4)], &ModelOptions::default()).unwrap();
-    let receivers = vec![Receiver::on_surface(&model, "a", 1.13, 0.71).unwrap()];
+/// A vertical 100 kN Ricker (20 Hz) point force at the origin, sampled for `steps` steps.
+fn ricker_at_origin(model: &SoilModel, steps: usize) -> LoadSet {
     let mut loads = LoadSet::default();
     loads
         .add_point(
-            &model,
+            model,
             [0.0, 0.0, 0.0],
             [0.0, 0.0, -1e5],
             TimeFunction::Ricker {
@@ -260,7 +258,15 @@ fn point_load_run() -> Vec<[f32; 3]> {
             "p",
         )
         .unwrap();
-    loads.resample(model.dt, 200);
+    loads.resample(model.dt, steps);
+    loads
+}
+
+fn point_load_run() -> Vec<[f32; 3]> {
+    let mesh = box_mesh(8, 0.5);
+    let model = SoilModel::assemble(&mesh, &[soil(2e-4)], &ModelOptions::default()).unwrap();
+    let receivers = vec![Receiver::on_surface(&model, "a", 1.13, 0.71).unwrap()];
+    let loads = ricker_at_origin(&model, 200);
     cpu::run(&model, &loads, &receivers, 200, None)
         .unwrap()
         .traces
@@ -337,21 +343,7 @@ fn ppv_map_matches_a_receiver_on_a_node() {
     let mesh = box_mesh(8, 0.5);
     let model = SoilModel::assemble(&mesh, &[soil(2e-4)], &ModelOptions::default()).unwrap();
     let receivers = vec![Receiver::on_surface(&model, "n", 1.0, 0.5).unwrap()];
-    let mut loads = LoadSet::default();
-    loads
-        .add_point(
-            &model,
-            [0.0, 0.0, 0.0],
-            [0.0, 0.0, -1e5],
-            TimeFunction::Ricker {
-                f0: 20.0,
-                t0: 0.06,
-                amplitude: 1.0,
-            },
-            "p",
-        )
-        .unwrap();
-    loads.resample(model.dt, 150);
+    let loads = ricker_at_origin(&model, 150);
     let out = cpu::run(&model, &loads, &receivers, 150, None).unwrap();
     let peak = out
         .traces
