@@ -5,6 +5,7 @@ pub mod assess;
 pub mod bench;
 pub mod init;
 pub mod run;
+pub mod soil_method;
 pub mod sweep;
 
 use clap::{Parser, Subcommand};

@@ -9,7 +9,8 @@ use std::time::Instant;
 use anyhow::{Context, bail};
 use clap::Args;
 
-use crate::prediction::{self, LoadsSource, stage_bar};
+use super::soil_method::SoilMethodArgs;
+use crate::prediction::{self, LoadsSource, PredictOptions, stage_bar};
 use crate::report::run_folder::{RunFolder, scenario_hash};
 use crate::scenario::Scenario;
 use crate::scenario::presets::{self, DEFAULT_PRESET};
@@ -39,6 +40,8 @@ pub struct RunArgs {
     pub threads: Option<usize>,
     #[command(flatten)]
     pub backend: BackendSelection,
+    #[command(flatten)]
+    pub soil: SoilMethodArgs,
 }
 
 /// The scenario to run and the name its run folder is called after.
@@ -122,7 +125,8 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
         serde_json::to_string_pretty(&record)?.as_bytes(),
     )?;
     let result = if scenario.train.is_some() {
-        run_prediction(&scenario, source, &backend, &mut folder, args.quiet)
+        let opts = args.soil.options(args.quiet);
+        run_prediction(&scenario, source, &backend, &opts, &mut folder)
     } else {
         run_soil_only(&scenario, &backend, &mut folder, args.quiet)
     };
@@ -147,11 +151,12 @@ fn run_prediction(
     scenario: &Scenario,
     source: LoadsSource,
     backend: &Backend,
+    opts: &PredictOptions,
     folder: &mut RunFolder,
-    quiet: bool,
 ) -> anyhow::Result<()> {
+    let quiet = opts.quiet;
     let start = Instant::now();
-    let p = prediction::predict(scenario, source, backend, quiet)?;
+    let p = prediction::predict(scenario, source, backend, opts)?;
     let report = Instant::now();
     prediction::report::write(&p, folder)?;
     if !quiet {

@@ -6,6 +6,7 @@ use std::path::Path;
 use anyhow::Context;
 use clap::Args;
 
+use super::soil_method::SoilMethodArgs;
 use crate::prediction::{self, LoadsSource, vector_ppv};
 use crate::report::run_folder::{RunFolder, scenario_hash};
 use crate::scenario::Scenario;
@@ -23,6 +24,8 @@ pub struct SweepCommand {
     pub sweep: SweepArgs,
     #[command(flatten)]
     pub backend: BackendSelection,
+    #[command(flatten)]
+    pub soil: SoilMethodArgs,
 }
 
 /// The base scenario of a sweep, validated.
@@ -116,9 +119,11 @@ pub fn run(args: &SweepCommand) -> anyhow::Result<()> {
     if !args.sweep.quiet {
         eprintln!("soil backend: {}", backend.record());
     }
+    // Every case on the same site shares one set of transfer functions through the cache.
+    let opts = args.soil.options(true);
     let runner = |case: &Case, folder: &mut RunFolder| -> anyhow::Result<CaseResult> {
         let s = case_scenario(&base, case);
-        let p = prediction::predict(&s, LoadsSource::VehicleTrack, &backend, true)?;
+        let p = prediction::predict(&s, LoadsSource::VehicleTrack, &backend, &opts)?;
         prediction::report::write(&p, folder)?;
         Ok(study_result(&p))
     };

@@ -86,41 +86,64 @@ pub fn snapshot_step(t: f64, dt: f64) -> usize {
     (t / dt + 0.5).round().max(0.0) as usize
 }
 
-/// The model's top surface as quads over `model.surface_nodes` (local indices into that
-/// list), for VTU surface grids.
-pub fn surface_quads(model: &SoilModel) -> Vec<[u32; 4]> {
-    model
-        .surface_faces
-        .iter()
-        .map(|sf| {
-            let nodes = model.connectivity[sf.element as usize];
-            HEX8_FACES[sf.face as usize].map(|a| {
-                model
-                    .surface_nodes
-                    .binary_search(&nodes[a])
-                    .expect("surface face nodes are surface nodes") as u32
-            })
-        })
-        .collect()
+/// Where a prediction's surface fields are given: points on the ground surface and the
+/// quads between them (the model's surface nodes and faces for a direct run, the map grid
+/// for a transfer run).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct SurfaceSamples {
+    pub points: Vec<[f64; 3]>,
+    /// Indices into `points`.
+    pub quads: Vec<[u32; 4]>,
 }
 
-/// A per-surface-node value drawn as plan-view quads (mean of the face's four nodes).
-pub fn surface_field(
-    model: &SoilModel,
-    quads: &[[u32; 4]],
-    node_value: impl Fn(usize) -> f64,
-) -> SurfaceField {
-    SurfaceField::Quads(
-        quads
+impl SurfaceSamples {
+    /// The model's top surface: its surface nodes and the quads of its surface faces.
+    pub fn of_model(model: &SoilModel) -> Self {
+        let quads = model
+            .surface_faces
             .iter()
-            .map(|q| {
-                let corners = q.map(|i| {
-                    let p = model.coords[model.surface_nodes[i as usize] as usize];
-                    [p[0], p[1]]
-                });
-                let value = q.iter().map(|&i| node_value(i as usize)).sum::<f64>() / 4.0;
-                Quad { corners, value }
+            .map(|sf| {
+                let nodes = model.connectivity[sf.element as usize];
+                HEX8_FACES[sf.face as usize].map(|a| {
+                    model
+                        .surface_nodes
+                        .binary_search(&nodes[a])
+                        .expect("surface face nodes are surface nodes") as u32
+                })
             })
-            .collect(),
-    )
+            .collect();
+        SurfaceSamples {
+            points: model
+                .surface_nodes
+                .iter()
+                .map(|&n| model.coords[n as usize])
+                .collect(),
+            quads,
+        }
+    }
+
+    /// CSV `x,y,<name>` (m, m, then `values` as given), one line per point.
+    pub fn to_csv(&self, name: &str, values: &[f32]) -> String {
+        let mut s = format!("x,y,{name}\n");
+        for (p, v) in self.points.iter().zip(values) {
+            s.push_str(&format!("{:.6},{:.6},{:.6e}\n", p[0], p[1], v));
+        }
+        s
+    }
+
+    /// A per-point value drawn as plan-view quads (mean of the quad's four points).
+    pub fn field(&self, value: impl Fn(usize) -> f64) -> SurfaceField {
+        SurfaceField::Quads(
+            self.quads
+                .iter()
+                .map(|q| Quad {
+                    corners: q.map(|i| {
+                        let p = self.points[i as usize];
+                        [p[0], p[1]]
+                    }),
+                    value: q.iter().map(|&i| value(i as usize)).sum::<f64>() / 4.0,
+                })
+                .collect(),
+        )
+    }
 }

@@ -11,7 +11,9 @@ pub mod coupling;
 pub mod fields;
 pub mod report;
 pub mod soil_run;
+pub mod transfer;
 
+use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::{Context, bail};
@@ -21,10 +23,18 @@ use crate::metrics::assessment::{AssessmentConfig, ReceiverIndicators, assess_re
 use crate::metrics::decay::{DecayFit, fit_decay};
 use crate::metrics::record::ReceiverTrace;
 use crate::metrics::spectrum::TrainPassage;
-use crate::scenario::{Built, Scenario};
+use crate::scenario::{Built, MeshConfig, Scenario};
+use crate::solver::Traces;
 use crate::solver::backend::Backend;
 use crate::track::{DefectConfig, SleeperLoads, StageOutput};
+use coupling::CouplingConfig;
+use fields::SurfaceSamples;
 use soil_run::{FieldFrame, run_with_frames};
+use transfer::impulse::ImpulseModel;
+use transfer::{
+    MethodChoice, SoilMethod, TransferConfig, TransferError, TransferFunctions, TransferPlan,
+};
+use transfer::{TransferOrigin, TransferUse};
 
 /// Which passage of a prediction.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -61,8 +71,13 @@ pub struct PassageResult {
     pub kind: PassageKind,
     /// The vehicle/track stage's output (None when the loads were given).
     pub track: Option<StageOutput>,
+    /// The sleeper loads of the vehicle/track stage (before the taper and the low-pass
+    /// that condition them for the soil).
     pub loads: SleeperLoads,
-    pub soil: crate::solver::RunOutput,
+    /// Receiver velocities, in the scenario's receiver order.
+    pub traces: Traces,
+    /// Peak |v| (vector form) at each point of `Prediction::surface` (m/s).
+    pub ppv_map: Vec<f32>,
     pub frames: Vec<FieldFrame>,
     /// Indicators per receiver, in the scenario's receiver order.
     pub indicators: Vec<ReceiverIndicators>,
@@ -72,8 +87,11 @@ pub struct PassageResult {
 
 /// A complete prediction.
 pub struct Prediction {
-    /// The scenario with every default resolved (written to the run folder).
+    /// The soil model that ran (for the transfer method, the impulse run's quarter model)
+    /// and the scenario with every default resolved (written to the run folder).
     pub built: Built,
+    /// Where the surface fields (`ppv_map`, frames) are given.
+    pub surface: SurfaceSamples,
     /// Distance of each receiver from the track centre line (m).
     pub distances: Vec<f64>,
     pub passages: Vec<PassageResult>,
@@ -81,6 +99,26 @@ pub struct Prediction {
     pub snapshot_times: Vec<f64>,
     /// Wall time of each stage (s).
     pub stage_times: Vec<(String, f64)>,
+    /// The soil-stage method that ran, and why.
+    pub method: MethodChoice,
+    /// The transfer functions used (transfer method).
+    pub transfer: Option<TransferUse>,
+    /// The sleeper loads' low-pass frequency (Hz).
+    pub low_pass_hz: f64,
+}
+
+/// How a prediction is run, beyond its scenario.
+#[derive(Debug, Clone, Default)]
+pub struct PredictOptions {
+    /// Overrides the scenario's `transfer.method`.
+    pub method: Option<SoilMethod>,
+    /// Take the transfer functions from this folder (a run's `transfer/` or a cache entry);
+    /// refused unless its key is the one this scenario needs.
+    pub transfer_dir: Option<PathBuf>,
+    /// Cache of transfer functions, looked up by key and filled (None: no cache).
+    pub cache: Option<PathBuf>,
+    /// No progress bars or stage messages.
+    pub quiet: bool,
 }
 
 /// Progress bar of one stage, hidden when `quiet`.
@@ -141,6 +179,7 @@ impl Scenario {
             self.track.get_or_insert_with(Default::default);
             self.defects.get_or_insert_with(Default::default);
             self.coupling.get_or_insert_with(Default::default);
+            self.transfer.get_or_insert_with(Default::default);
         }
         self.assessment.get_or_insert_with(Default::default);
         self.fields.get_or_insert_with(Default::default);
@@ -152,8 +191,9 @@ pub fn predict(
     scenario: &Scenario,
     source: LoadsSource,
     backend: &Backend,
-    quiet: bool,
+    opts: &PredictOptions,
 ) -> anyhow::Result<Prediction> {
+    let quiet = opts.quiet;
     let mut s = scenario.clone();
     s.resolve_train_tables();
     let (Some(train), Some(track), Some(defects), Some(coupling)) =
@@ -163,6 +203,7 @@ pub fn predict(
             "the scenario has no [train] table: `railvib run` on a point-load scenario runs the soil stage alone"
         );
     };
+    let coupling = coupling.clone();
     coupling.validate().map_err(anyhow::Error::msg)?;
     let mut stage_times = Vec::new();
 
@@ -201,36 +242,191 @@ pub fn predict(
         .map(|p| coupling.duration(&p.2))
         .fold(0.0, f64::max);
     s.solver.duration.get_or_insert(duration);
+    s.resolve_mesh_sizes();
+    let mut cfg = s.transfer.clone().unwrap_or_default();
+    let method = choose_method(&s, &cfg, opts.method, &passages[0].2.x, &coupling)?;
+    if !quiet {
+        eprintln!(
+            "soil stage: {} method ({})",
+            method.method.name(),
+            method.reason
+        );
+    }
+    cfg.method = method.method;
+    s.transfer = Some(cfg.clone());
+    let soil = if method.method == SoilMethod::Transfer {
+        transfer_stage(&mut s, &mut cfg, &coupling, &passages, backend, opts)?
+    } else {
+        direct_stage(&s, &coupling, &passages, backend, quiet)?
+    };
+    stage_times.extend(soil.times);
+    stage_times.push(("soil".to_string(), start.elapsed().as_secs_f64()));
+    let built = soil.built;
+
+    // Step 3: indicators.
+    let start = Instant::now();
+    let mut acfg: AssessmentConfig = built.resolved.assessment.clone().unwrap_or_default();
+    if acfg.train.is_none() {
+        acfg.train = train_passage(&built.resolved);
+    }
+    let distances: Vec<f64> = built.resolved.receivers.iter().map(|r| r.y.abs()).collect();
+    let mut results = Vec::new();
+    for ((kind, track_out, loads), out) in passages.into_iter().zip(soil.passages) {
+        let traces = &out.traces;
+        let dt = traces
+            .time
+            .get(1)
+            .map_or(built.model.dt, |t1| t1 - traces.time[0]);
+        let mut indicators = Vec::new();
+        for (r, name) in traces.names.iter().enumerate() {
+            let [vx, vy, vz] = [0, 1, 2].map(|c| traces.component(r, c));
+            let trace = ReceiverTrace::xyz(name, &vx, &vy, &vz);
+            indicators.push(assess_receiver(&trace, dt, &acfg).with_context(|| {
+                format!("indicators of receiver '{name}', {} passage", kind.label())
+            })?);
+        }
+        let points: Vec<(f64, f64)> = distances
+            .iter()
+            .zip(&indicators)
+            .filter(|(d, _)| **d > 0.0)
+            .map(|(d, i)| (*d, vector_ppv(i)))
+            .collect();
+        let decay = if points.len() >= 2 {
+            fit_decay(&points).ok()
+        } else {
+            None
+        };
+        results.push(PassageResult {
+            kind,
+            track: track_out,
+            loads,
+            traces: out.traces,
+            ppv_map: out.ppv_map,
+            frames: out.frames,
+            indicators,
+            decay,
+        });
+    }
+    stage_times.push(("indicators".to_string(), start.elapsed().as_secs_f64()));
+    Ok(Prediction {
+        built,
+        surface: soil.surface,
+        distances,
+        passages: results,
+        snapshot_times: soil.snapshot_times,
+        stage_times,
+        method,
+        transfer: soil.transfer,
+        low_pass_hz: soil.low_pass_hz,
+    })
+}
+
+/// What a soil stage gives the prediction.
+struct SoilStage {
+    built: Built,
+    surface: SurfaceSamples,
+    passages: Vec<SoilPassage>,
+    snapshot_times: Vec<f64>,
+    transfer: Option<TransferUse>,
+    low_pass_hz: f64,
+    /// Sub-stage wall times (s).
+    times: Vec<(String, f64)>,
+}
+
+/// One passage's soil results.
+struct SoilPassage {
+    traces: Traces,
+    ppv_map: Vec<f32>,
+    frames: Vec<FieldFrame>,
+}
+
+/// The method to run: `requested` (or the scenario's), with `auto` resolved by whether the
+/// ground is the same seen from every sleeper.
+fn choose_method(
+    s: &Scenario,
+    cfg: &TransferConfig,
+    requested: Option<SoilMethod>,
+    sleepers: &[f64],
+    coupling: &CouplingConfig,
+) -> Result<MethodChoice, TransferError> {
+    let asked = requested.unwrap_or(cfg.method);
+    let invariant = transfer::plan::invariant_mesh(s, sleepers, coupling.footprint_length);
+    Ok(match (asked, invariant) {
+        (SoilMethod::Direct, _) => MethodChoice {
+            method: SoilMethod::Direct,
+            reason: "requested".to_string(),
+        },
+        (SoilMethod::Transfer | SoilMethod::Auto, Ok(_)) => MethodChoice {
+            method: SoilMethod::Transfer,
+            reason: if asked == SoilMethod::Auto {
+                "auto: the generated ground is the same seen from every loaded sleeper".to_string()
+            } else {
+                "requested".to_string()
+            },
+        },
+        (SoilMethod::Transfer, Err(reason)) => return Err(TransferError::NotInvariant { reason }),
+        (SoilMethod::Auto, Err(reason)) => MethodChoice {
+            method: SoilMethod::Direct,
+            reason: format!("auto: not invariant along the track: {reason}"),
+        },
+    })
+}
+
+/// The snapshot times of the resolved scenario, if it asks for snapshots.
+fn snapshots_of(s: &Scenario) -> Vec<f64> {
+    if s.fields.as_ref().is_some_and(|f| f.snapshots) {
+        snapshot_times(s, 6)
+    } else {
+        Vec::new()
+    }
+}
+
+/// The sleeper loads' low-pass frequency: `coupling.low_pass`, or what the mesh resolves.
+fn low_pass(coupling: &CouplingConfig, built: &Built) -> f64 {
+    coupling.low_pass.unwrap_or(built.roi_frequency)
+}
+
+fn print_model(built: &Built, what: &str) {
+    let model = &built.model;
+    eprintln!(
+        "{what}: {}; region of interest resolves {:.1} Hz",
+        model.stats, built.roi_frequency
+    );
+    eprintln!(
+        "{what}: time step {:.4e} s (stability limit {:.4e} s), {} steps, {:.2} s simulated",
+        model.dt,
+        model.dt_limit,
+        built.n_steps,
+        built.n_steps as f64 * model.dt
+    );
+}
+
+/// Today's coupled run: each passage's conditioned sleeper loads drive the soil model.
+fn direct_stage(
+    s: &Scenario,
+    coupling: &CouplingConfig,
+    passages: &[(PassageKind, Option<StageOutput>, SleeperLoads)],
+    backend: &Backend,
+    quiet: bool,
+) -> anyhow::Result<SoilStage> {
     let built = s.build()?;
     for w in &built.warnings {
         eprintln!("warning: {w}");
     }
     let model = &built.model;
     let half_model = built.extent.half_model;
-    let snapshot_times = if built.resolved.fields.as_ref().is_some_and(|f| f.snapshots) {
-        snapshot_times(&built.resolved, 6)
-    } else {
-        Vec::new()
-    };
+    let snapshot_times = snapshots_of(&built.resolved);
     let fields = built.resolved.fields.clone().unwrap_or_default();
     let plan = fields.frame_plan(model.dt, built.n_steps, &snapshot_times);
     if !quiet {
-        eprintln!(
-            "{}; region of interest resolves {:.1} Hz",
-            model.stats, built.roi_frequency
-        );
-        eprintln!(
-            "soil stage: time step {:.4e} s (stability limit {:.4e} s), {} steps, {:.2} s simulated",
-            model.dt,
-            model.dt_limit,
-            built.n_steps,
-            built.n_steps as f64 * model.dt
-        );
+        print_model(&built, "soil model");
     }
-    let mut soil_runs = Vec::new();
-    for (kind, _, loads) in &passages {
-        let mut set =
-            coupling::sleeper_load_set(model, loads, coupling, half_model).with_context(|| {
+    let cutoff = low_pass(coupling, &built);
+    let mut out = Vec::new();
+    for (kind, _, loads) in passages {
+        let loads = coupling::condition(loads, coupling, cutoff);
+        let mut set = coupling::sleeper_load_set(model, &loads, coupling, half_model)
+            .with_context(|| {
                 format!(
                     "applying the {} passage's sleeper loads to the soil model",
                     kind.label()
@@ -253,59 +449,189 @@ pub fn predict(
         )
         .with_context(|| format!("soil stage, {} passage", kind.label()))?;
         pb.finish_and_clear();
-        soil_runs.push(run);
-    }
-    stage_times.push(("soil".to_string(), start.elapsed().as_secs_f64()));
-
-    // Step 3: indicators.
-    let start = Instant::now();
-    let mut cfg: AssessmentConfig = built.resolved.assessment.clone().unwrap_or_default();
-    if cfg.train.is_none() {
-        cfg.train = train_passage(&built.resolved);
-    }
-    let distances: Vec<f64> = built.resolved.receivers.iter().map(|r| r.y.abs()).collect();
-    let mut results = Vec::new();
-    for ((kind, track_out, loads), run) in passages.into_iter().zip(soil_runs) {
-        let traces = &run.output.traces;
-        let mut indicators = Vec::new();
-        for (r, name) in traces.names.iter().enumerate() {
-            let [vx, vy, vz] = [0, 1, 2].map(|c| traces.component(r, c));
-            let trace = ReceiverTrace::xyz(name, &vx, &vy, &vz);
-            indicators.push(
-                assess_receiver(&trace, run.output.dt, &cfg).with_context(|| {
-                    format!("indicators of receiver '{name}', {} passage", kind.label())
-                })?,
-            );
-        }
-        let points: Vec<(f64, f64)> = distances
-            .iter()
-            .zip(&indicators)
-            .filter(|(d, _)| **d > 0.0)
-            .map(|(d, i)| (*d, vector_ppv(i)))
-            .collect();
-        let decay = if points.len() >= 2 {
-            fit_decay(&points).ok()
-        } else {
-            None
-        };
-        results.push(PassageResult {
-            kind,
-            track: track_out,
-            loads,
-            soil: run.output,
+        out.push(SoilPassage {
+            traces: run.output.traces,
+            ppv_map: run.output.ppv.ppv,
             frames: run.frames,
-            indicators,
-            decay,
         });
     }
-    stage_times.push(("indicators".to_string(), start.elapsed().as_secs_f64()));
-    Ok(Prediction {
+    Ok(SoilStage {
+        surface: SurfaceSamples::of_model(model),
         built,
-        distances,
-        passages: results,
+        passages: out,
         snapshot_times,
-        stage_times,
+        transfer: None,
+        low_pass_hz: cutoff,
+        times: Vec::new(),
     })
+}
+
+/// One impulse run (or a stored one), then every passage by convolution.
+fn transfer_stage(
+    s: &mut Scenario,
+    cfg: &mut TransferConfig,
+    coupling: &CouplingConfig,
+    passages: &[(PassageKind, Option<StageOutput>, SleeperLoads)],
+    backend: &Backend,
+    opts: &PredictOptions,
+) -> anyhow::Result<SoilStage> {
+    let quiet = opts.quiet;
+    let sleepers = &passages[0].2.x;
+    if let Some((k, _, _)) = passages.iter().find(|p| &p.2.x != sleepers) {
+        bail!(
+            "the {} passage's sleepers differ from the defect passage's: one set of transfer functions needs one sleeper grid",
+            k.label()
+        );
+    }
+    let mesh = transfer::plan::invariant_mesh(s, sleepers, coupling.footprint_length)
+        .map_err(|reason| TransferError::NotInvariant { reason })?
+        .clone();
+    let fields = s.fields.clone().unwrap_or_default();
+    if fields.volume_stride > 0 {
+        eprintln!(
+            "warning: fields.volume_stride = {}: volume frames need the direct method (transfer.method = \"direct\"); none are written",
+            fields.volume_stride
+        );
+    }
+    let with_map = s.output.ppv_map || fields.snapshots || fields.vtu_interval > 0.0;
+    let plan = TransferPlan::new(s, &mesh, sleepers, cfg, s.defect_section(), with_map);
+    let impulse_length = transfer::impulse::duration(s, &plan, cfg);
+    cfg.duration = Some(impulse_length);
+    s.transfer = Some(cfg.clone());
+
+    let start = Instant::now();
+    let impulse = ImpulseModel::build(s, &mesh, &plan, coupling, impulse_length)
+        .map_err(|e| plan.name_receiver(e, &s.receivers))?;
+    for w in &impulse.built.warnings {
+        eprintln!("warning: {w}");
+    }
+    if !quiet {
+        print_model(&impulse.built, "impulse model (quarter)");
+    }
+    let mut times = vec![("impulse model".to_string(), start.elapsed().as_secs_f64())];
+    let start = Instant::now();
+    let (functions, origin) = transfer_functions(&impulse, backend, opts)?;
+    times.push((
+        "transfer functions".to_string(),
+        start.elapsed().as_secs_f64(),
+    ));
+
+    let dt = impulse.built.model.dt;
+    let n_steps = (s.solver.duration.unwrap_or(0.0) / dt).ceil() as usize;
+    s.solver.dt = Some(dt);
+    let snapshot_times = snapshots_of(s);
+    let frame_steps = fields.frame_plan(dt, n_steps, &snapshot_times).steps;
+    let cutoff = low_pass(coupling, &impulse.built);
+    let start = Instant::now();
+    let sampled: Vec<Vec<Vec<f64>>> = passages
+        .iter()
+        .map(|p| {
+            transfer::convolution::sample_loads(
+                &coupling::condition(&p.2, coupling, cutoff),
+                dt,
+                n_steps,
+            )
+        })
+        .collect();
+    let names: Vec<String> = s.receivers.iter().map(|r| r.name.clone()).collect();
+    let responses =
+        transfer::convolution::respond(&functions, &plan, &sampled, n_steps, &frame_steps, &names);
+    times.push(("convolution".to_string(), start.elapsed().as_secs_f64()));
+
+    // The map grid's points on the ground: the height of the recorded point it uses.
+    let z_of = |taps: &[transfer::plan::Tap]| {
+        taps.first().map_or(0.0, |t| {
+            impulse.built.receivers[t.point as usize].position[2]
+        })
+    };
+    let nx = plan.map.x.len();
+    let surface = SurfaceSamples {
+        points: plan
+            .map
+            .taps
+            .iter()
+            .enumerate()
+            .map(|(i, taps)| [plan.map.x[i % nx], plan.map.y[i / nx], z_of(taps)])
+            .collect(),
+        quads: plan.map.quads(),
+    };
+    let mut built = impulse.built;
+    let quarter = built.extent;
+    built.extent = crate::soil::mesh::MeshExtent {
+        lo: [-quarter.hi[0], quarter.lo[1], quarter.lo[2]],
+        x_symmetry: false,
+        half_model: matches!(&s.mesh, MeshConfig::Structured(m) if m.half_model),
+        ..quarter
+    };
+    built.n_steps = n_steps;
+    built.resolved = s.clone();
+    Ok(SoilStage {
+        built,
+        surface,
+        passages: responses
+            .into_iter()
+            .map(|r| SoilPassage {
+                traces: r.traces,
+                ppv_map: r.ppv,
+                frames: r.frames,
+            })
+            .collect(),
+        snapshot_times,
+        transfer: Some(TransferUse { functions, origin }),
+        low_pass_hz: cutoff,
+        times,
+    })
+}
+
+/// The impulse responses of `impulse`: from `opts.transfer_dir` (key checked), the cache,
+/// or a run on `backend` (then cached).
+fn transfer_functions(
+    impulse: &ImpulseModel,
+    backend: &Backend,
+    opts: &PredictOptions,
+) -> anyhow::Result<(TransferFunctions, TransferOrigin)> {
+    if let Some(dir) = &opts.transfer_dir {
+        let t = transfer::store::load(dir)?;
+        transfer::impulse::check_key(&t, &impulse.key, &dir.display().to_string())?;
+        return Ok((t, TransferOrigin::Given(dir.clone())));
+    }
+    if let Some(cache) = &opts.cache
+        && let Some(t) = transfer::store::lookup(cache, &impulse.key)
+    {
+        if !opts.quiet {
+            eprintln!("transfer functions: cache hit {}", &impulse.key[..16]);
+        }
+        return Ok((
+            t,
+            TransferOrigin::Cache(transfer::store::cache_entry(cache, &impulse.key)),
+        ));
+    }
+    let b = &impulse.built;
+    let pb = stage_bar(opts.quiet, b.n_steps as u64, "soil (impulse)");
+    let (t, wall) = impulse
+        .run(backend, Some(&pb))
+        .context("soil stage, impulse run")?;
+    pb.finish_and_clear();
+    let element_steps = (b.model.connectivity.len() * b.n_steps) as f64;
+    let cached = match &opts.cache {
+        Some(cache) => match transfer::store::save_to_cache(cache, &t) {
+            Ok(p) => Some(p),
+            Err(e) => {
+                eprintln!("warning: transfer functions not cached: {e}");
+                None
+            }
+        },
+        None => None,
+    };
+    Ok((
+        t,
+        TransferOrigin::Computed {
+            wall_s: wall,
+            element_steps_per_s: element_steps / wall.max(1e-9),
+            backend: backend.record().to_string(),
+            cached,
+        },
+    ))
 }
 
 /// PPV in vector form (Swiss standard), the PPV the prediction reports and maps.

@@ -12,7 +12,6 @@ use crate::report::plots::{
 use crate::report::run_folder::RunFolder;
 use crate::report::summary::{Column, DecayFit, IndicatorRow, Summary};
 
-use super::fields::{surface_field, surface_quads};
 use super::{PassageResult, Prediction, vector_ppv};
 
 /// Distance of the receiver shown in the time-history and spectrum plots (m).
@@ -20,8 +19,6 @@ const FOCUS_DISTANCE: f64 = 10.0;
 
 /// Writes every output file of `p` into `folder`; returns the summary's Markdown.
 pub fn write(p: &Prediction, folder: &mut RunFolder) -> anyhow::Result<String> {
-    let model = &p.built.model;
-    let quads = surface_quads(model);
     let mut files = vec![(
         "scenario.resolved.toml".to_string(),
         "the scenario with every default written out (rerun it to repeat this run)".to_string(),
@@ -31,9 +28,12 @@ pub fn write(p: &Prediction, folder: &mut RunFolder) -> anyhow::Result<String> {
         p.built.resolved.to_toml().as_bytes(),
     )?;
     for r in &p.passages {
-        files.extend(write_passage(p, r, &quads, folder)?);
+        files.extend(write_passage(p, r, folder)?);
     }
-    files.extend(write_plots(p, &quads, folder)?);
+    if let Some(t) = &p.transfer {
+        files.extend(t.write(folder)?);
+    }
+    files.extend(write_plots(p, folder)?);
     let summary = summary(p, files).to_markdown().context("summary")?;
     folder.write_file("summary.md", summary.as_bytes())?;
     Ok(summary)
@@ -43,10 +43,10 @@ pub fn write(p: &Prediction, folder: &mut RunFolder) -> anyhow::Result<String> {
 fn write_passage(
     p: &Prediction,
     r: &PassageResult,
-    quads: &[[u32; 4]],
     folder: &mut RunFolder,
 ) -> anyhow::Result<Vec<(String, String)>> {
     let model = &p.built.model;
+    let surface = &p.surface;
     let dir = r.kind.label();
     let mut files = Vec::new();
     let mut add = |name: String, what: &str| {
@@ -83,7 +83,7 @@ fn write_passage(
     }
     folder.write_file(
         &format!("{dir}/receivers.csv"),
-        r.soil.traces.to_csv().as_bytes(),
+        r.traces.to_csv().as_bytes(),
     )?;
     add(
         format!("{dir}/receivers.csv"),
@@ -92,11 +92,11 @@ fn write_passage(
     if p.built.resolved.output.ppv_map {
         folder.write_file(
             &format!("{dir}/ppv_map.csv"),
-            r.soil.ppv.to_csv(model).as_bytes(),
+            surface.to_csv("ppv", &r.ppv_map).as_bytes(),
         )?;
         add(
             format!("{dir}/ppv_map.csv"),
-            "surface PPV, vector form (m/s), per surface node",
+            "surface PPV, vector form (m/s), per surface point",
         );
     }
     for (name, write) in assessment::FILES {
@@ -108,13 +108,8 @@ fn write_passage(
     );
 
     // ParaView: the PPV map and the surface velocity series on the surface quads.
-    let points: Vec<[f64; 3]> = model
-        .surface_nodes
-        .iter()
-        .map(|&n| model.coords[n as usize])
-        .collect();
-    let ppv: Vec<f32> = r.soil.ppv.ppv.clone();
-    let grid = Grid::quads_of(&points, quads).point("ppv_vector_m_s", Values::ScalarF32(&ppv));
+    let (points, quads) = (&surface.points, &surface.quads);
+    let grid = Grid::quads_of(points, quads).point("ppv_vector_m_s", Values::ScalarF32(&r.ppv_map));
     folder.write_with(&format!("fields/{dir}_ppv_map.vtu"), |f| {
         crate::io::vtu::save_vtu(&grid, Encoding::Base64, f)
     })?;
@@ -130,7 +125,7 @@ fn write_passage(
         .filter(|f| series_steps.contains(&f.step))
         .map(|f| {
             let grid =
-                Grid::quads_of(&points, quads).point("velocity_m_s", Values::VectorF32(&f.surface));
+                Grid::quads_of(points, quads).point("velocity_m_s", Values::VectorF32(&f.surface));
             (f.time, grid)
         })
         .collect();
@@ -202,12 +197,7 @@ fn nearest(distances: &[f64], d: f64) -> Option<usize> {
     })
 }
 
-fn write_plots(
-    p: &Prediction,
-    quads: &[[u32; 4]],
-    folder: &mut RunFolder,
-) -> anyhow::Result<Vec<(String, String)>> {
-    let model = &p.built.model;
+fn write_plots(p: &Prediction, folder: &mut RunFolder) -> anyhow::Result<Vec<(String, String)>> {
     let mut files = Vec::new();
     let mut plot = |folder: &mut RunFolder,
                     name: &str,
@@ -227,8 +217,8 @@ fn write_plots(
             .map(|r| {
                 Series::new(
                     r.kind.label(),
-                    r.soil.traces.time.clone(),
-                    r.soil.traces.component(r10, 2),
+                    r.traces.time.clone(),
+                    r.traces.component(r10, 2),
                 )
             })
             .collect();
@@ -346,8 +336,8 @@ fn write_plots(
         range: None,
         track: track.clone(),
     };
-    let ppv = &p.passages[0].soil.ppv.ppv;
-    let field = surface_field(model, quads, |i| ppv[i] as f64);
+    let ppv = &p.passages[0].ppv_map;
+    let field = p.surface.field(|i| ppv[i] as f64);
     plot(
         folder,
         "ppv_map.png",
@@ -362,10 +352,7 @@ fn write_plots(
                 .frames
                 .iter()
                 .min_by(|a, b| (a.time - t).abs().total_cmp(&(b.time - t).abs()))?;
-            Some((
-                frame.time,
-                surface_field(model, quads, |i| frame.surface[i][2] as f64),
-            ))
+            Some((frame.time, p.surface.field(|i| frame.surface[i][2] as f64)))
         })
         .collect();
     if !snaps.is_empty() {
@@ -450,7 +437,24 @@ fn summary(p: &Prediction, files: Vec<(String, String)>) -> Summary {
             "time step".to_string(),
             format!("{:.4e} s, {} steps", p.built.model.dt, p.built.n_steps),
         ),
+        (
+            "soil-stage method".to_string(),
+            format!("{} ({})", p.method.method.name(), p.method.reason),
+        ),
     ];
+    let mut mesh = mesh;
+    if let Some(t) = &p.transfer {
+        mesh[0].0 = "elements (impulse run's quarter model)".to_string();
+        mesh.push(("transfer functions".to_string(), t.describe()));
+    }
+    let taper = s.coupling.as_ref().map_or(0.0, |c| c.taper_length);
+    mesh.push((
+        "sleeper loads on the soil".to_string(),
+        format!(
+            "faded in and out over {taper} m at the ends of the loaded stretch, low-passed at {:.1} Hz (what the mesh resolves unless coupling.low_pass is set)",
+            p.low_pass_hz
+        ),
+    ));
     let columns = [
         "PPV vector",
         "PPV max component",

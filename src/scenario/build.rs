@@ -44,16 +44,21 @@ pub enum BuildError {
 }
 
 impl Scenario {
-    /// Generates the mesh, assembles the model, places loads and receivers, and resolves
-    /// every default (mesh sizes, absorbing damping, Ricker delays, the time step).
-    pub fn build(&self) -> Result<Built, BuildError> {
-        let mut r = self.clone();
-        if let MeshConfig::Structured(m) = &mut r.mesh {
+    /// Fills the generator's size defaults (largest element, region of interest).
+    pub fn resolve_mesh_sizes(&mut self) {
+        if let MeshConfig::Structured(m) = &mut self.mesh {
             m.max_element_size.get_or_insert(m.element_size);
             m.roi_length.get_or_insert(m.length);
             m.roi_width.get_or_insert(m.width);
             m.roi_depth.get_or_insert(m.depth);
         }
+    }
+
+    /// Generates the mesh, assembles the model, places loads and receivers, and resolves
+    /// every default (mesh sizes, absorbing damping, Ricker delays, the time step).
+    pub fn build(&self) -> Result<Built, BuildError> {
+        let mut r = self.clone();
+        r.resolve_mesh_sizes();
         let cs_min = r
             .soil
             .materials

@@ -24,6 +24,7 @@ use serde::{Deserialize, Serialize};
 pub use crate::metrics::assessment::AssessmentConfig;
 pub use crate::prediction::coupling::CouplingConfig;
 pub use crate::prediction::fields::FieldsConfig;
+pub use crate::prediction::transfer::{SoilMethod, TransferConfig};
 pub use crate::soil::material::Material;
 pub use crate::soil::mesh::structured::{Embankment, Layer, MeshSpec};
 pub use crate::track::{DefectConfig, TrackConfig, TrainConfig};
@@ -66,6 +67,9 @@ pub struct Scenario {
     /// `[fields]`: surface snapshots and ParaView series.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub fields: Option<FieldsConfig>,
+    /// `[transfer]`: the soil-stage method (transfer functions or direct) and its settings.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub transfer: Option<TransferConfig>,
 }
 
 /// `[soil]`: the materials and the layering (top down).

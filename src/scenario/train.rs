@@ -22,11 +22,15 @@ impl Scenario {
         if let Some(f) = &self.fields {
             f.validate().map_err(|e| invalid("fields", e))?;
         }
+        if let Some(t) = &self.transfer {
+            t.validate().map_err(|e| invalid("transfer", e))?;
+        }
         let Some(train) = &self.train else {
             for (name, present) in [
                 ("track", self.track.is_some()),
                 ("defects", self.defects.is_some()),
                 ("coupling", self.coupling.is_some()),
+                ("transfer", self.transfer.is_some()),
             ] {
                 if present {
                     return Err(invalid(

@@ -1,0 +1,47 @@
+//! The soil-stage options `railvib run` and `railvib sweep` share: the method, given
+//! transfer functions, and the transfer-function cache.
+
+use std::path::PathBuf;
+
+use clap::Args;
+
+use crate::prediction::PredictOptions;
+use crate::prediction::transfer::SoilMethod;
+use crate::prediction::transfer::store::default_cache;
+
+/// `--method`, `--transfer`, `--cache`, `--no-cache`.
+#[derive(Debug, Clone, Default, PartialEq, Eq, Args)]
+pub struct SoilMethodArgs {
+    /// Soil-stage method, overriding the scenario's transfer.method: transfer functions
+    /// (one impulse run, then convolution), direct (one soil run per passage), or auto
+    /// (transfer where the ground is the same seen from every sleeper).
+    #[arg(long, value_enum)]
+    pub method: Option<SoilMethod>,
+    /// Use the transfer functions in this folder (a run folder's transfer/ or a cache
+    /// entry); refused unless they were computed for this very model.
+    #[arg(long, value_name = "DIR")]
+    pub transfer: Option<PathBuf>,
+    /// Cache of transfer functions, looked up by content key and filled. Default
+    /// $RAILVIB_CACHE, else $XDG_CACHE_HOME/railvib, else ~/.cache/railvib.
+    #[arg(long, value_name = "DIR", conflicts_with = "no_cache")]
+    pub cache: Option<PathBuf>,
+    /// Neither read nor fill the transfer-function cache.
+    #[arg(long)]
+    pub no_cache: bool,
+}
+
+impl SoilMethodArgs {
+    /// The prediction options these arguments give.
+    pub fn options(&self, quiet: bool) -> PredictOptions {
+        PredictOptions {
+            method: self.method,
+            transfer_dir: self.transfer.clone(),
+            cache: if self.no_cache {
+                None
+            } else {
+                self.cache.clone().or_else(default_cache)
+            },
+            quiet,
+        }
+    }
+}

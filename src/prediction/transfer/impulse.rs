@@ -1,0 +1,219 @@
+//! The impulse run: a unit sleeper force for one time step on the footprint centred on
+//! x = 0 of a quarter model, recorded at the plan's points. Its content key hashes every
+//! array the run reads (mesh, materials, damping, boundaries, time step, load weights,
+//! receiver weights, step count), so a stored set is reused only for the same model.
+
+use std::time::Instant;
+
+use sha2::{Digest, Sha256};
+
+use super::plan::TransferPlan;
+use super::{TransferConfig, TransferError};
+use crate::prediction::coupling::{CouplingConfig, sleeper_footprint};
+use crate::prediction::fields::FramePlan;
+use crate::prediction::soil_run::run_with_frames;
+use crate::scenario::{BuildError, Built, MeshConfig, MeshSpec, ReceiverSpec, Scenario};
+use crate::soil::loads::{LoadSet, TimeFunction};
+use crate::solver::backend::{Backend, BackendError};
+
+/// Force of the impulse (N): large enough that the far responses stay clear of the
+/// solver's subnormal flush, divided out again.
+const IMPULSE_FORCE: f64 = 1.0e6;
+/// Version of the key and of the stored format.
+pub const FORMAT: &str = "railvib-transfer-1";
+
+/// Impulse responses of one footprint: velocity per newton of sleeper force.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TransferFunctions {
+    /// Content key (hex SHA-256).
+    pub key: String,
+    /// Time step of the soil model (s); sample n is the velocity at (n + 1/2) dt after a
+    /// unit force applied over step 0.
+    pub dt: f64,
+    pub steps: usize,
+    /// Recorded points (m): along-track offset from the footprint centre, distance from
+    /// the track centre line.
+    pub points: Vec<[f64; 2]>,
+    /// (m/s)/N, step-major: `data[n * points.len() + p]`.
+    pub data: Vec<[f32; 3]>,
+}
+
+impl TransferFunctions {
+    /// Size of the responses in bytes.
+    pub fn bytes(&self) -> usize {
+        self.data.len() * 12
+    }
+}
+
+/// The quarter model of an impulse run, ready to run or to look up by key.
+pub struct ImpulseModel {
+    /// The quarter model (its `resolved` is the quarter scenario).
+    pub built: Built,
+    pub loads: LoadSet,
+    pub key: String,
+}
+
+/// The impulse responses' length (s): `cfg.duration`, or the travel time of a wave at
+/// 0.9 c_s of the softest material over the farthest recorded point plus `cfg.ring`.
+pub fn duration(s: &Scenario, plan: &TransferPlan, cfg: &TransferConfig) -> f64 {
+    cfg.duration.unwrap_or_else(|| {
+        let cs = s
+            .soil
+            .materials
+            .iter()
+            .map(|m| m.cs())
+            .fold(f64::INFINITY, f64::min);
+        let far = plan
+            .points
+            .iter()
+            .map(|p| p[0].hypot(p[1]))
+            .fold(0.0, f64::max);
+        far / (0.9 * cs) + cfg.ring
+    })
+}
+
+impl ImpulseModel {
+    /// Builds the quarter model of the generated mesh `m` of scenario `s` with the plan's
+    /// points as receivers and the impulse on the footprint of `coupling`.
+    pub fn build(
+        s: &Scenario,
+        m: &MeshSpec,
+        plan: &TransferPlan,
+        coupling: &CouplingConfig,
+        duration: f64,
+    ) -> Result<Self, BuildError> {
+        let mut q = s.clone();
+        let mut spec = m.clone();
+        spec.x_symmetry = true;
+        spec.half_model = true;
+        spec.length = m.length / 2.0;
+        spec.roi_length = Some(m.roi_length.unwrap_or(m.length) / 2.0);
+        q.mesh = MeshConfig::Structured(spec);
+        q.loads.clear();
+        q.train = None;
+        q.receivers = plan
+            .points
+            .iter()
+            .enumerate()
+            .map(|(i, p)| ReceiverSpec {
+                name: format!("p{i}"),
+                x: p[0],
+                y: p[1],
+            })
+            .collect();
+        q.solver.duration = Some(duration);
+        let built = q.build()?;
+        let model = &built.model;
+        // The footprint centred on x = 0, its quarter x >= 0, y >= 0 meshed: a quarter of
+        // the force, for one step.
+        let (fp, share) = sleeper_footprint(0.0, coupling, true);
+        let fp = crate::soil::loads::Footprint {
+            x: [0.0, fp.x[1]],
+            y: fp.y,
+        };
+        let amplitude = IMPULSE_FORCE * share / 2.0;
+        let mut loads = LoadSet::default();
+        loads.add_footprint(
+            model,
+            fp,
+            [0.0, 0.0, -1.0],
+            TimeFunction::Table {
+                time: vec![0.0, model.dt],
+                value: vec![amplitude, 0.0],
+            },
+            "the impulse footprint",
+        )?;
+        loads.resample(model.dt, built.n_steps);
+        let key = content_key(&built, &loads);
+        Ok(ImpulseModel { built, loads, key })
+    }
+
+    /// Runs the impulse on `backend`; returns the responses and the wall time (s).
+    pub fn run(
+        &self,
+        backend: &Backend,
+        pb: Option<&indicatif::ProgressBar>,
+    ) -> Result<(TransferFunctions, f64), BackendError> {
+        let b = &self.built;
+        let start = Instant::now();
+        let run = run_with_frames(
+            backend,
+            &b.model,
+            &self.loads,
+            &b.receivers,
+            b.n_steps,
+            &FramePlan::default(),
+            pb,
+        )?;
+        let wall = start.elapsed().as_secs_f64();
+        let scale = (1.0 / IMPULSE_FORCE) as f32;
+        let data = run
+            .output
+            .traces
+            .data
+            .iter()
+            .map(|v| v.map(|c| c * scale))
+            .collect();
+        Ok((
+            TransferFunctions {
+                key: self.key.clone(),
+                dt: b.model.dt,
+                steps: b.n_steps,
+                points: b.resolved.receivers.iter().map(|r| [r.x, r.y]).collect(),
+                data,
+            },
+            wall,
+        ))
+    }
+}
+
+/// SHA-256 over everything the impulse run reads.
+fn content_key(b: &Built, loads: &LoadSet) -> String {
+    let m = &b.model;
+    let mut h = Sha256::new();
+    h.update(FORMAT.as_bytes());
+    let mut put = |bytes: &[u8]| {
+        h.update((bytes.len() as u64).to_le_bytes());
+        h.update(bytes);
+    };
+    put(&(m.n_nodes as u64).to_le_bytes());
+    put(bytemuck::cast_slice(&m.coords));
+    put(bytemuck::cast_slice(&m.connectivity));
+    put(bytemuck::cast_slice(&m.element_kind));
+    for k in &m.kinds {
+        put(bytemuck::cast_slice(&k.stiffness));
+        put(&k.beta.to_le_bytes());
+    }
+    for a in [&m.mass, &m.damping, &m.update_a, &m.update_b, &m.update_c] {
+        put(bytemuck::cast_slice(a));
+    }
+    put(&m.dt.to_le_bytes());
+    put(&(b.n_steps as u64).to_le_bytes());
+    for e in &loads.entries {
+        put(&e.dof.to_le_bytes());
+        put(&e.weight.to_le_bytes());
+    }
+    for hist in &loads.histories {
+        put(bytemuck::cast_slice(hist));
+    }
+    for r in &b.receivers {
+        put(&r.element.to_le_bytes());
+        put(bytemuck::cast_slice(&r.weights));
+    }
+    h.finalize().iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// Checks that `given` (e.g. from `--transfer DIR`) is the set this model needs.
+pub fn check_key(given: &TransferFunctions, needed: &str, path: &str) -> Result<(), TransferError> {
+    if given.key == needed {
+        Ok(())
+    } else {
+        Err(TransferError::Given {
+            path: path.to_string(),
+            what: format!(
+                "these transfer functions were computed for another model (key {}); this run needs key {needed} (the mesh, materials, damping, boundaries, receivers, time step or impulse length differ)",
+                given.key
+            ),
+        })
+    }
+}

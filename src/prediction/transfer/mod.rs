@@ -1,0 +1,213 @@
+//! Soil transfer functions: the soil stage is linear, time-invariant and driven only by the
+//! sleeper loads, so every receiver velocity is a sum over sleepers of the sleeper's load
+//! convolved with that sleeper-receiver pair's impulse response. On a generated site the
+//! ground is the same seen from every sleeper (uniform along the track), so one impulse run
+//! on one footprint gives every pair by translation, and by the x = 0 symmetry of that one
+//! footprint it runs on a quarter model. This is the line-source transfer mobility of the
+//! FTA detailed method and ISO 14837-1, computed instead of measured.
+//!
+//! [`plan`] lists the points the impulse run records; [`impulse`] runs it and keys the
+//! result by content; [`store`] saves, caches and reloads it; [`convolution`] turns it and
+//! the sleeper loads into receiver traces and surface fields.
+
+pub mod convolution;
+pub mod impulse;
+pub mod plan;
+pub mod store;
+
+use serde::{Deserialize, Serialize};
+
+use std::path::PathBuf;
+
+pub use impulse::TransferFunctions;
+pub use plan::TransferPlan;
+
+use crate::report::run_folder::RunFolder;
+
+/// How the soil stage of a prediction runs.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum SoilMethod {
+    /// Transfer functions where the model is invariant along the track, direct otherwise.
+    #[default]
+    Auto,
+    /// One impulse run, then every passage by convolution (refused on a non-invariant mesh).
+    Transfer,
+    /// The sleeper loads drive the soil model directly, one run per passage.
+    Direct,
+}
+
+impl SoilMethod {
+    /// Name as written in scenarios and summaries.
+    pub fn name(self) -> &'static str {
+        match self {
+            SoilMethod::Auto => "auto",
+            SoilMethod::Transfer => "transfer",
+            SoilMethod::Direct => "direct",
+        }
+    }
+}
+
+/// `[transfer]`: the soil-stage method and the transfer functions' extent.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TransferConfig {
+    /// auto (default) | transfer | direct.
+    pub method: SoilMethod,
+    /// Length of the impulse responses (s). Default: the slowest surface wave's travel time
+    /// over the farthest sleeper-point pair plus `ring` (written out once resolved).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub duration: Option<f64>,
+    /// Time added to the farthest travel time for the default `duration` (s): the ringing
+    /// of the layers after the waves have passed. Default 0.5.
+    pub ring: f64,
+    /// Along-track extent of the surface fields (PPV map, snapshots, VTU series), centred on
+    /// the defect's section (m). Default 16.
+    pub map_length: f64,
+    /// Across-track extent of the surface fields from the track centre line (m). Default:
+    /// the region of interest's width.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub map_width: Option<f64>,
+}
+
+impl Default for TransferConfig {
+    fn default() -> Self {
+        Self {
+            method: SoilMethod::Auto,
+            duration: None,
+            ring: 0.5,
+            map_length: 16.0,
+            map_width: None,
+        }
+    }
+}
+
+impl TransferConfig {
+    /// Checks every field; the message names it.
+    pub fn validate(&self) -> Result<(), String> {
+        if let Some(d) = self.duration
+            && !(d.is_finite() && d > 0.0)
+        {
+            return Err(format!(
+                "transfer.duration = {d}: must be a positive time in s"
+            ));
+        }
+        for (name, v) in [
+            ("transfer.ring", self.ring),
+            ("transfer.map_length", self.map_length),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(format!("{name} = {v}: must be >= 0"));
+            }
+        }
+        if let Some(w) = self.map_width
+            && !(w.is_finite() && w >= 0.0)
+        {
+            return Err(format!("transfer.map_width = {w}: must be >= 0 m"));
+        }
+        Ok(())
+    }
+}
+
+/// The method a prediction ran, and why.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MethodChoice {
+    /// `Transfer` or `Direct`.
+    pub method: SoilMethod,
+    pub reason: String,
+}
+
+/// Why the transfer method cannot run on a scenario.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum TransferError {
+    #[error(
+        "transfer.method = \"transfer\": {reason}; use method = \"direct\" (or \"auto\", which falls back to it)"
+    )]
+    NotInvariant { reason: String },
+    #[error("--transfer {path}: {what}")]
+    Given { path: String, what: String },
+    #[error("transfer functions in {path}: {what}")]
+    Store { path: String, what: String },
+}
+
+/// Where a prediction's transfer functions came from.
+#[derive(Debug, Clone, PartialEq)]
+pub enum TransferOrigin {
+    /// Computed by this run's impulse run (and stored in the cache at `cached`).
+    Computed {
+        wall_s: f64,
+        element_steps_per_s: f64,
+        backend: String,
+        cached: Option<PathBuf>,
+    },
+    /// Found in the cache.
+    Cache(PathBuf),
+    /// Given with `--transfer DIR`.
+    Given(PathBuf),
+}
+
+/// The transfer functions of a prediction and their origin.
+#[derive(Debug, Clone)]
+pub struct TransferUse {
+    pub functions: TransferFunctions,
+    pub origin: TransferOrigin,
+}
+
+impl TransferUse {
+    /// One line for the summary.
+    pub fn describe(&self) -> String {
+        let t = &self.functions;
+        let what = format!(
+            "key {}, {} points x {} steps of {:.4e} s ({:.0} MB)",
+            &t.key[..16],
+            t.points.len(),
+            t.steps,
+            t.dt,
+            t.bytes() as f64 / 1e6
+        );
+        match &self.origin {
+            TransferOrigin::Computed {
+                wall_s,
+                element_steps_per_s,
+                backend,
+                ..
+            } => format!(
+                "{what}; computed by this run's impulse run in {wall_s:.1} s on {backend} ({:.1} M element-steps/s)",
+                element_steps_per_s / 1e6
+            ),
+            TransferOrigin::Cache(p) => format!("{what}; reused from the cache {}", p.display()),
+            TransferOrigin::Given(p) => format!("{what}; given with --transfer {}", p.display()),
+        }
+    }
+
+    /// Writes the set into the run folder when this run computed it (`transfer/`), else a
+    /// note of where it came from; returns (file, description) pairs for the summary.
+    pub fn write(&self, folder: &mut RunFolder) -> anyhow::Result<Vec<(String, String)>> {
+        if matches!(self.origin, TransferOrigin::Computed { .. }) {
+            let files = store::save_to_run(folder, &self.functions)?;
+            return Ok(files
+                .into_iter()
+                .map(|f| {
+                    (
+                        f,
+                        "transfer functions computed by this run (reuse: --transfer <run>/transfer)"
+                            .to_string(),
+                    )
+                })
+                .collect());
+        }
+        let from = match &self.origin {
+            TransferOrigin::Cache(p) | TransferOrigin::Given(p) => p.display().to_string(),
+            TransferOrigin::Computed { .. } => unreachable!("handled above"),
+        };
+        let note = serde_json::json!({ "key": self.functions.key, "from": from });
+        folder.write_file(
+            "transfer/reused.json",
+            serde_json::to_string_pretty(&note)?.as_bytes(),
+        )?;
+        Ok(vec![(
+            "transfer/reused.json".to_string(),
+            "key and folder of the transfer functions this run reused".to_string(),
+        )])
+    }
+}

@@ -1,0 +1,247 @@
+//! Which points the impulse run records, and which recorded point serves each
+//! sleeper-receiver pair.
+//!
+//! The impulse acts on one sleeper footprint centred on x = 0 of a quarter model (symmetry
+//! planes x = 0 and y = 0). The response at plan offset (dx, dy) from a sleeper is the
+//! recorded response at (|dx|, |dy|), with vx negated when dx < 0 and vy when dy < 0.
+
+use std::collections::HashMap;
+
+use crate::scenario::{BuildError, MeshConfig, MeshSpec, ReceiverSpec, Scenario};
+use crate::soil::receivers::ReceiverOutside;
+
+use super::TransferConfig;
+
+/// One sleeper-point pair: the recorded point and the mirror images to take of it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Tap {
+    pub point: u32,
+    /// The pair's offset along the track is negative: negate vx.
+    pub mirror_x: bool,
+    /// The point lies at y < 0: negate vy.
+    pub mirror_y: bool,
+}
+
+impl Tap {
+    /// Signs of (vx, vy, vz) for this pair.
+    pub fn signs(self) -> [f64; 3] {
+        [
+            if self.mirror_x { -1.0 } else { 1.0 },
+            if self.mirror_y { -1.0 } else { 1.0 },
+            1.0,
+        ]
+    }
+}
+
+/// The plan-view grid the surface fields are computed on in transfer mode: points
+/// (x[i], y[j]), `index = j * x.len() + i`, at the sleeper spacing so that every offset to
+/// a sleeper is one of a few recorded points.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct MapGrid {
+    pub x: Vec<f64>,
+    pub y: Vec<f64>,
+    /// Per grid point, one tap per sleeper.
+    pub taps: Vec<Vec<Tap>>,
+}
+
+impl MapGrid {
+    /// Number of grid points.
+    pub fn len(&self) -> usize {
+        self.x.len() * self.y.len()
+    }
+
+    /// True when the grid has no point.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The grid's cells as quads of point indices (for maps and VTU).
+    pub fn quads(&self) -> Vec<[u32; 4]> {
+        let nx = self.x.len();
+        let mut q = Vec::new();
+        for j in 0..self.y.len().saturating_sub(1) {
+            for i in 0..nx.saturating_sub(1) {
+                let a = (j * nx + i) as u32;
+                q.push([a, a + 1, a + 1 + nx as u32, a + nx as u32]);
+            }
+        }
+        q
+    }
+}
+
+/// The points of an impulse run and their use.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TransferPlan {
+    /// Recorded points (x >= 0 along the track from the impulse, y >= 0), m.
+    pub points: Vec<[f64; 2]>,
+    /// Sleeper positions (m), in the order of the sleeper loads.
+    pub sleepers: Vec<f64>,
+    /// Per scenario receiver, one tap per sleeper.
+    pub receivers: Vec<Vec<Tap>>,
+    pub map: MapGrid,
+}
+
+impl TransferPlan {
+    /// A build error about a recorded point turned into one about the scenario receiver
+    /// (or the surface map) that needs it.
+    pub fn name_receiver(&self, e: BuildError, receivers: &[ReceiverSpec]) -> BuildError {
+        let BuildError::Receiver(outside) = &e else {
+            return e;
+        };
+        let Some(point) = outside
+            .name
+            .strip_prefix('p')
+            .and_then(|i| i.parse::<u32>().ok())
+        else {
+            return e;
+        };
+        let user = self
+            .receivers
+            .iter()
+            .position(|taps| taps.iter().any(|t| t.point == point));
+        let (name, x, y) = match user {
+            Some(r) => (receivers[r].name.clone(), receivers[r].x, receivers[r].y),
+            None => (
+                "surface map (transfer.map_length, transfer.map_width)".to_string(),
+                outside.x,
+                outside.y,
+            ),
+        };
+        BuildError::Receiver(ReceiverOutside { name, x, y })
+    }
+}
+
+/// Collects distinct points (to 1 um).
+#[derive(Default)]
+struct Points {
+    list: Vec<[f64; 2]>,
+    index: HashMap<(i64, i64), u32>,
+}
+
+impl Points {
+    fn tap(&mut self, dx: f64, y: f64) -> Tap {
+        let p = [dx.abs(), y.abs()];
+        let key = ((p[0] * 1e6).round() as i64, (p[1] * 1e6).round() as i64);
+        let list = &mut self.list;
+        let point = *self.index.entry(key).or_insert_with(|| {
+            list.push(p);
+            (list.len() - 1) as u32
+        });
+        Tap {
+            point,
+            mirror_x: dx < 0.0,
+            mirror_y: y < 0.0,
+        }
+    }
+}
+
+/// Tolerance of position comparisons (m).
+const EPS: f64 = 1e-9;
+
+/// The generated mesh of a resolved scenario, when the ground is the same seen from every
+/// one of `sleepers` (footprint length `footprint`) and from every receiver; otherwise why
+/// not.
+pub fn invariant_mesh<'a>(
+    s: &'a Scenario,
+    sleepers: &[f64],
+    footprint: f64,
+) -> Result<&'a MeshSpec, String> {
+    let m = match &s.mesh {
+        MeshConfig::Structured(m) => m,
+        MeshConfig::File(f) => {
+            return Err(format!(
+                "the mesh is read from mesh.file = {}: railvib cannot tell that it is the same seen from every sleeper (a trench or a building is not)",
+                f.file.display()
+            ));
+        }
+    };
+    let half_roi = m.roi_length.unwrap_or(m.length) / 2.0;
+    let reach = sleepers.iter().map(|x| x.abs()).fold(0.0, f64::max) + footprint / 2.0;
+    if reach > half_roi + EPS {
+        return Err(format!(
+            "the loaded sleepers reach |x| = {reach:.3} m, beyond the uniformly meshed |x| <= {half_roi} m (mesh.roi_length)"
+        ));
+    }
+    for r in &s.receivers {
+        let far = sleepers.iter().map(|x| (r.x - x).abs()).fold(0.0, f64::max);
+        if far > half_roi + EPS {
+            return Err(format!(
+                "receiver '{}' is {far:.3} m along the track from the farthest loaded sleeper, beyond the uniformly meshed half-length {half_roi} m (mesh.roi_length) that the quarter model's impulse run covers",
+                r.name
+            ));
+        }
+    }
+    Ok(m)
+}
+
+impl TransferPlan {
+    /// The plan for scenario `s` (resolved: region-of-interest sizes filled) on mesh `m`,
+    /// with the surface-field grid centred on `x_section` along the track.
+    pub fn new(
+        s: &Scenario,
+        m: &MeshSpec,
+        sleepers: &[f64],
+        cfg: &TransferConfig,
+        x_section: f64,
+        with_map: bool,
+    ) -> Self {
+        let mut points = Points::default();
+        let receivers = s
+            .receivers
+            .iter()
+            .map(|r| sleepers.iter().map(|x| points.tap(r.x - x, r.y)).collect())
+            .collect();
+        let map = if with_map && sleepers.len() >= 2 {
+            map_grid(m, sleepers, cfg, x_section, &mut points)
+        } else {
+            MapGrid::default()
+        };
+        TransferPlan {
+            points: points.list,
+            sleepers: sleepers.to_vec(),
+            receivers,
+            map,
+        }
+    }
+}
+
+/// The surface-field grid: at the sleeper spacing, through the sleepers, over
+/// `cfg.map_length` around the section and `cfg.map_width` from the track; points whose
+/// offset to a sleeper would fall in the outer half of the graded margin are left out.
+fn map_grid(
+    m: &MeshSpec,
+    sleepers: &[f64],
+    cfg: &TransferConfig,
+    x_section: f64,
+    points: &mut Points,
+) -> MapGrid {
+    let spacing = sleepers[1] - sleepers[0];
+    let half_len = m.length / 2.0;
+    let half_roi = m.roi_length.unwrap_or(m.length) / 2.0;
+    let max_offset = half_len - 0.5 * (half_len - half_roi);
+    let roi_width = m.roi_width.unwrap_or(m.width);
+    let width = cfg
+        .map_width
+        .unwrap_or(roi_width)
+        .min(m.width - 0.5 * (m.width - roi_width));
+    let (lo, hi) = (
+        sleepers.iter().copied().fold(f64::INFINITY, f64::min),
+        sleepers.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+    );
+    let origin = sleepers[0];
+    let j0 = ((x_section - cfg.map_length / 2.0 - origin) / spacing).ceil() as i64;
+    let j1 = ((x_section + cfg.map_length / 2.0 - origin) / spacing).floor() as i64;
+    let x: Vec<f64> = (j0..=j1)
+        .map(|j| origin + j as f64 * spacing)
+        .filter(|&x| (x - lo).abs().max((x - hi).abs()) <= max_offset + EPS)
+        .collect();
+    let ny = (width / spacing + EPS).floor() as usize + 1;
+    let y: Vec<f64> = (0..ny).map(|j| j as f64 * spacing).collect();
+    let mut taps = Vec::with_capacity(x.len() * y.len());
+    for &yj in &y {
+        for &xi in &x {
+            taps.push(sleepers.iter().map(|xs| points.tap(xi - xs, yj)).collect());
+        }
+    }
+    MapGrid { x, y, taps }
+}

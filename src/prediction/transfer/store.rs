@@ -1,0 +1,164 @@
+//! Transfer functions on disk: a folder with `transfer.json` (format, key, time step, the
+//! recorded points) and `transfer.f32` (the responses, little-endian f32, step-major, vx vy
+//! vz per point). The cache holds one such folder per key under `<cache>/transfer/<key>/`;
+//! a run's folder holds the set it computed under `transfer/`.
+
+use std::fs;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use super::TransferError;
+use super::impulse::{FORMAT, TransferFunctions};
+use crate::report::run_folder::{RunFolder, RunFolderError, write_atomic};
+
+/// File names inside a transfer folder.
+pub const META_FILE: &str = "transfer.json";
+pub const DATA_FILE: &str = "transfer.f32";
+
+/// `transfer.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TransferMeta {
+    pub format: String,
+    pub key: String,
+    pub dt: f64,
+    pub steps: usize,
+    /// Recorded points: [along-track offset, distance from the centre line] (m).
+    pub points: Vec<[f64; 2]>,
+    /// Size of `transfer.f32` (bytes).
+    pub bytes: usize,
+}
+
+impl TransferMeta {
+    fn of(t: &TransferFunctions) -> Self {
+        TransferMeta {
+            format: FORMAT.to_string(),
+            key: t.key.clone(),
+            dt: t.dt,
+            steps: t.steps,
+            points: t.points.clone(),
+            bytes: t.bytes(),
+        }
+    }
+}
+
+fn data_bytes(t: &TransferFunctions) -> &[u8] {
+    bytemuck::cast_slice(&t.data)
+}
+
+fn store_err(path: &Path, what: impl std::fmt::Display) -> TransferError {
+    TransferError::Store {
+        path: path.display().to_string(),
+        what: what.to_string(),
+    }
+}
+
+/// Reads the set in folder `dir`.
+pub fn load(dir: &Path) -> Result<TransferFunctions, TransferError> {
+    let meta_path = dir.join(META_FILE);
+    let text = fs::read_to_string(&meta_path).map_err(|e| store_err(&meta_path, e))?;
+    let meta: TransferMeta = serde_json::from_str(&text).map_err(|e| store_err(&meta_path, e))?;
+    if meta.format != FORMAT {
+        return Err(store_err(
+            &meta_path,
+            format!(
+                "format '{}' is not '{FORMAT}' (made by another version: recompute)",
+                meta.format
+            ),
+        ));
+    }
+    let data_path = dir.join(DATA_FILE);
+    let bytes = fs::read(&data_path).map_err(|e| store_err(&data_path, e))?;
+    let expected = meta.steps * meta.points.len() * 12;
+    if bytes.len() != expected || meta.bytes != expected {
+        return Err(store_err(
+            &data_path,
+            format!(
+                "holds {} bytes, {expected} expected for {} steps x {} points (an interrupted copy?)",
+                bytes.len(),
+                meta.steps,
+                meta.points.len()
+            ),
+        ));
+    }
+    let data = bytes
+        .chunks_exact(12)
+        .map(|c| {
+            [0, 1, 2].map(|i| f32::from_le_bytes(c[4 * i..4 * i + 4].try_into().expect("4 bytes")))
+        })
+        .collect();
+    Ok(TransferFunctions {
+        key: meta.key,
+        dt: meta.dt,
+        steps: meta.steps,
+        points: meta.points,
+        data,
+    })
+}
+
+/// The cache folder of `key` under `cache`.
+pub fn cache_entry(cache: &Path, key: &str) -> PathBuf {
+    cache.join("transfer").join(key)
+}
+
+/// The default cache: `$RAILVIB_CACHE`, else `$XDG_CACHE_HOME/railvib`, else
+/// `$HOME/.cache/railvib`; None when none is set.
+pub fn default_cache() -> Option<PathBuf> {
+    if let Some(p) = std::env::var_os("RAILVIB_CACHE") {
+        return Some(PathBuf::from(p));
+    }
+    if let Some(p) = std::env::var_os("XDG_CACHE_HOME") {
+        return Some(PathBuf::from(p).join("railvib"));
+    }
+    std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".cache").join("railvib"))
+}
+
+/// The cached set of `key`, if there is a complete one.
+pub fn lookup(cache: &Path, key: &str) -> Option<TransferFunctions> {
+    let dir = cache_entry(cache, key);
+    dir.join(META_FILE)
+        .exists()
+        .then(|| load(&dir).ok())
+        .flatten()
+}
+
+/// Stores `t` in the cache: written into a hidden folder, then renamed into place, so a
+/// reader never sees a partial set (a concurrent writer of the same key loses the race
+/// harmlessly: the content is the same).
+pub fn save_to_cache(cache: &Path, t: &TransferFunctions) -> Result<PathBuf, TransferError> {
+    let dir = cache_entry(cache, &t.key);
+    if dir.join(META_FILE).exists() {
+        return Ok(dir);
+    }
+    let parent = dir.parent().expect("cache entries have a parent");
+    fs::create_dir_all(parent).map_err(|e| store_err(parent, e))?;
+    let tmp = parent.join(format!(".{}.partial-{}", t.key, std::process::id()));
+    let _ = fs::remove_dir_all(&tmp);
+    fs::create_dir_all(&tmp).map_err(|e| store_err(&tmp, e))?;
+    let write = || -> Result<(), RunFolderError> {
+        write_atomic(&tmp.join(DATA_FILE), data_bytes(t))?;
+        let meta = serde_json::to_string_pretty(&TransferMeta::of(t)).expect("serialisable");
+        write_atomic(&tmp.join(META_FILE), meta.as_bytes())
+    };
+    write().map_err(|e| store_err(&tmp, e))?;
+    if fs::rename(&tmp, &dir).is_err() {
+        let _ = fs::remove_dir_all(&tmp);
+        if !dir.join(META_FILE).exists() {
+            return Err(store_err(&dir, "could not move the new set into place"));
+        }
+    }
+    Ok(dir)
+}
+
+/// Writes `t` into the run folder under `transfer/`; returns the files written.
+pub fn save_to_run(
+    folder: &mut RunFolder,
+    t: &TransferFunctions,
+) -> Result<Vec<String>, RunFolderError> {
+    let data = format!("transfer/{DATA_FILE}");
+    folder.write_with(&data, |p| fs::write(p, data_bytes(t)))?;
+    let meta = format!("transfer/{META_FILE}");
+    let text = serde_json::to_string_pretty(&TransferMeta::of(t)).expect("serialisable");
+    folder.write_file(&meta, text.as_bytes())?;
+    Ok(vec![meta, data])
+}

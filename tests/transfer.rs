@@ -1,0 +1,279 @@
+//! The transfer-function soil stage against the direct run, its cache, and its refusals.
+//!
+//! Fixture `transfer_train.toml`: 0.3 m elements over |x| <= 6 m, so every sleeper
+//! footprint (0.6 m centred on 0.3 + 0.6 k) sits on the node lines exactly as the impulse
+//! footprint centred on x = 0 does: on that stretch the mesh is the same seen from every
+//! sleeper, and the transfer method is the direct run re-ordered, up to f32 round-off and
+//! what the outer boundaries do (the direct run sees them from each sleeper's place, the
+//! impulse run from x = 0 with its mirror image).
+
+use std::path::Path;
+
+use railvib::prediction::transfer::{SoilMethod, TransferOrigin};
+use railvib::prediction::{self, LoadsSource, PredictOptions, Prediction};
+use railvib::report::run_folder::RunFolder;
+use railvib::scenario::Scenario;
+use railvib::solver::backend::Backend;
+use railvib::track::SleeperLoads;
+
+fn fixture() -> Scenario {
+    Scenario::load(Path::new("tests/fixtures/transfer_train.toml")).expect("fixture parses")
+}
+
+/// One sleeper (x = 0.3 m) loaded with a 20 Hz Ricker pulse of 100 kN, the others at rest.
+fn one_sleeper_pulse() -> SleeperLoads {
+    let dt = 5e-4;
+    let times: Vec<f64> = (0..900).map(|n| n as f64 * dt).collect();
+    let x: Vec<f64> = (-5..5).map(|k| 0.3 + 0.6 * k as f64).collect();
+    let force = x
+        .iter()
+        .map(|&xs| {
+            times
+                .iter()
+                .map(|&t| {
+                    let a = (std::f64::consts::PI * 20.0 * (t - 0.1)).powi(2);
+                    if (xs - 0.3).abs() < 1e-9 {
+                        1e5 * (1.0 - 2.0 * a) * (-a).exp()
+                    } else {
+                        0.0
+                    }
+                })
+                .collect()
+        })
+        .collect();
+    SleeperLoads { times, x, force }
+}
+
+fn run(s: &Scenario, loads: &SleeperLoads, method: SoilMethod, cache: Option<&Path>) -> Prediction {
+    let opts = PredictOptions {
+        method: Some(method),
+        cache: cache.map(Path::to_path_buf),
+        quiet: true,
+        ..Default::default()
+    };
+    let source = LoadsSource::Given {
+        defect: loads.clone(),
+        reference: None,
+    };
+    prediction::predict(s, source, &Backend::Cpu, &opts).expect("prediction runs")
+}
+
+/// Largest difference of each receiver's components, over `[0, t_max]`, relative to the
+/// receiver's peak speed over all three.
+fn worst_difference(a: &Prediction, b: &Prediction, t_max: f64) -> f64 {
+    let (ta, tb) = (&a.passages[0].traces, &b.passages[0].traces);
+    assert_eq!(ta.time.len(), tb.time.len(), "same time axis");
+    let n = ta.time.iter().take_while(|&&t| t <= t_max).count();
+    let nr = ta.names.len();
+    let mut worst = 0.0f64;
+    for r in 0..nr {
+        let peak = (0..ta.time.len())
+            .map(|i| {
+                let v = tb.data[i * nr + r];
+                (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt() as f64
+            })
+            .fold(0.0, f64::max);
+        for i in 0..n {
+            let (va, vb) = (ta.data[i * nr + r], tb.data[i * nr + r]);
+            for c in 0..3 {
+                worst = worst.max(((va[c] - vb[c]) as f64).abs() / peak);
+            }
+        }
+    }
+    worst
+}
+
+#[test]
+fn a_single_loaded_sleeper_gives_the_direct_run_by_translation_and_symmetry() {
+    let s = fixture();
+    let loads = one_sleeper_pulse();
+    let t = run(&s, &loads, SoilMethod::Transfer, None);
+    let d = run(&s, &loads, SoilMethod::Direct, None);
+    assert_eq!(t.method.method, SoilMethod::Transfer);
+    assert_eq!(d.method.method, SoilMethod::Direct);
+    // Before waves can come back from the ends along the track (the pulse has passed the
+    // receivers by 0.15 s; a return from 9 m of graded margin takes longer), the two are
+    // the same computation re-ordered: measured 2e-3 of the peak (f32 summation order).
+    let early = worst_difference(&t, &d, 0.15);
+    assert!(
+        early < 5e-3,
+        "before boundary returns: {early:.2e} of the peak"
+    );
+    // Over the whole record the ends are seen from different places (measured 1.3e-2 of the
+    // peak, in vx at x = 0, which is a near-cancellation of the pulse's two sides).
+    let all = worst_difference(&t, &d, f64::INFINITY);
+    eprintln!(
+        "transfer vs direct: {early:.2e} of the peak before 0.15 s, {all:.2e} over the record"
+    );
+    assert!(all < 3e-2, "whole record: {all:.2e} of the peak");
+}
+
+#[test]
+fn the_cache_gives_byte_identical_results_and_misses_a_changed_model() {
+    let dir = tempdir("cache");
+    let s = fixture();
+    let loads = one_sleeper_pulse();
+    let first = run(&s, &loads, SoilMethod::Transfer, Some(&dir));
+    let second = run(&s, &loads, SoilMethod::Transfer, Some(&dir));
+    let origin = |p: &Prediction| p.transfer.as_ref().expect("transfer").origin.clone();
+    assert!(matches!(
+        origin(&first),
+        TransferOrigin::Computed {
+            cached: Some(_),
+            ..
+        }
+    ));
+    assert!(matches!(origin(&second), TransferOrigin::Cache(_)));
+    assert_eq!(
+        first.passages[0].traces.to_csv(),
+        second.passages[0].traces.to_csv(),
+        "a cache hit gives the miss's receivers byte for byte"
+    );
+    assert_eq!(first.passages[0].ppv_map, second.passages[0].ppv_map);
+
+    // Everything a direct run writes, the surface fields on the map grid, and the set
+    // itself (or, reused, where it came from).
+    for (p, tag, own) in [
+        (&first, "run1", "transfer/transfer.f32"),
+        (&second, "run2", "transfer/reused.json"),
+    ] {
+        let out = dir.join(tag);
+        let mut folder = RunFolder::create(&out, "test").expect("run folder");
+        prediction::report::write(p, &mut folder).expect("report");
+        for f in [
+            "defect/receivers.csv",
+            "defect/ppv_map.csv",
+            "defect/indicators.json",
+            "fields/defect_ppv_map.vtu",
+            "fields/defect_surface.pvd",
+            "plots/ppv_map.png",
+            "plots/snapshots.png",
+            "summary.md",
+            own,
+        ] {
+            assert!(out.join(f).is_file(), "{tag}: {f} is written");
+        }
+        let summary = std::fs::read_to_string(out.join("summary.md")).unwrap();
+        assert!(summary.contains("transfer (requested)"), "{summary}");
+    }
+    let map = std::fs::read_to_string(dir.join("run1/defect/ppv_map.csv")).unwrap();
+    assert_eq!(map.lines().count(), 1 + first.surface.points.len());
+    assert!(
+        first.passages[0]
+            .ppv_map
+            .iter()
+            .all(|v| v.is_finite() && *v > 0.0)
+    );
+    let key = |p: &Prediction| p.transfer.as_ref().expect("transfer").functions.key.clone();
+
+    // A softer top layer, another receiver, a finer mesh: each another key, computed anew.
+    let mut soft = s.clone();
+    soft.soil.materials[0].young *= 0.99;
+    let mut moved = s.clone();
+    moved.receivers[0].y += 0.5;
+    let mut fine = s.clone();
+    if let railvib::scenario::MeshConfig::Structured(m) = &mut fine.mesh {
+        m.max_element_size = Some(0.8);
+    }
+    for changed in [soft, moved, fine] {
+        let p = run(&changed, &loads, SoilMethod::Transfer, Some(&dir));
+        assert!(
+            matches!(origin(&p), TransferOrigin::Computed { .. }),
+            "a miss"
+        );
+        assert_ne!(key(&p), key(&first));
+    }
+}
+
+#[test]
+fn transfer_is_refused_where_the_ground_is_not_invariant_and_auto_runs_direct() {
+    let mut s = fixture();
+    s.receivers[0].x = 8.0; // 10.7 m from the farthest sleeper: beyond |x| <= 6 m uniform
+    let loads = one_sleeper_pulse();
+    let opts = PredictOptions {
+        method: Some(SoilMethod::Transfer),
+        quiet: true,
+        ..Default::default()
+    };
+    let source = || LoadsSource::Given {
+        defect: loads.clone(),
+        reference: None,
+    };
+    let err = match prediction::predict(&s, source(), &Backend::Cpu, &opts) {
+        Ok(_) => panic!("must be refused"),
+        Err(e) => format!("{e:#}"),
+    };
+    assert!(err.contains("transfer.method = \"transfer\""), "{err}");
+    assert!(
+        err.contains("receiver 'r3'") && err.contains("mesh.roi_length"),
+        "{err}"
+    );
+    let auto = PredictOptions {
+        method: Some(SoilMethod::Auto),
+        ..opts
+    };
+    // Auto falls back to the direct run and says why (checked on the choice alone: the
+    // direct run itself is covered above).
+    let mut short = loads.clone();
+    short.times.truncate(20);
+    for f in &mut short.force {
+        f.truncate(20);
+    }
+    let mut quick = s.clone();
+    quick.coupling.as_mut().expect("coupling").tail = 1.0;
+    let p = prediction::predict(
+        &quick,
+        LoadsSource::Given {
+            defect: short,
+            reference: None,
+        },
+        &Backend::Cpu,
+        &auto,
+    )
+    .expect("auto runs");
+    assert_eq!(p.method.method, SoilMethod::Direct);
+    assert!(
+        p.method.reason.contains("not invariant"),
+        "{}",
+        p.method.reason
+    );
+}
+
+#[test]
+fn transfer_functions_of_another_model_are_refused() {
+    let dir = tempdir("given");
+    let s = fixture();
+    let loads = one_sleeper_pulse();
+    let p = run(&s, &loads, SoilMethod::Transfer, Some(&dir));
+    let TransferOrigin::Computed {
+        cached: Some(entry),
+        ..
+    } = p.transfer.expect("transfer").origin
+    else {
+        panic!("computed and cached");
+    };
+    let mut other = s.clone();
+    other.soil.materials[1].density = 2400.0;
+    let opts = PredictOptions {
+        method: Some(SoilMethod::Transfer),
+        transfer_dir: Some(entry.clone()),
+        quiet: true,
+        ..Default::default()
+    };
+    let source = LoadsSource::Given {
+        defect: loads,
+        reference: None,
+    };
+    let err = match prediction::predict(&other, source, &Backend::Cpu, &opts) {
+        Ok(_) => panic!("must be refused"),
+        Err(e) => format!("{e:#}"),
+    };
+    assert!(err.contains("computed for another model"), "{err}");
+}
+
+fn tempdir(tag: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("railvib-transfer-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).expect("temp dir");
+    d
+}
