@@ -151,10 +151,15 @@ fn spacing(loads: &SleeperLoads) -> f64 {
     }
 }
 
+/// Where the sleeper-load low-pass of `cutoff` reaches zero (Hz).
+pub fn low_pass_stop(cutoff: f64) -> f64 {
+    1.25 * cutoff
+}
+
 /// Gain of the sleeper-load low-pass at `f` (Hz): 1 up to `cutoff`, a raised cosine down
 /// to 0 at 1.25 `cutoff`.
 pub fn low_pass_gain(f: f64, cutoff: f64) -> f64 {
-    let stop = 1.25 * cutoff;
+    let stop = low_pass_stop(cutoff);
     if f <= cutoff {
         1.0
     } else if f >= stop {

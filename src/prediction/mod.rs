@@ -534,8 +534,15 @@ fn transfer_stage(
         })
         .collect();
     let names: Vec<String> = s.receivers.iter().map(|r| r.name.clone()).collect();
-    let responses =
-        transfer::convolution::respond(&functions, &plan, &sampled, n_steps, &frame_steps, &names);
+    let responses = transfer::convolution::respond(
+        &functions,
+        &plan,
+        &sampled,
+        coupling::low_pass_stop(cutoff),
+        n_steps,
+        &frame_steps,
+        &names,
+    );
     times.push(("convolution".to_string(), start.elapsed().as_secs_f64()));
 
     // The map grid's points on the ground: the height of the recorded point it uses.

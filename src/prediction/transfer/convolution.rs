@@ -1,7 +1,11 @@
 //! Receiver traces and surface fields of a passage from the impulse responses:
 //! v(n) = sum over sleepers k of sum_m h_k(n - m) F_k(m), with F_k sampled at the soil time
 //! step exactly as the direct run samples it, summed in the frequency domain (f64,
-//! zero-padded to at least the full linear convolution's length, so nothing wraps).
+//! zero-padded to at least the full linear convolution's length, so nothing wraps). The
+//! loads are low-passed before they get here, so the sum runs over the bins of their band
+//! only; the rest of each product is zero to the loads' round-off (their linear
+//! interpolation onto the soil step leaves images near the load table's rate, where the
+//! damped soil answers nothing).
 
 use rayon::prelude::*;
 use rustfft::num_complex::Complex;
@@ -49,15 +53,18 @@ fn fft_size(n: usize) -> usize {
 /// FFTs of one size, shared by the threads.
 struct Transforms {
     size: usize,
+    /// Bins 0..=band carry the loads' band (the rest of each spectrum is dropped).
+    band: usize,
     forward: Arc<dyn Fft<f64>>,
     inverse: Arc<dyn Fft<f64>>,
 }
 
 impl Transforms {
-    fn new(size: usize) -> Self {
+    fn new(size: usize, band: usize) -> Self {
         let mut planner = FftPlanner::new();
         Transforms {
             size,
+            band: band.min(size / 2),
             forward: planner.plan_fft_forward(size),
             inverse: planner.plan_fft_inverse(size),
         }
@@ -67,11 +74,17 @@ impl Transforms {
         let mut buf: Spectrum = samples.map(|v| Complex::new(v, 0.0)).collect();
         buf.resize(self.size, Complex::default());
         self.forward.process(&mut buf);
+        buf.truncate(self.band + 1);
         buf
     }
 
-    /// The first `n` samples of the inverse transform.
-    fn samples(&self, mut spectrum: Spectrum, n: usize) -> Vec<f64> {
+    /// The first `n` samples of the real signal whose bins 0..=band are `half`.
+    fn samples(&self, half: Spectrum, n: usize) -> Vec<f64> {
+        let mut spectrum = half;
+        spectrum.resize(self.size, Complex::default());
+        for k in 1..=self.band {
+            spectrum[self.size - k] = spectrum[k].conj();
+        }
         self.inverse.process(&mut spectrum);
         let scale = 1.0 / self.size as f64;
         spectrum[..n].iter().map(|c| c.re * scale).collect()
@@ -106,7 +119,8 @@ fn sum_over_sleepers(
     h: &HashMap<u32, [Spectrum; 3]>,
     n: usize,
 ) -> [Vec<f64>; 3] {
-    let mut acc: [Spectrum; 3] = std::array::from_fn(|_| vec![Complex::default(); fft.size]);
+    let mut acc: [Spectrum; 3] =
+        std::array::from_fn(|_| vec![Complex::default(); fft.band + 1]);
     for (tap, f) in taps.iter().zip(loads) {
         let hs = &h[&tap.point];
         for (c, sign) in tap.signs().into_iter().enumerate() {
@@ -134,17 +148,22 @@ pub fn sample_loads(loads: &SleeperLoads, dt: f64, n_steps: usize) -> Vec<Vec<f6
 }
 
 /// The receiver traces and map fields of each passage (`loads[passage][sleeper][n]`, at
-/// the soil time step, `n_steps` samples), with frames at `frame_steps` (frame n is the
-/// velocity (u_n - u_{n-1}) / dt, as in a direct run). `names` are the receivers'.
+/// the soil time step, `n_steps` samples, band-limited to `band_hz`), with frames at
+/// `frame_steps` (frame n is the velocity (u_n - u_{n-1}) / dt, as in a direct run).
+/// `names` are the receivers'.
 pub fn respond(
     t: &TransferFunctions,
     plan: &TransferPlan,
     loads: &[Vec<Vec<f64>>],
+    band_hz: f64,
     n_steps: usize,
     frame_steps: &[usize],
     names: &[String],
 ) -> Vec<PassageResponse> {
-    let fft = Transforms::new(fft_size(n_steps + t.steps));
+    let size = fft_size(n_steps + t.steps);
+    // One bin of margin over the band's edge.
+    let band = (band_hz * size as f64 * t.dt).ceil() as usize + 1;
+    let fft = Transforms::new(size, band);
     let spectra: Vec<Vec<Spectrum>> = loads
         .iter()
         .map(|p| {
