@@ -1,6 +1,8 @@
 //! Weighting filters against the standards' reference gains, analog and digital.
 
-use railvib::metrics::filters::{BAND_LIMIT_HZ, KB_F0, Weighting, oversampling_factor};
+use railvib::metrics::filters::{
+    KB_BAND_LIMIT_HZ, KB_F0, MIN_FILTER_RATE_HZ, Weighting, oversampling_factor,
+};
 use railvib::metrics::iso2631::{AccelerationMethod, weighted_acceleration};
 use std::f64::consts::PI;
 
@@ -63,7 +65,7 @@ fn kb_analog_gain_is_the_din_formula_times_the_butterworth_band_limit() {
     // Independent closed forms: KB = 1/sqrt(1+(5.6/f)^2); 2nd-order Butterworth magnitudes
     // 1/sqrt(1+(f1/f)^4) and 1/sqrt(1+(f/f2)^4).
     let kb = Weighting::kb();
-    let (f1, f2) = BAND_LIMIT_HZ;
+    let (f1, f2) = KB_BAND_LIMIT_HZ;
     for f in [1.0, 2.0, 5.6, 10.0, 16.0, 31.5, 63.0, 80.0] {
         let din = 1.0 / (1.0 + (KB_F0 / f).powi(2)).sqrt();
         let band = 1.0 / ((1.0 + (f1 / f).powi(4)) * (1.0 + (f / f2).powi(4))).sqrt();
@@ -77,9 +79,9 @@ fn kb_analog_gain_is_the_din_formula_times_the_butterworth_band_limit() {
 
 #[test]
 fn bilinear_design_at_the_filter_rate_matches_analog_within_0_2_percent() {
-    // At 4 kHz the bilinear warp at 80 Hz is tan(x)/x - 1 = 0.13 % (x = pi 80/4000).
+    // At 16 kHz the bilinear warp at 80 Hz is tan(x)/x - 1 = 0.008 % (x = pi 80/16000).
     for w in [Weighting::wm(), Weighting::kb()] {
-        let d = w.digital(4000.0);
+        let d = w.digital(MIN_FILTER_RATE_HZ);
         for (f, g) in WM_REFERENCE {
             assert!(rel(d.gain(f), w.gain(f)) < 2e-3, "{} at {f} Hz", w.name);
             if w.name == "Wm" {
@@ -96,8 +98,19 @@ fn bilinear_design_at_1_khz_alone_would_miss_80_hz_by_more_than_1_percent() {
     let wm = Weighting::wm();
     let err = rel(wm.digital(1000.0).gain(80.0), wm.gain(80.0));
     assert!(err > 0.01 && err < 0.02, "error {err}");
-    assert_eq!(oversampling_factor(1000.0), 4);
-    assert_eq!(oversampling_factor(10_000.0), 1);
+    // And why the filter rate is 16 kHz, not 4: at 4 kHz the warp of the 100 Hz low-pass takes
+    // 3.7 % off |KB(315 Hz)|, the top of DIN 45669-1 Table 9; at 16 kHz 0.2 %.
+    let kb = Weighting::kb();
+    let at = |fs: f64| rel(kb.digital(fs).gain(315.0), kb.gain(315.0));
+    assert!(at(4000.0) > 0.03, "4 kHz: {}", at(4000.0));
+    assert!(
+        at(MIN_FILTER_RATE_HZ) < 3e-3,
+        "16 kHz: {}",
+        at(MIN_FILTER_RATE_HZ)
+    );
+    assert_eq!(oversampling_factor(1000.0), 16);
+    assert_eq!(oversampling_factor(10_000.0), 2);
+    assert_eq!(oversampling_factor(16_000.0), 1);
 }
 
 #[test]

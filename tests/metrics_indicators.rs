@@ -1,13 +1,16 @@
 //! Indicators against closed forms: running rms (step, impulse), KB_F of long sines, VdB,
 //! PPV and its frequency, DIN 4150-2/-3 and FTA verdicts, spectra and bands, decay fit.
 
+use railvib::metrics::MetricsError;
+use railvib::metrics::assessment::{AssessmentConfig, ReceiverIndicators, assess_receiver};
 use railvib::metrics::decay::{DecayError, fit_decay};
 use railvib::metrics::din4150::{
-    self, AreaType, Din4150_2Verdict, GuidelineValues, KB_TAU_S, Period,
+    self, AreaType, Din4150_2Verdict, Exposure, GuidelineValues, KB_TAU_S, Period, Source,
 };
 use railvib::metrics::filters::Weighting;
 use railvib::metrics::iso2631::{self, AccelerationMethod};
-use railvib::metrics::ppv::{self, BuildingClass};
+use railvib::metrics::ppv::{self, BuildingClass, BuildingPosition};
+use railvib::metrics::record::{Axis, Component, ReceiverTrace};
 use railvib::metrics::spectrum::{TrainPassage, amplitude_spectrum, third_octave_bands};
 use railvib::metrics::time_weighting::{exponential_rms, rms, sliding_rms};
 use railvib::metrics::vdb::{self, EventFrequency, V_REF_FTA, V_REF_PAPER};
@@ -104,36 +107,360 @@ fn kb_f_of_long_sines_is_amplitude_over_root_two_times_the_weighting_gain() {
     }
 }
 
+/// DIN 45669-1:2010 Table 9: the display of a 1 mm/s sine, KB_F (the settled, fluctuating
+/// indication's mean) and KB_F,max, printed to three digits.
+const TABLE_9: [(f64, f64, Option<f64>); 5] = [
+    (1.0, 0.103, Some(0.130)),
+    (5.6, 0.500, Some(0.528)),
+    (31.5, 0.693, Some(0.700)),
+    (80.0, 0.594, Some(0.597)),
+    (315.0, 0.071, None),
+];
+
+#[test]
+fn kb_f_of_1_mm_s_sines_matches_din_45669_1_table_9_within_1_percent() {
+    // 20 s of sine at 2 kHz through the whole chain (interpolation to 16 kHz, band limit
+    // 0.8-100 Hz, KB, "F" weighting); steady state from 10 s (the 0.8 Hz high-pass settles
+    // in about 1 s), averaged over whole periods. With the band limit at 1 and 80 Hz, KB_F
+    // came out 16 % low at 1 and 80 Hz and 35 % low at 315 Hz.
+    let dt = 5e-4;
+    for (f, kb_f_printed, max_printed) in TABLE_9 {
+        let kb = din4150::kb_f(&sine(f, 1e-3, dt, 20.0), dt);
+        let periods = (8.0 * f).floor();
+        let i0 = (10.0 / dt).round() as usize;
+        let i1 = i0 + (periods / f / dt).round() as usize;
+        let steady = &kb[i0..i1];
+        let mean = steady.iter().sum::<f64>() / steady.len() as f64;
+        let max = steady.iter().copied().fold(0.0, f64::max);
+        eprintln!(
+            "Table 9, {f} Hz: KB_F {mean:.4} (printed {kb_f_printed}), KB_F,max {max:.4} ({max_printed:?})"
+        );
+        assert!(
+            rel(mean, kb_f_printed) < 0.01,
+            "{f} Hz: KB_F {mean} vs {kb_f_printed}"
+        );
+        if let Some(m) = max_printed {
+            assert!(rel(max, m) < 0.01, "{f} Hz: KB_F,max {max} vs {m}");
+        }
+    }
+}
+
 #[test]
 fn din4150_2_guideline_values_and_verdicts() {
     let g = GuidelineValues::of(AreaType::Residential, Period::Day);
     assert_eq!((g.a_u, g.a_o, g.a_r), (0.15, 3.0, 0.07));
     let n = GuidelineValues::of(AreaType::Residential, Period::Night);
     assert_eq!((n.a_u, n.a_o, n.a_r), (0.1, 0.2, 0.05));
-    assert_eq!(din4150::verdict(0.1, None, g), Din4150_2Verdict::Complies);
-    assert_eq!(din4150::verdict(3.5, None, g), Din4150_2Verdict::Exceeds);
+    let general = Source::General;
     assert_eq!(
-        din4150::verdict(0.5, None, g),
+        din4150::verdict(0.1, None, g, general),
+        Din4150_2Verdict::Complies
+    );
+    assert_eq!(
+        din4150::verdict(3.5, None, g, general),
+        Din4150_2Verdict::Exceeds
+    );
+    assert_eq!(
+        din4150::verdict(0.5, None, g, general),
         Din4150_2Verdict::RatingNeeded
     );
     assert_eq!(
-        din4150::verdict(0.5, Some(0.05), g),
+        din4150::verdict(0.5, Some(0.05), g, general),
         Din4150_2Verdict::CompliesByRating
     );
     assert_eq!(
-        din4150::verdict(0.5, Some(0.08), g),
+        din4150::verdict(0.5, Some(0.08), g, general),
         Din4150_2Verdict::ExceedsRating
     );
-    // KB_FTr = KB_FTm sqrt(T_e/T_r): 96 passages of 15 s in 16 h -> factor sqrt(1440/57600).
-    let exposure = din4150::Exposure {
+    // A railway is judged on A_u and A_r only (6.5.3): above A_o the rating still decides.
+    assert_eq!(
+        din4150::verdict(3.5, Some(0.05), g, Source::RailwaySurface),
+        Din4150_2Verdict::CompliesByRating
+    );
+    assert_eq!(
+        din4150::verdict(3.5, None, g, Source::RailwayUnderground),
+        Din4150_2Verdict::RatingNeeded
+    );
+    // KB_FTr = KB_FTm sqrt(M/N_r): 96 passages of one cycle each in 16 h (1920 cycles) ->
+    // factor sqrt(96/1920), the same as sqrt(T_e/T_r) with T_e = 96 x 30 s.
+    assert_eq!((Period::Day.cycles(), Period::Night.cycles()), (1920, 960));
+    let exposure = Exposure {
         passages: 96,
-        passage_duration_s: 15.0,
+        cycles_per_passage: 1,
+        rest_hours_passages: 0,
+    };
+    let kb_ftr = din4150::rating(0.4, exposure, Period::Day);
+    assert!(rel(kb_ftr, 0.4 * (0.05f64).sqrt()) < 1e-12);
+    assert!(
+        rel(
+            kb_ftr,
+            0.4 * (96.0 * 30.0 / Period::Day.rating_time_s()).sqrt()
+        ) < 1e-12
+    );
+    // Formula (5): 24 of them in the rest hours count twice -> sqrt(120/1920); two cycles
+    // per passage double the exposure.
+    let rest = Exposure {
+        rest_hours_passages: 24,
+        ..exposure
     };
     assert!(
         rel(
-            din4150::rating(0.4, exposure, Period::Day),
-            0.4 * (0.025f64).sqrt()
+            din4150::rating(0.4, rest, Period::Day),
+            0.4 * (120.0f64 / 1920.0).sqrt()
         ) < 1e-12
+    );
+    let long = Exposure {
+        cycles_per_passage: 2,
+        ..exposure
+    };
+    assert!(
+        rel(
+            din4150::rating(0.4, long, Period::Day),
+            0.4 * (0.1f64).sqrt()
+        ) < 1e-12
+    );
+}
+
+/// One vertical component: a 10 Hz velocity burst of amplitude `a_mm_s` (mm/s) from `from`
+/// to `to` seconds in a record of `duration` seconds at step `dt`, at rest elsewhere.
+fn burst(a_mm_s: f64, from: f64, to: f64, duration: f64, dt: f64) -> Vec<f64> {
+    (0..(duration / dt).round() as usize)
+        .map(|i| {
+            let t = i as f64 * dt;
+            if t >= from && t < to {
+                a_mm_s * 1e-3 * (2.0 * PI * 10.0 * (t - from)).sin()
+            } else {
+                0.0
+            }
+        })
+        .collect()
+}
+
+fn assess_vz(
+    v: &[f64],
+    dt: f64,
+    cfg: &AssessmentConfig,
+) -> Result<ReceiverIndicators, MetricsError> {
+    let trace = ReceiverTrace {
+        name: "r".into(),
+        components: vec![Component {
+            label: "r.vz".into(),
+            axis: Some(Axis::Z),
+            velocity: v,
+        }],
+    };
+    assess_receiver(&trace, dt, cfg)
+}
+
+fn night_rail(source: Source, passages: u32) -> AssessmentConfig {
+    AssessmentConfig {
+        area: AreaType::Residential,
+        period: Period::Night,
+        source: Some(source),
+        passages: Some(passages),
+        ..AssessmentConfig::default()
+    }
+}
+
+#[test]
+fn rail_passages_at_night_are_judged_on_a_u_and_a_r_only() {
+    // A 3 s passage in a 6 s record (one cycle, at rest after the record) with
+    // KB_F,max ~ 0.22: above A_o = 0.2 (residential, night), below the 0.6 investigation
+    // threshold. KB_FTr = KB_FTm sqrt(N/960). 40 passages: 0.045 <= A_r = 0.05, accepted by
+    // the railway rules and refused by the general procedure (KB_F,max > A_o); 60 passages:
+    // 0.056 > 0.05, refused.
+    let dt = 1e-3;
+    let v = burst(0.35, 1.0, 4.0, 6.0, dt);
+    let accepted = assess_vz(&v, dt, &night_rail(Source::RailwaySurface, 40)).unwrap();
+    let d = &accepted.din4150_2;
+    assert!(
+        d.kb_f_max > 0.2 && d.kb_f_max < 0.6,
+        "KB_F,max {}",
+        d.kb_f_max
+    );
+    assert_eq!(d.occupied_cycles, 1);
+    assert!(rel(d.kb_ftm, d.kb_f_max) < 1e-12);
+    let kb_ftr = d.kb_ftr.unwrap();
+    assert!(rel(kb_ftr, d.kb_ftm * (40.0f64 / 960.0).sqrt()) < 1e-12);
+    assert!(kb_ftr < 0.05);
+    assert_eq!(d.verdict, Din4150_2Verdict::CompliesByRating);
+    let night = d.night_investigation.unwrap();
+    assert!(!night.investigate && night.threshold == 0.6);
+    assert!(d.clause.contains("DIN 4150-2:1999 6.2") && d.clause.contains("railway rules 6.5.3"));
+    let general = assess_vz(&v, dt, &night_rail(Source::General, 40)).unwrap();
+    assert_eq!(general.din4150_2.verdict, Din4150_2Verdict::Exceeds);
+    assert!(general.din4150_2.night_investigation.is_none());
+    assert!(general.din4150_2.clause.contains("Formula (5)"));
+
+    let refused = assess_vz(&v, dt, &night_rail(Source::RailwaySurface, 60)).unwrap();
+    assert!(refused.din4150_2.kb_ftr.unwrap() > 0.05);
+    assert_eq!(refused.din4150_2.verdict, Din4150_2Verdict::ExceedsRating);
+
+    // Urban surface rail: A_u and A_r x 1.5 (0.15, 0.075; A_o unchanged), so the 60 passages
+    // that fail on a railway pass; the guideline is rounded to 0.075 exactly.
+    let urban = assess_vz(&v, dt, &night_rail(Source::UrbanSurfaceRail, 60)).unwrap();
+    let g = urban.din4150_2.guideline;
+    assert_eq!((g.a_u, g.a_o, g.a_r), (0.15, 0.2, 0.075));
+    assert_eq!(urban.din4150_2.verdict, Din4150_2Verdict::CompliesByRating);
+    assert!(urban.din4150_2.clause.contains("x 1.5"));
+    // ... and a passage with 0.1 < KB_F,max <= 0.15 complies outright there.
+    let weak = burst(0.2, 1.0, 4.0, 6.0, dt);
+    let on_rail = assess_vz(&weak, dt, &night_rail(Source::RailwaySurface, 60)).unwrap();
+    let on_tram = assess_vz(&weak, dt, &night_rail(Source::UrbanSurfaceRail, 60)).unwrap();
+    let k = on_rail.din4150_2.kb_f_max;
+    assert!(k > 0.1 && k <= 0.15, "KB_F,max {k}");
+    assert_ne!(on_rail.din4150_2.verdict, Din4150_2Verdict::Complies);
+    assert_eq!(on_tram.din4150_2.verdict, Din4150_2Verdict::Complies);
+}
+
+#[test]
+fn night_cycle_maxima_above_the_railway_thresholds_ask_for_an_investigation() {
+    // KB_F,max ~ 0.45: above the underground threshold 0.3 (residential, protected), below
+    // the surface 0.6; ~ 0.7 is above both. The flag is beside the verdict, which A_r decides
+    // (20 passages: KB_FTr ~ 0.45 sqrt(20/960) = 0.065 > 0.05).
+    let dt = 1e-3;
+    let mid = burst(0.7, 1.0, 4.0, 6.0, dt);
+    let strong = burst(1.1, 1.0, 4.0, 6.0, dt);
+    let check = |v: &[f64], source, area| {
+        let cfg = AssessmentConfig {
+            area,
+            ..night_rail(source, 20)
+        };
+        assess_vz(v, dt, &cfg).unwrap().din4150_2
+    };
+    let d = check(&mid, Source::RailwayUnderground, AreaType::Residential);
+    assert!(
+        d.kb_f_max > 0.3 && d.kb_f_max < 0.6,
+        "KB_F,max {}",
+        d.kb_f_max
+    );
+    let n = d.night_investigation.unwrap();
+    assert!(n.investigate && n.threshold == 0.3 && rel(n.kb_fti_max, d.kb_f_max) < 1e-12);
+    assert_eq!(d.verdict, Din4150_2Verdict::ExceedsRating);
+    assert!(
+        check(&mid, Source::RailwayUnderground, AreaType::Mixed)
+            .night_investigation
+            .is_none()
+    );
+    assert!(
+        !check(&mid, Source::RailwaySurface, AreaType::Residential)
+            .night_investigation
+            .unwrap()
+            .investigate
+    );
+    let d = check(&strong, Source::RailwaySurface, AreaType::Industrial);
+    assert!(d.kb_f_max > 0.6 && d.night_investigation.unwrap().investigate);
+    // By day no threshold applies.
+    let day = AssessmentConfig {
+        period: Period::Day,
+        ..night_rail(Source::RailwaySurface, 1)
+    };
+    assert!(
+        assess_vz(&strong, dt, &day)
+            .unwrap()
+            .din4150_2
+            .night_investigation
+            .is_none()
+    );
+}
+
+#[test]
+fn kb_ftr_of_45_s_and_60_s_records_of_the_same_passage() {
+    // A 10 s passage at 5-15 s: the 45 s record fills one cycle (the trailing 15 s do not
+    // count), the 60 s record two, the second quiet. Both occupy one cycle with the same
+    // maximum, so KB_FTm and KB_FTr agree (to the FFT interpolation, which sees the whole
+    // record). Before, KB_FTm averaged the part cycle in and T_e was the record length: the
+    // 45 s record came out sqrt(45/60) = 13 % low.
+    let dt = 2.5e-3;
+    let cfg = AssessmentConfig {
+        source: Some(Source::RailwaySurface),
+        passages: Some(100),
+        ..AssessmentConfig::default()
+    };
+    let rating = |from: f64, to: f64, duration: f64| {
+        let d = assess_vz(&burst(2.0, from, to, duration, dt), dt, &cfg)
+            .unwrap()
+            .din4150_2;
+        (d.kb_ftr.unwrap(), d.occupied_cycles, d.kb_ftm)
+    };
+    let (r45, n45, m45) = rating(5.0, 15.0, 45.0);
+    let (r60, n60, m60) = rating(5.0, 15.0, 60.0);
+    assert_eq!((n45, n60), (1, 1));
+    eprintln!("KB_FTr of one passage, 100 a day: 45 s record {r45:.5}, 60 s record {r60:.5}");
+    assert!(
+        rel(r45, r60) < 1e-3 && rel(m45, m60) < 1e-3,
+        "{r45} vs {r60}"
+    );
+    assert!(rel(r60, m60 * (100.0f64 / 1920.0).sqrt()) < 1e-12);
+    // A passage across the end of the first cycle (20-40 s) occupies two cycles in the 60 s
+    // record; the 45 s record does not fill the second, so it counts one.
+    let (r45, n45, _) = rating(20.0, 40.0, 45.0);
+    let (r60, n60, _) = rating(20.0, 40.0, 60.0);
+    assert_eq!((n45, n60), (1, 2));
+    assert!(r45 < r60, "{r45} vs {r60}");
+    // A passage duration, when given, is counted in whole cycles: 45 s -> 2.
+    let cfg = AssessmentConfig {
+        passage_duration_s: Some(45.0),
+        ..cfg
+    };
+    let d = assess_vz(&burst(2.0, 5.0, 15.0, 45.0, dt), dt, &cfg)
+        .unwrap()
+        .din4150_2;
+    assert_eq!(d.exposure.unwrap().cycles_per_passage, 2);
+    assert!(rel(d.kb_ftr.unwrap(), d.kb_ftm * (200.0f64 / 1920.0).sqrt()) < 1e-12);
+}
+
+#[test]
+fn source_defaults_and_exposure_checks() {
+    // Railway surface when a train is known, general otherwise.
+    let mut cfg = AssessmentConfig::default();
+    assert_eq!(cfg.source(), Source::General);
+    cfg.train = Some(TrainPassage {
+        speed_m_s: 30.0,
+        carriage_length_m: 26.4,
+        bogie_spacing_m: 16.14,
+        axle_spacing_m: 2.56,
+    });
+    assert_eq!(cfg.source(), Source::RailwaySurface);
+    let parsed: AssessmentConfig = toml::from_str("source = \"urban-surface-rail\"").unwrap();
+    assert_eq!(parsed.source(), Source::UrbanSurfaceRail);
+    let err = |cfg: AssessmentConfig| cfg.validate().unwrap_err().to_string();
+    let rest = AssessmentConfig {
+        passages: Some(10),
+        rest_hours_passages: 3,
+        ..AssessmentConfig::default()
+    };
+    assert!(rest.validate().is_ok());
+    let e = err(AssessmentConfig {
+        train: cfg.train,
+        ..rest.clone()
+    });
+    assert!(
+        e.contains("assessment.rest_hours_passages = 3") && e.contains("railway-surface"),
+        "{e}"
+    );
+    let e = err(AssessmentConfig {
+        period: Period::Night,
+        ..rest.clone()
+    });
+    assert!(e.contains("at night it must be 0"), "{e}");
+    let e = err(AssessmentConfig {
+        passages: Some(2),
+        ..rest
+    });
+    assert!(e.contains("at most assessment.passages (2)"), "{e}");
+    // More cycles than the night holds (960) are refused at assessment.
+    let dt = 1e-3;
+    let e = assess_vz(
+        &burst(2.0, 1.0, 2.0, 3.0, dt),
+        dt,
+        &night_rail(Source::RailwaySurface, 1000),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("assessment.passages = 1000") && e.contains("960"),
+        "{e}"
     );
 }
 
@@ -250,6 +577,54 @@ fn ppv_per_component_with_zero_crossing_frequency_and_vector_form() {
 }
 
 #[test]
+fn din4150_3_positions_pick_column_and_components() {
+    // vx 12 mm/s and vz 18 mm/s at 10 Hz, dwelling: at the foundation vz against 5 mm/s
+    // (exceeds); at the top floor vx against 15 mm/s (complies); on the floor slab vz
+    // against 20 mm/s (complies).
+    let (dt, n) = (1e-3, 3000);
+    let vx = sine(10.0, 12e-3, dt, 3.0);
+    let vy = vec![0.0; n];
+    let vz = sine(10.0, 18e-3, dt, 3.0);
+    let check = |position| {
+        let cfg = AssessmentConfig {
+            building_position: position,
+            ..AssessmentConfig::default()
+        };
+        assess_receiver(&ReceiverTrace::xyz("r", &vx, &vy, &vz), dt, &cfg)
+            .unwrap()
+            .ppv
+            .din4150_3
+    };
+    let f = check(BuildingPosition::Foundation);
+    assert!(f.component == "r.vz" && !f.complies && (f.limit_m_s - 5e-3).abs() < 1e-12);
+    assert_eq!(f.clause, "DIN 4150-3:2016 Table 1 line 2, foundation");
+    let t = check(BuildingPosition::TopFloorHorizontal);
+    assert!(t.component == "r.vx" && t.complies && (t.limit_m_s - 15e-3).abs() < 1e-12);
+    assert!(rel(t.ratio, 0.8) < 1e-9 && t.clause.contains("top floor, horizontal"));
+    let v = check(BuildingPosition::FloorVertical);
+    assert!(v.component == "r.vz" && v.complies && (v.limit_m_s - 20e-3).abs() < 1e-12);
+    let top = |b: BuildingClass| b.top_floor_limit() * 1e3;
+    assert_eq!(
+        [
+            top(BuildingClass::Commercial),
+            top(BuildingClass::Dwelling),
+            top(BuildingClass::Sensitive)
+        ],
+        [40.0, 15.0, 8.0]
+    );
+    // A receiver without a horizontal component cannot be checked at the top floor.
+    let cfg = AssessmentConfig {
+        building_position: BuildingPosition::TopFloorHorizontal,
+        ..AssessmentConfig::default()
+    };
+    let e = assess_vz(&vz, dt, &cfg).unwrap_err().to_string();
+    assert!(
+        e.contains("top-floor-horizontal") && e.contains("`r.vz`"),
+        "{e}"
+    );
+}
+
+#[test]
 fn din4150_3_limits_and_verdict() {
     let mm = |b: BuildingClass, f: f64| b.foundation_limit(f) * 1e3;
     let d = BuildingClass::Dwelling;
@@ -271,7 +646,7 @@ fn din4150_3_limits_and_verdict() {
         time_s: 0.0,
         frequency_hz: Some(30.0),
     };
-    let check = ppv::din4150_3(&peak, d);
+    let check = ppv::din4150_3(&peak, "r.vz", d, BuildingPosition::Foundation);
     assert!(check.complies && rel(check.ratio, 0.9) < 1e-12);
     // Unknown frequency: the most severe (below 10 Hz) value is used.
     let check = ppv::din4150_3(
@@ -279,7 +654,9 @@ fn din4150_3_limits_and_verdict() {
             frequency_hz: None,
             ..peak
         },
+        "r.vz",
         d,
+        BuildingPosition::Foundation,
     );
     assert!(!check.complies && (check.limit_m_s - 5e-3).abs() < 1e-15);
 }

@@ -2,9 +2,9 @@
 //! time histories, as a table on screen and CSV / JSON files in a fresh output folder.
 
 use crate::metrics::assessment::{self, AssessmentConfig, ReceiverIndicators};
-use crate::metrics::din4150::{AreaType, Period};
+use crate::metrics::din4150::{AreaType, Period, Source};
 use crate::metrics::iso2631::AccelerationMethod;
-use crate::metrics::ppv::BuildingClass;
+use crate::metrics::ppv::{BuildingClass, BuildingPosition};
 use crate::metrics::record::{ReadOptions, VelocityRecord};
 use crate::metrics::spectrum::TrainPassage;
 use crate::metrics::vdb::EventFrequency;
@@ -46,15 +46,28 @@ pub struct AssessArgs {
     /// DIN 4150-2 assessment period (day 06-22 h, night 22-06 h).
     #[arg(long, value_enum, default_value_t)]
     pub period: Period,
+    /// DIN 4150-2 source type (6.5), which picks the rules [default: railway-surface with a
+    /// train (`--speed-kmh`), general otherwise].
+    #[arg(long, value_enum)]
+    pub source: Option<Source>,
     /// Passages in the period, for the DIN 4150-2 rating value KB_FTr.
     #[arg(long)]
     pub passages: Option<u32>,
-    /// Exposure time of one passage (s) for KB_FTr [default: the record's duration].
+    /// Exposure time of one passage (s) for KB_FTr, counted in whole 30 s cycles
+    /// [default: the cycles the passage occupies in the record].
     #[arg(long)]
     pub passage_duration: Option<f64>,
+    /// Of the passages, those in the day's rest hours (06-07 h, 19-22 h), counted twice in
+    /// KB_FTr (general sources only).
+    #[arg(long, default_value_t = 0)]
+    pub rest_hours_passages: u32,
     /// DIN 4150-3 building class for the PPV guideline value.
     #[arg(long, value_enum, default_value_t)]
     pub building: BuildingClass,
+    /// Where the receivers stand for DIN 4150-3 (the column of Table 1 and the components
+    /// compared).
+    #[arg(long, value_enum, default_value_t)]
+    pub building_position: BuildingPosition,
     /// Acceleration from velocity for ISO 2631-2: `in-filter` folds d/dt into the Wm filter
     /// (exact), `central-difference` differentiates numerically first.
     #[arg(long, value_enum, default_value_t)]
@@ -93,17 +106,23 @@ impl AssessArgs {
             }),
             _ => None,
         };
-        AssessmentConfig {
+        let mut cfg = AssessmentConfig {
             area: self.area,
             period: self.period,
+            source: self.source,
             passages: self.passages,
             passage_duration_s: self.passage_duration,
+            rest_hours_passages: self.rest_hours_passages,
             building: self.building,
+            building_position: self.building_position,
             acceleration: self.acceleration,
             fta_events: self.fta_events,
             train,
             ..AssessmentConfig::default()
-        }
+        };
+        // Named in the written assessment.toml, so the files say which rules were applied.
+        cfg.source = Some(cfg.source());
+        cfg
     }
 
     fn out_dir(&self) -> PathBuf {
@@ -137,6 +156,11 @@ pub fn run(args: &AssessArgs) -> anyhow::Result<()> {
     let results = assessment::assess_record(&record, &cfg)
         .with_context(|| format!("assessing {}", args.input.display()))?;
     print!("{}", table(&results));
+    if let Some(r) = results.first() {
+        println!("DIN 4150-2: {}", r.din4150_2.clause);
+        println!("DIN 4150-3: {}", r.ppv.din4150_3.clause);
+        println!("FTA: {}", r.fta.clause);
+    }
     let settings = toml::to_string(&cfg).context("assessment settings")?;
     let mut folder = RunFolder::create(&out, &scenario_hash(&settings))?;
     for (name, write) in assessment::FILES {
@@ -151,10 +175,19 @@ pub fn run(args: &AssessArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// The DIN 4150-2 verdict, with the railway night check when it asks for an investigation.
+fn din4150_2_cell(r: &ReceiverIndicators) -> String {
+    let verdict = assessment::kebab(&r.din4150_2.verdict);
+    match r.din4150_2.night_investigation {
+        Some(n) if n.investigate => format!("{verdict} +investigate>{}", n.threshold),
+        _ => verdict,
+    }
+}
+
 /// The on-screen summary, one line per receiver.
 pub fn table(results: &[ReceiverIndicators]) -> String {
     let mut s = format!(
-        "{:<14} {:>10} {:>7} {:>10} {:>9} {:>10} {:>10} {:>8} {:<17} {:>8} {:>8} {:<6}\n",
+        "{:<14} {:>10} {:>7} {:>10} {:>9} {:>10} {:>10} {:>8} {:<30} {:>8} {:>8} {:<6}\n",
         "receiver",
         "PPV mm/s",
         "f Hz",
@@ -176,7 +209,7 @@ pub fn table(results: &[ReceiverIndicators]) -> String {
             .get(1)
             .map_or("", |v| if v.complies { "ok" } else { "exceeds" });
         s += &format!(
-            "{:<14} {:>10.4} {:>7} {:>10} {:>9} {:>10.4} {:>10.4} {:>8.4} {:<17} {:>8.1} {:>8.1} {:<6}\n",
+            "{:<14} {:>10.4} {:>7} {:>10} {:>9} {:>10.4} {:>10.4} {:>8.4} {:<30} {:>8.1} {:>8.1} {:<6}\n",
             r.receiver,
             p.max_component.value * 1e3,
             p.max_component
@@ -192,10 +225,7 @@ pub fn table(results: &[ReceiverIndicators]) -> String {
             r.iso2631.a_w_rms * 1e3,
             r.iso2631.mtvv * 1e3,
             r.din4150_2.kb_f_max,
-            serde_json::to_value(r.din4150_2.verdict)
-                .ok()
-                .and_then(|v| v.as_str().map(String::from))
-                .unwrap_or_default(),
+            din4150_2_cell(r),
             r.fta.levels.max_1s_vdb_re_5e8_m_s,
             r.fta.levels.max_1s_vdb_re_1uin_s,
             fta2,

@@ -3,10 +3,11 @@
 
 use super::MetricsError;
 use super::din4150::{
-    self, AreaType, Din4150_2Verdict, Exposure, GuidelineValues, KbIndicators, Period,
+    self, AreaType, CYCLE_S, Din4150_2Verdict, Exposure, GuidelineValues, KbIndicators,
+    NightInvestigation, Period, Source,
 };
 use super::iso2631::{self, AccelerationMethod, WeightedAcceleration};
-use super::ppv::{self, BuildingClass, Din4150_3Check, Peak};
+use super::ppv::{self, BuildingClass, BuildingPosition, Din4150_3Check, Peak};
 use super::record::{Axis, Component, ReceiverTrace, VelocityRecord};
 use super::spectrum::{self, AmplitudeSpectrum, Band, PassageFrequencies, TrainPassage};
 use super::vdb::{self, EventFrequency, FtaVerdict, VelocityLevels};
@@ -22,13 +23,25 @@ pub struct AssessmentConfig {
     pub area: AreaType,
     /// DIN 4150-2 period. Default: day.
     pub period: Period,
-    /// Passages in the period, for the rating value KB_FTr; without it a KB_F,max between A_u
-    /// and A_o gives the verdict "rating-needed". Default: none.
+    /// DIN 4150-2 source type (6.5): general, road, railway-surface, railway-underground or
+    /// urban-surface-rail. Default: railway-surface when a train is known (a `[train]`
+    /// table, or `train` here), general otherwise.
+    pub source: Option<Source>,
+    /// Passages in the period, for the rating value KB_FTr; without it a KB_F,max above A_u
+    /// (and, unless a railway, at most A_o) gives the verdict "rating-needed". Default: none.
     pub passages: Option<u32>,
-    /// Exposure time of one passage (s) for KB_FTr. Default: the record's duration.
+    /// Exposure time of one passage (s) for KB_FTr, counted in whole 30 s cycles (rounded
+    /// up). Default: the cycles the passage occupies in the record.
     pub passage_duration_s: Option<f64>,
+    /// Of the passages, those in the rest hours of the day (06-07 h and 19-22 h on working
+    /// days, all day on Sundays), counted twice in KB_FTr (DIN 4150-2 Formula (5)); general
+    /// sources by day only. Default: 0.
+    pub rest_hours_passages: u32,
     /// DIN 4150-3 building class. Default: dwelling.
     pub building: BuildingClass,
+    /// Where the receiver stands for DIN 4150-3: foundation, top-floor-horizontal or
+    /// floor-vertical. Default: foundation.
+    pub building_position: BuildingPosition,
     /// How acceleration is derived from velocity for Wm. Default: in-filter.
     pub acceleration: AccelerationMethod,
     /// Time constant of the running rms whose maximum is the MTVV (s). Default: 1.0
@@ -50,9 +63,12 @@ impl Default for AssessmentConfig {
         Self {
             area: AreaType::default(),
             period: Period::default(),
+            source: None,
             passages: None,
             passage_duration_s: None,
+            rest_hours_passages: 0,
             building: BuildingClass::default(),
+            building_position: BuildingPosition::default(),
             acceleration: AccelerationMethod::default(),
             mtvv_tau_s: 1.0,
             fta_events: EventFrequency::default(),
@@ -65,6 +81,45 @@ impl Default for AssessmentConfig {
 }
 
 impl AssessmentConfig {
+    /// The DIN 4150-2 source type: the one given, else railway-surface with a train.
+    pub fn source(&self) -> Source {
+        self.source.unwrap_or(if self.train.is_some() {
+            Source::RailwaySurface
+        } else {
+            Source::General
+        })
+    }
+
+    /// 30 s cycles one passage occupies when `passage_duration_s` is given.
+    fn cycles_per_passage(&self) -> Option<u32> {
+        self.passage_duration_s
+            .map(|d| ((d / CYCLE_S - 1e-9).ceil() as u32).max(1))
+    }
+
+    /// The exposure for KB_FTr when the passages are known; `occupied_cycles` counted in
+    /// the record stand in for the passage duration when none is given.
+    fn exposure(&self, occupied_cycles: u32) -> Result<Option<Exposure>, MetricsError> {
+        let Some(passages) = self.passages else {
+            return Ok(None);
+        };
+        let exposure = Exposure {
+            passages,
+            cycles_per_passage: self.cycles_per_passage().unwrap_or(occupied_cycles),
+            rest_hours_passages: self.rest_hours_passages,
+        };
+        let n_r = self.period.cycles() as u64;
+        let occupied = passages as u64 * exposure.cycles_per_passage as u64;
+        if occupied > n_r {
+            return Err(MetricsError::Config(format!(
+                "assessment.passages = {passages}: {passages} passages of {} cycles of 30 s \
+                 occupy {occupied} cycles, more than the {n_r} of the {}",
+                exposure.cycles_per_passage,
+                kebab(&self.period)
+            )));
+        }
+        Ok(Some(exposure))
+    }
+
     /// Checks every field, naming the first bad one and what would be valid.
     pub fn validate(&self) -> Result<(), MetricsError> {
         let bad = |msg: String| Err(MetricsError::Config(msg));
@@ -100,6 +155,30 @@ impl AssessmentConfig {
                 "assessment.passage_duration_s = {d}: must be a positive number of seconds"
             ));
         }
+        if self.rest_hours_passages > 0 {
+            let n = self.rest_hours_passages;
+            if self.rest_hours_passages > self.passages.unwrap_or(0) {
+                return bad(format!(
+                    "assessment.rest_hours_passages = {n}: must be at most assessment.passages \
+                     ({})",
+                    self.passages.map_or("not given".into(), |p| p.to_string())
+                ));
+            }
+            if self.period == Period::Night {
+                return bad(format!(
+                    "assessment.rest_hours_passages = {n}: rest hours are hours of the day; \
+                     at night it must be 0"
+                ));
+            }
+            if !self.source().weights_rest_hours() {
+                return bad(format!(
+                    "assessment.rest_hours_passages = {n}: the rest-hours weight does not apply \
+                     to {} traffic (DIN 4150-2 6.5.2, 6.5.3); it must be 0, or \
+                     assessment.source = \"general\"",
+                    kebab(&self.source())
+                ));
+            }
+        }
         if let Some(t) = &self.train {
             t.validate().map_err(MetricsError::Config)?;
         }
@@ -134,6 +213,7 @@ pub struct PpvSummary {
     pub max_component: Peak,
     /// Peak of sqrt(vx^2+vy^2+vz^2) over the directed components; `None` with fewer than 2.
     pub vector: Option<Peak>,
+    /// DIN 4150-3 check of the largest component compared at the building position.
     pub din4150_3: Din4150_3Check,
 }
 
@@ -151,13 +231,24 @@ pub struct Iso2631Summary {
 pub struct Din4150_2Summary {
     pub component: String,
     pub kb_f_max: f64,
+    /// KB_FTm over the cycles the passage occupies in the record.
     pub kb_ftm: f64,
+    pub occupied_cycles: u32,
+    /// The exposure KB_FTr is formed with, when the passages per period are known.
+    pub exposure: Option<Exposure>,
     /// KB_FTr, when the passages per period are known.
     pub kb_ftr: Option<f64>,
     pub area: AreaType,
     pub period: Period,
+    pub source: Source,
+    /// Table 1 values for the area and period, raised by 1.5 for urban surface rail.
     pub guideline: GuidelineValues,
     pub verdict: Din4150_2Verdict,
+    /// The night-time check of a railway (6.5.3.5), where a threshold applies: a reason to
+    /// investigate, not part of the verdict.
+    pub night_investigation: Option<NightInvestigation>,
+    /// The clauses the verdict rests on.
+    pub clause: String,
 }
 
 /// FTA result of the receiver: the component with the loudest 1 s rms.
@@ -166,6 +257,8 @@ pub struct FtaSummary {
     pub component: String,
     pub levels: VelocityLevels,
     pub verdicts: Vec<FtaVerdict>,
+    /// Where the criteria come from.
+    pub clause: String,
 }
 
 /// Every indicator of one receiver.
@@ -195,13 +288,23 @@ pub fn assess_record(
         .collect()
 }
 
-/// Label and value of the component maximising `key`.
+/// The component maximising `key` (the first on ties); `None` when there is none.
+fn loudest_of<'a>(
+    c: impl IntoIterator<Item = &'a ComponentIndicators>,
+    key: impl Fn(&ComponentIndicators) -> f64,
+) -> Option<&'a ComponentIndicators> {
+    c.into_iter().fold(None, |best, x| match best {
+        Some(b) if key(x) <= key(b) => Some(b),
+        _ => Some(x),
+    })
+}
+
+/// The component maximising `key` of a receiver's (never empty) components.
 fn loudest(
     c: &[ComponentIndicators],
     key: impl Fn(&ComponentIndicators) -> f64,
 ) -> &ComponentIndicators {
-    c.iter()
-        .fold(&c[0], |best, x| if key(x) > key(best) { x } else { best })
+    loudest_of(c, key).unwrap_or(&c[0])
 }
 
 /// Every indicator of one receiver whose components are sampled at step `dt` (m/s).
@@ -221,6 +324,20 @@ pub fn assess_receiver(
     let duration_s = n as f64 * dt;
 
     let by_peak = loudest(&components, |c| c.peak.value);
+    let position = cfg.building_position;
+    let compared = components.iter().filter(|c| position.compares(c.axis));
+    let Some(by_position) = loudest_of(compared, |c| c.peak.value) else {
+        return Err(MetricsError::NoComponentForPosition {
+            receiver: receiver.name.clone(),
+            position: kebab(&position),
+            needed: position.needs().to_string(),
+            found: components
+                .iter()
+                .map(|c| format!("`{}`", c.label))
+                .collect::<Vec<_>>()
+                .join(", "),
+        });
+    };
     let directed: Vec<&[f64]> = receiver
         .components
         .iter()
@@ -231,7 +348,12 @@ pub fn assess_receiver(
         component: by_peak.label.clone(),
         max_component: by_peak.peak,
         vector: (directed.len() >= 2).then(|| ppv::vector_peak(&directed, dt)),
-        din4150_3: ppv::din4150_3(&by_peak.peak, cfg.building),
+        din4150_3: ppv::din4150_3(
+            &by_position.peak,
+            &by_position.label,
+            cfg.building,
+            position,
+        ),
     };
 
     let by_aw = loudest(&components, |c| c.weighted_acceleration.a_w_rms);
@@ -245,23 +367,24 @@ pub fn assess_receiver(
     };
 
     let by_kb = loudest(&components, |c| c.kb.kb_f_max);
-    let guideline = GuidelineValues::of(cfg.area, cfg.period);
-    let kb_ftr = cfg.passages.map(|passages| {
-        let exposure = Exposure {
-            passages,
-            passage_duration_s: cfg.passage_duration_s.unwrap_or(duration_s),
-        };
-        din4150::rating(by_kb.kb.kb_ftm, exposure, cfg.period)
-    });
+    let source = cfg.source();
+    let guideline = source.guideline(cfg.area, cfg.period);
+    let exposure = cfg.exposure(by_kb.kb.occupied_cycles)?;
+    let kb_ftr = exposure.map(|e| din4150::rating(by_kb.kb.kb_ftm, e, cfg.period));
     let din4150_2 = Din4150_2Summary {
         component: by_kb.label.clone(),
         kb_f_max: by_kb.kb.kb_f_max,
         kb_ftm: by_kb.kb.kb_ftm,
+        occupied_cycles: by_kb.kb.occupied_cycles,
+        exposure,
         kb_ftr,
         area: cfg.area,
         period: cfg.period,
+        source,
         guideline,
-        verdict: din4150::verdict(by_kb.kb.kb_f_max, kb_ftr, guideline),
+        verdict: din4150::verdict(by_kb.kb.kb_f_max, kb_ftr, guideline, source),
+        night_investigation: din4150::night_investigation(&by_kb.kb, source, cfg.area, cfg.period),
+        clause: source.clause(cfg.area, cfg.period),
     };
 
     let by_level = loudest(&components, |c| c.levels.v_rms_max_1s);
@@ -269,6 +392,7 @@ pub fn assess_receiver(
         component: by_level.label.clone(),
         levels: by_level.levels.clone(),
         verdicts: vdb::fta_verdicts(by_level.levels.max_1s_vdb_re_1uin_s, cfg.fta_events),
+        clause: vdb::FTA_CLAUSE.to_string(),
     };
 
     Ok(ReceiverIndicators {
@@ -323,7 +447,7 @@ fn check_input(
             min_s: super::MIN_DURATION_S,
         });
     }
-    let band_hz = cfg.band_max_hz.max(super::filters::BAND_LIMIT_HZ.1);
+    let band_hz = cfg.band_max_hz.max(super::filters::KB_WORKING_RANGE_HZ.1);
     if 1.0 / dt <= 2.0 * band_hz {
         return Err(MetricsError::SampleRateTooLow {
             receiver: receiver.name.clone(),
@@ -350,13 +474,14 @@ fn assess_component(c: &Component<'_>, dt: f64, cfg: &AssessmentConfig) -> Compo
     }
 }
 
-/// Header of the one-line-per-receiver CSV.
+/// Header of the one-line-per-receiver CSV; commas in the clause labels are written as `;`.
 pub const CSV_HEADER: &str = "receiver,ppv_component,ppv_m_s,ppv_time_s,ppv_frequency_hz,\
-ppv_vector_m_s,din4150_3_building,din4150_3_limit_m_s,din4150_3_complies,a_w_component,a_w_rms_m_s2,\
-mtvv_m_s2,kb_component,kb_f_max,kb_ftm,kb_ftr,din4150_2_area,din4150_2_period,a_u,a_o,a_r,\
-din4150_2_verdict,vdb_component,v_rms_max_1s_m_s,max_1s_vdb_re_5e-8_m_s,max_1s_vdb_re_1uin_s,\
-overall_vdb_re_5e-8_m_s,overall_vdb_re_1uin_s,fta_events,fta_cat1_complies,fta_cat2_complies,\
-fta_cat3_complies,dominant_frequency_hz";
+ppv_vector_m_s,din4150_3_building,din4150_3_position,din4150_3_component,din4150_3_limit_m_s,\
+din4150_3_complies,din4150_3_clause,a_w_component,a_w_rms_m_s2,mtvv_m_s2,kb_component,kb_f_max,\
+kb_ftm,kb_occupied_cycles,kb_ftr,din4150_2_area,din4150_2_period,din4150_2_source,a_u,a_o,a_r,\
+din4150_2_verdict,din4150_2_investigate,din4150_2_clause,vdb_component,v_rms_max_1s_m_s,\
+max_1s_vdb_re_5e-8_m_s,max_1s_vdb_re_1uin_s,overall_vdb_re_5e-8_m_s,overall_vdb_re_1uin_s,\
+fta_events,fta_cat1_complies,fta_cat2_complies,fta_cat3_complies,fta_clause,dominant_frequency_hz";
 
 fn opt(x: Option<f64>) -> String {
     x.map_or(String::new(), |v| format!("{v:e}"))
@@ -371,7 +496,13 @@ fn db(x: f64) -> String {
     }
 }
 
-fn kebab<T: Serialize>(x: &T) -> String {
+/// A label as one CSV field: commas would split it.
+fn csv_text(s: &str) -> String {
+    s.replace(',', ";")
+}
+
+/// The serde (kebab-case) name of an enum value.
+pub fn kebab<T: Serialize>(x: &T) -> String {
     serde_json::to_value(x)
         .ok()
         .and_then(|v| v.as_str().map(str::to_string))
@@ -400,21 +531,29 @@ pub fn csv_row(r: &ReceiverIndicators) -> String {
         opt(r.ppv.max_component.frequency_hz),
         opt(r.ppv.vector.map(|p| p.value)),
         kebab(&r.ppv.din4150_3.building),
+        kebab(&r.ppv.din4150_3.position),
+        r.ppv.din4150_3.component.clone(),
         format!("{:e}", r.ppv.din4150_3.limit_m_s),
         r.ppv.din4150_3.complies.to_string(),
+        csv_text(&r.ppv.din4150_3.clause),
         r.iso2631.component.clone(),
         format!("{:e}", r.iso2631.a_w_rms),
         format!("{:e}", r.iso2631.mtvv),
         d2.component.clone(),
         format!("{:e}", d2.kb_f_max),
         format!("{:e}", d2.kb_ftm),
+        d2.occupied_cycles.to_string(),
         opt(d2.kb_ftr),
         kebab(&d2.area),
         kebab(&d2.period),
+        kebab(&d2.source),
         d2.guideline.a_u.to_string(),
         d2.guideline.a_o.to_string(),
         d2.guideline.a_r.to_string(),
         kebab(&d2.verdict),
+        d2.night_investigation
+            .map_or(String::new(), |n| n.investigate.to_string()),
+        csv_text(&d2.clause),
         r.fta.component.clone(),
         format!("{:e}", r.fta.levels.v_rms_max_1s),
         db(r.fta.levels.max_1s_vdb_re_5e8_m_s),
@@ -428,6 +567,7 @@ pub fn csv_row(r: &ReceiverIndicators) -> String {
         fta(0),
         fta(1),
         fta(2),
+        csv_text(&r.fta.clause),
         opt(dominant),
     ]
     .join(",")

@@ -2,15 +2,17 @@
 //! DIN 45669-1 band limit), discretised by the bilinear transform with per-section
 //! prewarping. Records sampled below [`MIN_FILTER_RATE_HZ`] are filtered at an integer
 //! multiple of their rate (band-limited interpolation), because the bilinear transform's
-//! frequency warp at 1 kHz would cost 1.4 % of the Wm gain at 80 Hz.
+//! frequency warp at 1 kHz would cost 1.4 % of the Wm gain at 80 Hz and, at 4 kHz, still
+//! 3.7 % of the KB gain at 315 Hz (the top of DIN 45669-1 Table 9).
 
 use rustfft::FftPlanner;
 use rustfft::num_complex::Complex64;
 use std::f64::consts::{FRAC_1_SQRT_2, PI};
 
-/// Lowest rate at which the digital filters run; at 4 kHz the bilinear warp at 80 Hz is
-/// tan(x)/x - 1 = 0.13 % (x = pi 80 / 4000), well inside the 1 % the standards' gains need.
-pub const MIN_FILTER_RATE_HZ: f64 = 4000.0;
+/// Lowest rate at which the digital filters run: at 16 kHz the warp of the 100 Hz low-pass
+/// takes 0.2 % off the KB gain at 315 Hz and the warp at 80 Hz is tan(x)/x - 1 = 0.008 %
+/// (x = pi 80 / 16000), well inside the 1 % the standards' tables need.
+pub const MIN_FILTER_RATE_HZ: f64 = 16000.0;
 
 /// ISO 8041 Wm: band-limiting high-pass f1 (Hz).
 pub const WM_F1: f64 = 0.7943;
@@ -22,8 +24,12 @@ pub const WM_F3: f64 = 5.684;
 pub const WM_Q4: f64 = 0.5;
 /// DIN 4150-2 KB high-pass corner f0 (Hz): |H| = 1/sqrt(1 + (f0/f)^2).
 pub const KB_F0: f64 = 5.6;
-/// DIN 45669-1 band limit of the KB meter (Hz): 2nd-order Butterworth high- and low-pass.
-pub const BAND_LIMIT_HZ: (f64, f64) = (1.0, 80.0);
+/// DIN 45669-1:2010 (5.2.3.2) band limit of the KB meter (Hz): 2nd-order Butterworth
+/// high-pass at 0.8 x 1 Hz and low-pass at 80 Hz / 0.8, so the corners lie outside the
+/// working range (as Wm's 0.794 Hz and 100 Hz do).
+pub const KB_BAND_LIMIT_HZ: (f64, f64) = (0.8, 100.0);
+/// DIN 45669-1 working range of the KB meter (Hz): the band a record must resolve.
+pub const KB_WORKING_RANGE_HZ: (f64, f64) = (1.0, 80.0);
 
 /// H(s) = (b0 s^2 + b1 s + b2) / (a0 s^2 + a1 s + a2); first order when a0 = b0 = 0.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -177,9 +183,9 @@ impl Weighting {
         w
     }
 
-    /// DIN 4150-2 KB (first-order high-pass at 5.6 Hz) band-limited to 1-80 Hz (DIN 45669-1).
+    /// DIN 4150-2 KB (first-order high-pass at 5.6 Hz) with the DIN 45669-1 band limit.
     pub fn kb() -> Self {
-        let (lo, hi) = BAND_LIMIT_HZ;
+        let (lo, hi) = KB_BAND_LIMIT_HZ;
         Self {
             name: "KB",
             sections: vec![

@@ -20,7 +20,8 @@ pub use record::{Component, ReceiverTrace, VelocityRecord};
 
 use thiserror::Error;
 
-/// Shortest record the indicators accept (s): one period of the 1 Hz band limit, which also
+/// Shortest record the indicators accept (s): one period of the 1 Hz lower end of the KB
+/// working range (DIN 45669-1), which also
 /// holds eight time constants of KB_F (0.125 s) and the FTA's 1 s window.
 pub const MIN_DURATION_S: f64 = 1.0;
 
@@ -29,7 +30,7 @@ pub const MIN_DURATION_S: f64 = 1.0;
 pub enum MetricsError {
     #[error(
         "receiver `{receiver}`: record of {duration_s} s is too short for the filters: at least \
-         {min_s} s is needed (one period of the 1 Hz band limit; pad with rest if the motion has ended)"
+         {min_s} s is needed (one period of the 1 Hz lower end of the KB working range; pad with rest if the motion has ended)"
     )]
     TooShort {
         receiver: String,
@@ -45,6 +46,17 @@ pub enum MetricsError {
         rate_hz: f64,
         band_hz: f64,
         min_hz: f64,
+    },
+    #[error(
+        "receiver `{receiver}`: DIN 4150-3 at `{position}` needs a {needed} component (a column \
+         named `.vx`, `.vy` or `.vz`), found only {found}; set assessment.building_position to \
+         `foundation` to use any component"
+    )]
+    NoComponentForPosition {
+        receiver: String,
+        position: String,
+        needed: String,
+        found: String,
     },
     #[error("receiver `{0}` has no velocity component")]
     NoComponents(String),

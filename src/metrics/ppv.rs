@@ -1,6 +1,9 @@
 //! Peak particle velocity: per component (DIN 4150-3: the largest of the three components,
 //! with the frequency at that peak) and in vector form max |v| (Swiss SN 640312a); the
-//! DIN 4150-3 (2016) Table 1 short-term guideline values at the foundation and the verdict.
+//! DIN 4150-3:2016 Table 1 short-term guideline values (foundation, top floor horizontal,
+//! floor slabs vertical) and the verdict.
+
+use super::record::Axis;
 
 use serde::{Deserialize, Serialize};
 
@@ -76,7 +79,19 @@ pub enum BuildingClass {
     Sensitive,
 }
 
+/// DIN 4150-3 Table 1 guideline value on floor slabs, vertical, every building class (m/s).
+pub const FLOOR_VERTICAL_LIMIT_M_S: f64 = 20e-3;
+
 impl BuildingClass {
+    /// Line of Table 1.
+    pub fn line(self) -> u8 {
+        match self {
+            BuildingClass::Commercial => 1,
+            BuildingClass::Dwelling => 2,
+            BuildingClass::Sensitive => 3,
+        }
+    }
+
     /// Foundation guideline value (m/s) at frequency `f` (Hz): constant below 10 Hz, linear
     /// between the values at 10, 50 and 100 Hz (Figure 1), constant above 100 Hz.
     pub fn foundation_limit(self, f: f64) -> f64 {
@@ -96,31 +111,106 @@ impl BuildingClass {
         };
         mm_s * 1e-3
     }
+
+    /// Guideline value in the plane of the top floor, horizontal, every frequency (m/s).
+    pub fn top_floor_limit(self) -> f64 {
+        match self {
+            BuildingClass::Commercial => 40e-3,
+            BuildingClass::Dwelling => 15e-3,
+            BuildingClass::Sensitive => 8e-3,
+        }
+    }
 }
 
-/// DIN 4150-3 check of the largest component peak.
+/// Where in the building the receiver stands, which picks the column of DIN 4150-3 Table 1
+/// and the components compared with it.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum BuildingPosition {
+    /// Foundation: the largest of the components, limit by its frequency.
+    #[default]
+    Foundation,
+    /// Plane of the top floor: the larger horizontal component (x, y), any frequency.
+    TopFloorHorizontal,
+    /// Floor slab: the vertical component (z), any frequency.
+    FloorVertical,
+}
+
+impl BuildingPosition {
+    /// Whether a component along `axis` is compared at this position (an undirected
+    /// component only at the foundation).
+    pub fn compares(self, axis: Option<Axis>) -> bool {
+        match self {
+            BuildingPosition::Foundation => true,
+            BuildingPosition::TopFloorHorizontal => matches!(axis, Some(Axis::X | Axis::Y)),
+            BuildingPosition::FloorVertical => axis == Some(Axis::Z),
+        }
+    }
+
+    /// The components compared here, in words.
+    pub fn needs(self) -> &'static str {
+        match self {
+            BuildingPosition::Foundation => "any",
+            BuildingPosition::TopFloorHorizontal => "horizontal (x or y)",
+            BuildingPosition::FloorVertical => "vertical (z)",
+        }
+    }
+
+    fn label(self) -> &'static str {
+        match self {
+            BuildingPosition::Foundation => "foundation",
+            BuildingPosition::TopFloorHorizontal => "top floor, horizontal",
+            BuildingPosition::FloorVertical => "floor slab, vertical",
+        }
+    }
+}
+
+/// DIN 4150-3 check of the largest peak of the components compared at the position.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Din4150_3Check {
     pub building: BuildingClass,
-    /// Frequency used for the limit (Hz): the peak's; below 10 Hz (the most severe) if unknown.
+    pub position: BuildingPosition,
+    /// Label of the component compared.
+    pub component: String,
+    /// Frequency of the peak (Hz), used for the foundation limit; below 10 Hz (the most
+    /// severe) if unknown.
     pub frequency_hz: f64,
     /// Guideline value (m/s).
     pub limit_m_s: f64,
     /// PPV / limit.
     pub ratio: f64,
     pub complies: bool,
+    /// Where the guideline value comes from.
+    pub clause: String,
 }
 
-/// Compares a component peak with the building class's foundation guideline value.
-pub fn din4150_3(peak: &Peak, building: BuildingClass) -> Din4150_3Check {
+/// Compares the peak of `component` with the guideline value for the building class at the
+/// position.
+pub fn din4150_3(
+    peak: &Peak,
+    component: &str,
+    building: BuildingClass,
+    position: BuildingPosition,
+) -> Din4150_3Check {
     let frequency_hz = peak.frequency_hz.unwrap_or(0.0);
-    let limit_m_s = building.foundation_limit(frequency_hz);
+    let limit_m_s = match position {
+        BuildingPosition::Foundation => building.foundation_limit(frequency_hz),
+        BuildingPosition::TopFloorHorizontal => building.top_floor_limit(),
+        BuildingPosition::FloorVertical => FLOOR_VERTICAL_LIMIT_M_S,
+    };
     let ratio = peak.value / limit_m_s;
     Din4150_3Check {
         building,
+        position,
+        component: component.to_string(),
         frequency_hz,
         limit_m_s,
         ratio,
         complies: ratio <= 1.0,
+        clause: format!(
+            "DIN 4150-3:2016 Table 1 line {}, {}",
+            building.line(),
+            position.label()
+        ),
     }
 }

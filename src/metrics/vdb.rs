@@ -8,6 +8,9 @@ use serde::{Deserialize, Serialize};
 pub const V_REF_PAPER: f64 = 5e-8;
 /// FTA reference velocity, 1 micro-inch/s in m/s.
 pub const V_REF_FTA: f64 = 2.54e-8;
+/// Where the FTA criteria come from.
+pub const FTA_CLAUSE: &str =
+    "FTA Transit Noise and Vibration Impact Assessment Manual (2018) Table 6-3";
 /// FTA averaging window of the running rms (s).
 pub const FTA_WINDOW_S: f64 = 1.0;
 
