@@ -293,6 +293,11 @@ fn rail_passages_at_night_are_judged_on_a_u_and_a_r_only() {
     assert!(general.din4150_2.clause.contains("Formula (5)"));
 
     let refused = assess_vz(&v, dt, &night_rail(Source::RailwaySurface, 60)).unwrap();
+    eprintln!(
+        "night rail: KB_F,max {:.4}, KB_FTr {kb_ftr:.4} (40 passages), {:.4} (60)",
+        d.kb_f_max,
+        refused.din4150_2.kb_ftr.unwrap()
+    );
     assert!(refused.din4150_2.kb_ftr.unwrap() > 0.05);
     assert_eq!(refused.din4150_2.verdict, Din4150_2Verdict::ExceedsRating);
 
