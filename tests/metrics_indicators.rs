@@ -481,6 +481,25 @@ fn kb_ftm_takes_30_s_cycle_maxima_with_the_0_1_floor() {
     assert_eq!(s.kb_f_max, 0.5);
     assert!((s.kb_f_max_time_s - 1.0).abs() < 1e-12);
     assert!(rel(s.kb_ftm, ((0.25 + 0.09) / 3.0f64).sqrt()) < 1e-12);
+    assert_eq!((s.cycle_maxima.len(), s.occupied_cycles), (3, 3));
+    // 100 s: three whole cycles (0.05, 0.5, 0.05) and a trailing 10 s with 0.9 that does not
+    // count as a cycle (KB_F,max is still 0.9). Only the middle cycle is occupied.
+    let mut kb = vec![0.0; 10_000];
+    kb[1000] = 0.05;
+    kb[4000] = 0.5;
+    kb[7000] = 0.05;
+    kb[9500] = 0.9;
+    let s = din4150::summarise(&kb, dt);
+    assert_eq!(s.cycle_maxima, vec![0.05, 0.5, 0.05]);
+    assert_eq!((s.occupied_cycles, s.kb_ftm, s.kb_f_max), (1, 0.5, 0.9));
+    // A record shorter than one cycle is one cycle; a quiet one occupies none.
+    let s = din4150::summarise(&kb[3500..4500], dt);
+    assert_eq!(
+        (s.cycle_maxima.len(), s.occupied_cycles, s.kb_ftm),
+        (1, 1, 0.5)
+    );
+    let s = din4150::summarise(&[0.05; 500], dt);
+    assert_eq!((s.occupied_cycles, s.kb_ftm), (0, 0.0));
 }
 
 #[test]
