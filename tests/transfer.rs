@@ -93,19 +93,20 @@ fn a_single_loaded_sleeper_gives_the_direct_run_by_translation_and_symmetry() {
     assert_eq!(d.method.method, SoilMethod::Direct);
     // Before waves can come back from the ends along the track (the pulse has passed the
     // receivers by 0.15 s; a return from 9 m of graded margin takes longer), the two are
-    // the same computation re-ordered: measured 2e-3 of the peak (f32 summation order).
+    // the same computation re-ordered: measured 7.5e-4 of the peak (f32 summation order,
+    // and the loads' band edge where the sum stops).
     let early = worst_difference(&t, &d, 0.15);
     assert!(
-        early < 5e-3,
+        early < 3e-3,
         "before boundary returns: {early:.2e} of the peak"
     );
-    // Over the whole record the ends are seen from different places (measured 1.3e-2 of the
+    // Over the whole record the ends are seen from different places (measured 8.3e-3 of the
     // peak, in vx at x = 0, which is a near-cancellation of the pulse's two sides).
     let all = worst_difference(&t, &d, f64::INFINITY);
     eprintln!(
         "transfer vs direct: {early:.2e} of the peak before 0.15 s, {all:.2e} over the record"
     );
-    assert!(all < 3e-2, "whole record: {all:.2e} of the peak");
+    assert!(all < 2e-2, "whole record: {all:.2e} of the peak");
 }
 
 #[test]

@@ -21,6 +21,8 @@ use crate::solver::Traces;
 use crate::track::SleeperLoads;
 
 type Spectrum = Vec<Complex<f64>>;
+/// One passage's map row: peak per point, and per frame the row's velocities.
+type RowFields = (Vec<f32>, Vec<Vec<[f32; 3]>>);
 
 /// What a passage's sleeper loads give through the transfer functions.
 pub struct PassageResponse {
@@ -119,8 +121,7 @@ fn sum_over_sleepers(
     h: &HashMap<u32, [Spectrum; 3]>,
     n: usize,
 ) -> [Vec<f64>; 3] {
-    let mut acc: [Spectrum; 3] =
-        std::array::from_fn(|_| vec![Complex::default(); fft.band + 1]);
+    let mut acc: [Spectrum; 3] = std::array::from_fn(|_| vec![Complex::default(); fft.band + 1]);
     for (tap, f) in taps.iter().zip(loads) {
         let hs = &h[&tap.point];
         for (c, sign) in tap.signs().into_iter().enumerate() {
@@ -216,7 +217,7 @@ pub fn respond(
 
     // Map: row by row, so each recorded point's spectra are made once per row and freed.
     let nx = plan.map.x.len();
-    let rows: Vec<Vec<(Vec<f32>, Vec<Vec<[f32; 3]>>)>> = (0..plan.map.y.len())
+    let rows: Vec<Vec<RowFields>> = (0..plan.map.y.len())
         .into_par_iter()
         .map(|j| {
             let row = &plan.map.taps[j * nx..(j + 1) * nx];
@@ -264,7 +265,7 @@ mod tests {
             assert!(s >= n);
             let mut r = s;
             for p in [2, 3, 5] {
-                while r % p == 0 {
+                while r.is_multiple_of(p) {
                     r /= p;
                 }
             }
