@@ -398,7 +398,10 @@ pub fn generate(
         }
     }
     if let (Some(e), Some(b)) = (embankment, half_base) {
-        let nk = (e.height / h - 1e-9).ceil().max(1.0) as usize;
+        // Levels thin enough that the slope's slant per level is at most h too: the
+        // embankment's columns lean by (height x side_slope) / nk, and the longest edge
+        // sets what the slope elements resolve.
+        let nk = (e.height * e.side_slope.max(1.0) / h - 1e-9).ceil().max(1.0) as usize;
         let cols: Vec<usize> = (0..ny).filter(|&j| ys[j].abs() <= b + 1e-9).collect();
         let (j0, j1) = (cols[0], *cols.last().unwrap());
         // Node ids of embankment level kk >= 1 (level 0 is the ground surface).
