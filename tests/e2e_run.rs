@@ -76,6 +76,7 @@ fn tiny_run_writes_every_output_consistently_and_reproduces() {
         "indicators.json",
         "bands.csv",
         "spectra.csv",
+        "compliance.json",
     ];
     for passage in ["defect", "reference"] {
         for f in passage_files {
@@ -108,6 +109,7 @@ fn tiny_run_writes_every_output_consistently_and_reproduces() {
         "sleeper_loads",
         "ppv_map",
         "snapshots",
+        "bands_10m",
     ] {
         let (w, h) = png_size(&run.join("plots").join(format!("{png}.png")))
             .unwrap_or_else(|e| panic!("{png}.png: {e}"));
@@ -123,6 +125,32 @@ fn tiny_run_writes_every_output_consistently_and_reproduces() {
             p.display()
         );
     }
+
+    // Compliance: every guideline of the defect passage with its receivers' values; the
+    // receivers' reach agrees with the values (exceeded at the farthest receiver <=> "nowhere").
+    let compliance: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(run.join("defect/compliance.json")).unwrap())
+            .unwrap();
+    let rows = compliance.as_array().unwrap();
+    assert!(
+        rows.iter()
+            .any(|c| c["guideline"].as_str().unwrap().starts_with("DIN 4150-3"))
+    );
+    for c in rows {
+        let values = c["receivers"].as_array().unwrap();
+        let farthest = values
+            .iter()
+            .max_by(|a, b| a[0].as_f64().unwrap().total_cmp(&b[0].as_f64().unwrap()))
+            .unwrap();
+        let exceeded = farthest[1].as_f64().unwrap() > c["limit"].as_f64().unwrap();
+        assert_eq!(c["from_receivers"]["met"] == "nowhere", exceeded, "{c}");
+    }
+    let summary = std::fs::read_to_string(run.join("summary.md")).unwrap();
+    assert!(summary.contains("## Compliance distances"), "{summary}");
+    assert!(
+        summary.contains("Distance gained by repairing the defect"),
+        "{summary}"
+    );
 
     // The indicators' PPV is the receivers' PPV: vector form from receivers.csv (written with
     // 7 significant digits, hence the 1e-5 tolerance).

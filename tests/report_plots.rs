@@ -127,9 +127,46 @@ fn run_plots_are_complete_pngs_of_the_documented_size() {
                 fit: Some(PowerLaw { a: 3e-3, q: 1.2 }),
             },
         ],
+        &[DecayGuide {
+            label: "DIN 4150-3 (dwelling, below 10 Hz): 5 mm/s".into(),
+            level: 5e-3,
+            met_beyond: vec![VMarker {
+                x: 8e-3f64.powf(1.0 / 0.9) / 5e-3f64.powf(1.0 / 0.9),
+                label: "ramp: met beyond".into(),
+            }],
+        }],
     )
     .unwrap();
     assert_eq!(png_size(&p).unwrap(), PLOT_SIZE);
+
+    let centres: Vec<f64> = (0..=19).map(|n| 10f64.powf(f64::from(n) / 10.0)).collect();
+    let bands = |gain: f64| BandSeries {
+        label: if gain > 1.0 { "defect" } else { "smooth" }.into(),
+        centre_hz: centres.clone(),
+        rms: centres
+            .iter()
+            .map(|f| gain * 1e-5 * f / (1.0 + (f / 20.0).powi(2)))
+            .collect(),
+    };
+    let criteria = vec![BandCriterion {
+        label: "residential night (72 VdB)".into(),
+        points: centres
+            .iter()
+            .filter(|f| **f >= 4.0)
+            .map(|&f| (f, 72.0 + 20.0 * (8.0 / f.min(8.0)).log10()))
+            .collect(),
+    }];
+    let p = dir.join("bands_10m.png");
+    band_spectra(
+        &p,
+        "One-third-octave band spectra at 10 m",
+        &[bands(3.0), bands(1.0)],
+        &criteria,
+        2.54e-8,
+        5e-8,
+    )
+    .unwrap();
+    assert_eq!(png_size(&p).unwrap(), (3 * 760, 560 + 50));
 
     let wheels: Vec<Series> = (0..4)
         .map(|w| {
@@ -212,8 +249,10 @@ fn surface_maps_and_snapshots_have_colour_bars_and_sizes() {
         value_label: "PPV [mm/s]".into(),
         value_factor: 1e3,
         colour_map: ColourMap::Sequential,
+        scale: ColourScale::Linear,
         range: None,
         track: rails(),
+        contours: vec![],
     };
     let p = dir.join("ppv_map.png");
     surface_map(&p, &map, &ppv).unwrap();
@@ -248,11 +287,11 @@ fn surface_maps_and_snapshots_have_colour_bars_and_sizes() {
     let quads = SurfaceField::Quads(vec![
         Quad {
             corners: [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]],
-            value: 1e-3,
+            values: [1e-3; 4],
         },
         Quad {
             corners: [[1.0, 0.0], [2.0, 0.0], [2.2, 1.0], [1.0, 1.0]],
-            value: 2e-3,
+            values: [1e-3, 2e-3, 3e-3, 2e-3],
         },
     ]);
     surface_map(&dir.join("quads.png"), &map, &quads).unwrap();
@@ -347,6 +386,7 @@ fn non_finite_and_non_positive_inputs_are_refused() {
             ppv: vec![1e-3, 0.0],
             fit: None,
         }],
+        &[],
     )
     .unwrap_err();
     assert!(matches!(err, PlotError::NonPositiveOnLog { .. }), "{err}");
@@ -367,8 +407,10 @@ fn non_finite_and_non_positive_inputs_are_refused() {
         value_label: "x".into(),
         value_factor: 1.0,
         colour_map: ColourMap::Sequential,
+        scale: ColourScale::Linear,
         range: None,
         track: vec![],
+        contours: vec![],
     };
     assert!(matches!(
         surface_map(&p, &map, &field).unwrap_err(),

@@ -89,6 +89,7 @@ fn the_summary_lists_facts_timing_indicators_decay_and_files() {
             q: 0.93,
             unit: "mm/s".into(),
         }],
+        compliance: vec![],
         files: vec![("plots/ppv_decay.png".into(), "PPV against distance".into())],
         notes: vec![],
     };

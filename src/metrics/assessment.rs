@@ -371,7 +371,8 @@ fn db(x: f64) -> String {
     }
 }
 
-fn kebab<T: Serialize>(x: &T) -> String {
+/// The kebab-case name of a guideline enum, as the indicator files write it.
+pub(crate) fn kebab<T: Serialize>(x: &T) -> String {
     serde_json::to_value(x)
         .ok()
         .and_then(|v| v.as_str().map(str::to_string))

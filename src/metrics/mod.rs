@@ -4,6 +4,7 @@
 //! one-third-octave bands, and the PPV decay law A d^-q. Core functions take slices + dt.
 
 pub mod assessment;
+pub mod compliance;
 pub mod decay;
 pub mod din4150;
 pub mod filters;

@@ -125,3 +125,42 @@ pub fn fta_verdicts(level_vdb: f64, events: EventFrequency) -> Vec<FtaVerdict> {
         })
         .collect()
 }
+
+/// Criteria of the FTA detailed analysis for one-third-octave band velocity levels (FTA
+/// manual, "Interpretation of vibration criteria for detailed analysis"): name and the flat
+/// level in VdB re 1 micro-inch/s. The ISO-based curves (workshop to residential night) and
+/// the VC-A curve for sensitive equipment.
+pub const DETAILED_CRITERIA: [(&str, f64); 5] = [
+    ("workshop", 90.0),
+    ("office", 84.0),
+    ("residential day", 78.0),
+    ("residential night, operating rooms", 72.0),
+    ("VC-A", 66.0),
+];
+
+/// Level of a detailed-analysis criterion of flat level `flat_vdb` in the band centred at
+/// `f` (Hz): flat from 8 to 80 Hz, constant acceleration below 8 Hz down to 4 Hz (the level
+/// rising 6 dB per octave downwards); `None` outside 4-80 Hz, where the curves are not drawn.
+pub fn detailed_criterion_vdb(flat_vdb: f64, f: f64) -> Option<f64> {
+    const F_FLAT: f64 = 8.0;
+    let nominal = |f: f64| f * (1.0 + 1e-6);
+    if !(4.0 * (1.0 - 1e-6)..=nominal(80.0)).contains(&f) {
+        return None;
+    }
+    Some(flat_vdb + 20.0 * (F_FLAT / f.min(F_FLAT)).log10())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn detailed_criteria_are_flat_above_8_hz_and_rise_6_db_per_octave_below() {
+        assert_eq!(detailed_criterion_vdb(72.0, 16.0), Some(72.0));
+        assert_eq!(detailed_criterion_vdb(72.0, 80.0), Some(72.0));
+        let at4 = detailed_criterion_vdb(72.0, 4.0).unwrap();
+        assert!((at4 - (72.0 + 20.0 * 2f64.log10())).abs() < 1e-12, "{at4}");
+        assert_eq!(detailed_criterion_vdb(72.0, 3.15), None);
+        assert_eq!(detailed_criterion_vdb(72.0, 100.0), None);
+    }
+}

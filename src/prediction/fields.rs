@@ -104,7 +104,7 @@ pub fn surface_quads(model: &SoilModel) -> Vec<[u32; 4]> {
         .collect()
 }
 
-/// A per-surface-node value drawn as plan-view quads (mean of the face's four nodes).
+/// A per-surface-node value drawn as plan-view quads (each face with its four nodes' values).
 pub fn surface_field(
     model: &SoilModel,
     quads: &[[u32; 4]],
@@ -118,8 +118,8 @@ pub fn surface_field(
                     let p = model.coords[model.surface_nodes[i as usize] as usize];
                     [p[0], p[1]]
                 });
-                let value = q.iter().map(|&i| node_value(i as usize)).sum::<f64>() / 4.0;
-                Quad { corners, value }
+                let values = q.map(|i| node_value(i as usize));
+                Quad { corners, values }
             })
             .collect(),
     )

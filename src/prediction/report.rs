@@ -6,14 +6,18 @@ use anyhow::Context;
 
 use crate::io::vtu::{Encoding, Grid, Values, VtuSeries};
 use crate::metrics::assessment;
+use crate::metrics::compliance::{self, Compliance, SurfacePoint};
+use crate::metrics::ppv::BuildingClass;
+use crate::metrics::vdb;
 use crate::report::plots::{
-    self, Abscissa, ColourMap, DecaySeries, FreqAxis, PowerLaw, Series, SurfaceMap, VMarker,
+    self, Abscissa, BandCriterion, BandSeries, ColourMap, ColourScale, Contour, DecayGuide,
+    DecaySeries, FreqAxis, PowerLaw, Series, SurfaceMap, VMarker,
 };
 use crate::report::run_folder::RunFolder;
-use crate::report::summary::{Column, DecayFit, IndicatorRow, Summary};
+use crate::report::summary::{Cell, Column, DecayFit, IndicatorRow, Summary, Table};
 
 use super::fields::{surface_field, surface_quads};
-use super::{PassageResult, Prediction, vector_ppv};
+use super::{PassageKind, PassageResult, Prediction, vector_ppv};
 
 /// Distance of the receiver shown in the time-history and spectrum plots (m).
 const FOCUS_DISTANCE: f64 = 10.0;
@@ -30,11 +34,25 @@ pub fn write(p: &Prediction, folder: &mut RunFolder) -> anyhow::Result<String> {
         "scenario.resolved.toml",
         p.built.resolved.to_toml().as_bytes(),
     )?;
-    for r in &p.passages {
+    let compliance = passage_compliance(p);
+    for (r, c) in p.passages.iter().zip(&compliance) {
         files.extend(write_passage(p, r, &quads, folder)?);
+        folder.write_file(
+            &format!("{}/compliance.json", r.kind.label()),
+            serde_json::to_string_pretty(c)?.as_bytes(),
+        )?;
+        files.push((
+            format!("{}/compliance.json", r.kind.label()),
+            format!(
+                "{} passage: distance beyond which each guideline is met",
+                r.kind.label()
+            ),
+        ));
     }
-    files.extend(write_plots(p, &quads, folder)?);
-    let summary = summary(p, files).to_markdown().context("summary")?;
+    files.extend(write_plots(p, &quads, &compliance, folder)?);
+    let summary = summary(p, files, &compliance)
+        .to_markdown()
+        .context("summary")?;
     folder.write_file("summary.md", summary.as_bytes())?;
     Ok(summary)
 }
@@ -205,6 +223,7 @@ fn nearest(distances: &[f64], d: f64) -> Option<usize> {
 fn write_plots(
     p: &Prediction,
     quads: &[[u32; 4]],
+    compliance: &[Vec<Compliance>],
     folder: &mut RunFolder,
 ) -> anyhow::Result<Vec<(String, String)>> {
     let model = &p.built.model;
@@ -268,6 +287,24 @@ fn write_plots(
             "normalised amplitude spectra at 10 m with passage frequencies",
             &|f| plots::spectra(f, &title, &spectra, &marks, FreqAxis::Log),
         )?;
+        let bands = band_series(p, r10);
+        let criteria = fta_criteria(&bands);
+        let title = format!("One-third-octave band spectra at {d:.0} m ({name})");
+        plot(
+            folder,
+            "bands_10m.png",
+            "one-third-octave band levels at 10 m against the FTA criteria, and defect minus smooth",
+            &|f| {
+                plots::band_spectra(
+                    f,
+                    &title,
+                    &bands,
+                    &criteria,
+                    vdb::V_REF_FTA,
+                    vdb::V_REF_PAPER,
+                )
+            },
+        )?;
     }
     let decay: Vec<DecaySeries> = p
         .passages
@@ -279,12 +316,13 @@ fn write_plots(
             fit: r.decay.as_ref().map(|d| PowerLaw { a: d.a, q: d.q }),
         })
         .collect();
+    let guides = decay_guides(p, compliance);
     if p.distances.len() >= 2 && p.distances.iter().all(|d| *d > 0.0) {
         plot(
             folder,
             "ppv_decay.png",
             "PPV (vector) against distance with the fitted A d^-q",
-            &|f| plots::ppv_decay(f, "PPV against distance", &decay),
+            &|f| plots::ppv_decay(f, "PPV against distance", &decay, &guides),
         )?;
     }
     if let Some(t) = p.passages.iter().find_map(|r| r.track.as_ref()) {
@@ -343,8 +381,10 @@ fn write_plots(
         value_label: "PPV [mm/s]".to_string(),
         value_factor: 1e3,
         colour_map: ColourMap::Sequential,
+        scale: ColourScale::Log { decades: 3.0 },
         range: None,
         track: track.clone(),
+        contours: ppv_contours(),
     };
     let ppv = &p.passages[0].soil.ppv.ppv;
     let field = surface_field(model, quads, |i| ppv[i] as f64);
@@ -374,8 +414,10 @@ fn write_plots(
             value_label: "vz [mm/s]".to_string(),
             value_factor: 1e3,
             colour_map: ColourMap::Diverging,
+            scale: ColourScale::Log { decades: 3.0 },
             range: None,
             track,
+            contours: vec![],
         };
         plot(
             folder,
@@ -385,6 +427,87 @@ fn write_plots(
         )?;
     }
     Ok(files)
+}
+
+/// Band rms of receiver `i` per passage, of the component the FTA rating uses (the loudest
+/// 1 s rms of the first passage, the same component for every passage).
+fn band_series(p: &Prediction, i: usize) -> Vec<BandSeries> {
+    let component = &p.passages[0].indicators[i].fta.component;
+    p.passages
+        .iter()
+        .filter_map(|r| {
+            let c = r.indicators[i]
+                .components
+                .iter()
+                .find(|c| &c.label == component)?;
+            Some(BandSeries {
+                label: format!("{} ({})", r.kind.label(), c.label),
+                centre_hz: c.bands.iter().map(|b| b.centre_hz).collect(),
+                rms: c.bands.iter().map(|b| b.rms).collect(),
+            })
+        })
+        .collect()
+}
+
+/// The FTA detailed-analysis criterion curves over the bands of `bands`.
+fn fta_criteria(bands: &[BandSeries]) -> Vec<BandCriterion> {
+    let centres = bands.first().map_or(&[][..], |b| &b.centre_hz[..]);
+    vdb::DETAILED_CRITERIA
+        .iter()
+        .map(|&(name, level)| BandCriterion {
+            label: format!("{name} ({level} VdB)"),
+            points: centres
+                .iter()
+                .filter_map(|&f| Some((f, vdb::detailed_criterion_vdb(level, f)?)))
+                .collect(),
+        })
+        .filter(|c| !c.points.is_empty())
+        .collect()
+}
+
+/// The PPV guideline (DIN 4150-3) on the decay plot, with where each passage's surface PPV
+/// (vector form, the plotted quantity) meets it in the defect's section.
+fn decay_guides(p: &Prediction, compliance: &[Vec<Compliance>]) -> Vec<DecayGuide> {
+    let ppv = |cs: &[Compliance]| {
+        cs.iter()
+            .find(|c| c.guideline.starts_with("DIN 4150-3"))
+            .cloned()
+    };
+    let Some(first) = compliance.first().and_then(|c| ppv(c)) else {
+        return Vec::new();
+    };
+    let met_beyond = p
+        .passages
+        .iter()
+        .zip(compliance)
+        .filter_map(|(r, cs)| {
+            let d = ppv(cs)?.surface_section?.distance_m()?;
+            Some(VMarker {
+                x: d,
+                label: format!("{}: met beyond {d:.1} m", r.kind.label()),
+            })
+        })
+        .collect();
+    vec![DecayGuide {
+        label: format!("{}: {}", first.guideline, first.limit_text),
+        level: first.limit,
+        met_beyond,
+    }]
+}
+
+/// Contours of the PPV map at the DIN 4150-3 values below 10 Hz of the three building
+/// classes (mm/s).
+fn ppv_contours() -> Vec<Contour> {
+    <BuildingClass as clap::ValueEnum>::value_variants()
+        .iter()
+        .map(|b| {
+            let v = b.foundation_limit(0.0) * 1e3;
+            Contour {
+                value: v,
+                label: format!("{v} mm/s (DIN 4150-3 {})", assessment::kebab(b)),
+            }
+        })
+        .collect()
 }
 
 /// Rails and the embankment crest edges in plan view.
@@ -409,7 +532,11 @@ fn track_lines(p: &Prediction) -> Vec<Vec<(f64, f64)>> {
     lines
 }
 
-fn summary(p: &Prediction, files: Vec<(String, String)>) -> Summary {
+fn summary(
+    p: &Prediction,
+    files: Vec<(String, String)>,
+    compliance: &[Vec<Compliance>],
+) -> Summary {
     let s = &p.built.resolved;
     let stats = &p.built.model.stats;
     let mut facts = vec![];
@@ -505,7 +632,162 @@ fn summary(p: &Prediction, files: Vec<(String, String)>) -> Summary {
         columns,
         receivers,
         decay,
+        compliance: compliance_tables(p, compliance),
         files,
         notes: p.built.warnings.clone(),
     }
+}
+
+/// The surface PPV map of a passage as plain (x, y, value) points.
+fn surface_points(p: &Prediction, r: &PassageResult) -> Vec<SurfacePoint> {
+    let coords = &p.built.model.coords;
+    let map = &r.soil.ppv;
+    map.nodes
+        .iter()
+        .zip(&map.ppv)
+        .map(|(&n, &v)| {
+            let c = coords[n as usize];
+            SurfacePoint {
+                x: c[0],
+                y: c[1],
+                value: f64::from(v),
+            }
+        })
+        .collect()
+}
+
+/// Per passage, the compliance of every indicator that has a guideline.
+fn passage_compliance(p: &Prediction) -> Vec<Vec<Compliance>> {
+    let x_section = p.built.resolved.defect_section();
+    p.passages
+        .iter()
+        .map(|r| {
+            let points = surface_points(p, r);
+            compliance::guideline_series(&r.indicators)
+                .iter()
+                .map(|g| compliance::compliance(g, &p.distances, Some((&points, x_section))))
+                .collect()
+        })
+        .collect()
+}
+
+/// A compliance value in the unit people read: mm/s for velocities, VdB for FTA levels.
+fn shown(c: &Compliance, v: f64) -> String {
+    if c.limit_text.ends_with("VdB") {
+        format!(
+            "{:.1}",
+            crate::metrics::vdb::vdb(v, crate::metrics::vdb::V_REF_FTA)
+        )
+    } else if c.unit == "m/s" {
+        crate::report::summary::format_sig(v * 1e3, 3)
+    } else {
+        crate::report::summary::format_sig(v, 3)
+    }
+}
+
+/// The summary's compliance tables: where each guideline is met per passage, and the
+/// distance repairing the defect gains.
+fn compliance_tables(p: &Prediction, all: &[Vec<Compliance>]) -> Vec<Table> {
+    let reach = |r: Option<compliance::Reach>| r.map_or("-".to_string(), |r| r.text());
+    let mut rows = Vec::new();
+    for (r, cs) in p.passages.iter().zip(all) {
+        for c in cs {
+            let values = c
+                .receivers
+                .iter()
+                .map(|(d, v)| format!("{d:.0} m: {}", shown(c, *v)))
+                .collect::<Vec<_>>()
+                .join(", ");
+            let (near, far) = c
+                .receivers
+                .iter()
+                .fold((f64::INFINITY, 0.0f64), |(a, b), r| {
+                    (a.min(r.0), b.max(r.0))
+                });
+            let fit = c
+                .fit
+                .and_then(|f| f.distance_m)
+                .map_or("-".to_string(), |d| {
+                    let outside = if (near..=far).contains(&d) {
+                        ""
+                    } else {
+                        " (extrapolated)"
+                    };
+                    format!("{d:.1} m{outside}")
+                });
+            rows.push(vec![
+                Cell::from(c.guideline.as_str()),
+                Cell::from(format!("{} <= {}", c.indicator, c.limit_text)),
+                Cell::from(r.kind.label()),
+                Cell::from(reach(c.from_receivers)),
+                Cell::from(fit),
+                Cell::from(reach(c.surface_section)),
+                Cell::from(reach(c.surface_along_track)),
+                Cell::from(values),
+            ]);
+        }
+    }
+    let mut tables = vec![Table {
+        title: "Distance from the track centre beyond which each guideline is met (< d: met at \
+                every receiver or point from d; > d: still exceeded at d; the surface map is \
+                the PPV vector form, a safe bound for DIN 4150-3's largest component)"
+            .to_string(),
+        headers: [
+            "guideline",
+            "indicator",
+            "passage",
+            "receivers",
+            "fitted A d^-q",
+            "surface, defect section",
+            "surface, along the track",
+            "values at the receivers (mm/s, -, or VdB re 1 uin/s)",
+        ]
+        .map(String::from)
+        .to_vec(),
+        rows,
+    }];
+    let passage = |k| p.passages.iter().position(|r| r.kind == k);
+    if let (Some(d), Some(s)) = (
+        passage(PassageKind::Defect),
+        passage(PassageKind::Reference),
+    ) {
+        let (defect, smooth) = (&all[d], &all[s]);
+        let gain = |a: Option<compliance::Reach>, b: Option<compliance::Reach>| {
+            compliance::gained(a, b).map_or("-".to_string(), |g| g.text())
+        };
+        let fit = |c: &Compliance| {
+            c.fit
+                .and_then(|f| f.distance_m)
+                .map(|distance_m| compliance::Reach::Beyond { distance_m })
+        };
+        let rows = defect
+            .iter()
+            .zip(smooth)
+            .map(|(d, s)| {
+                vec![
+                    Cell::from(d.guideline.as_str()),
+                    Cell::from(gain(d.from_receivers, s.from_receivers)),
+                    Cell::from(gain(fit(d), fit(s))),
+                    Cell::from(gain(d.surface_section, s.surface_section)),
+                    Cell::from(gain(d.surface_along_track, s.surface_along_track)),
+                ]
+            })
+            .collect();
+        tables.push(Table {
+            title: "Distance gained by repairing the defect (defect minus smooth track; > x: at \
+                    least x, where one of the two shows no crossing within the model)"
+                .to_string(),
+            headers: [
+                "guideline",
+                "receivers",
+                "fitted A d^-q",
+                "surface, defect section",
+                "surface, along the track",
+            ]
+            .map(String::from)
+            .to_vec(),
+            rows,
+        });
+    }
+    tables
 }

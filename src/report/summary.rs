@@ -234,6 +234,8 @@ pub struct Summary {
     pub columns: Vec<Column>,
     pub receivers: Vec<IndicatorRow>,
     pub decay: Vec<DecayFit>,
+    /// Where the guidelines are met (and what a repair gains), shown under "Compliance".
+    pub compliance: Vec<Table>,
     /// Files of the run folder (relative paths) with a one-line description each.
     pub files: Vec<(String, String)>,
     /// Free remarks (warnings, notes), shown as a list at the end.
@@ -320,6 +322,12 @@ impl Summary {
                 rows,
             };
             let _ = writeln!(s, "## Decay\n\n{}", t.to_markdown()?);
+        }
+        if !self.compliance.is_empty() {
+            let _ = writeln!(s, "## Compliance distances\n");
+            for t in &self.compliance {
+                let _ = writeln!(s, "{}", t.to_markdown()?);
+            }
         }
         if !self.files.is_empty() {
             let _ = writeln!(s, "## Files\n");

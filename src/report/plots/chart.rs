@@ -1,5 +1,7 @@
 //! The generic line chart every x-y plot is built from: linear or log axes, several series
-//! with a legend, optional labelled vertical markers, single or in a grid of panels.
+//! with a legend, optional labelled vertical markers, single or in a grid of panels. A series
+//! denser than the pixels is drawn as its per-column min/max envelope (plotters' thick
+//! polyline breaks into dashes and dots on steep, dense segments).
 
 use super::{
     Area, FONT, PLOT_SIZE, Panel, PlotError, Series, check_finite, draw_err, panels, render, tick,
@@ -277,7 +279,28 @@ impl LineChart {
                 Mark::Markers => (false, true),
                 Mark::LineAndMarkers => (true, true),
             };
+            let (width_px, height_px) = chart.plotting_area().dim_in_pixel();
+            let envelope = (l.mark == Mark::Line
+                && self.x_scale == Scale::Linear
+                && self.y_scale == Scale::Linear)
+                .then(|| envelope(&pts, (xlo, xhi), width_px as usize))
+                .flatten();
             let anno = match l.mark {
+                Mark::Line if envelope.is_some() => {
+                    // Half a pixel of line thickness around each column's range (a steep
+                    // stretch as wide as a flat one is thick).
+                    let pad = (yhi - ylo).abs() / f64::from(height_px.max(1));
+                    let half = (xhi - xlo).abs() / f64::from(width_px.max(1)) / 2.0;
+                    let cols = envelope.unwrap_or_default();
+                    chart
+                        .draw_series(cols.into_iter().map(|(x0, x1, lo, hi)| {
+                            Rectangle::new(
+                                [(x0 - half, lo - pad), (x1 + half, hi + pad)],
+                                c.filled(),
+                            )
+                        }))
+                        .map_err(&e)?
+                }
                 Mark::Dashed => chart
                     .draw_series(DashedLineSeries::new(pts.clone(), 10, 6, line_style))
                     .map_err(&e)?,
@@ -401,6 +424,41 @@ impl LineChart {
             .min_by_key(|c| c.0)
             .map_or(SeriesLabelPosition::UpperRight, |c| c.1)
     }
+}
+
+/// A long series as the min/max of the samples in each pixel column of the x range:
+/// (x0, x1, min, max) per column, each range widened to meet the previous column's last
+/// sample so the trace is continuous. `None` when the series is short enough to draw as a
+/// line, or its x does not increase.
+fn envelope(
+    pts: &[(f64, f64)],
+    (xlo, xhi): (f64, f64),
+    columns: usize,
+) -> Option<Vec<(f64, f64, f64, f64)>> {
+    if pts.len() <= 2 * columns || columns == 0 || pts.windows(2).any(|w| w[1].0 < w[0].0) {
+        return None;
+    }
+    let w = (xhi - xlo) / columns as f64;
+    let mut out: Vec<(f64, f64, f64, f64)> = Vec::new();
+    let mut col = usize::MAX;
+    let mut last = None;
+    for &(x, y) in pts {
+        if x < xlo || x > xhi {
+            continue;
+        }
+        let k = (((x - xlo) / w) as usize).min(columns - 1);
+        if k != col {
+            col = k;
+            let (lo, hi) = last.map_or((y, y), |l: f64| (l.min(y), l.max(y)));
+            let x0 = xlo + k as f64 * w;
+            out.push((x0, x0 + w, lo, hi));
+        }
+        let c = out.last_mut()?;
+        c.2 = c.2.min(y);
+        c.3 = c.3.max(y);
+        last = Some(y);
+    }
+    Some(out)
 }
 
 fn lin(a: f64, b: f64) -> RangedCoordf64 {

@@ -17,10 +17,12 @@ pub use chart::{Line, LineChart, Mark, Scale, VMarker, line_panels};
 pub use colour::ColourMap;
 pub use png_check::{PngError, png_size};
 pub use run_plots::{
-    Abscissa, DecaySeries, FreqAxis, PowerLaw, contact_forces, ppv_decay, sleeper_loads, spectra,
-    velocity_histories,
+    Abscissa, BandCriterion, BandSeries, DecayGuide, DecaySeries, FreqAxis, PowerLaw, band_spectra,
+    contact_forces, ppv_decay, sleeper_loads, spectra, velocity_histories,
 };
-pub use surface::{Quad, SurfaceField, SurfaceMap, surface_map, surface_snapshots};
+pub use surface::{
+    ColourScale, Contour, Quad, SurfaceField, SurfaceMap, surface_map, surface_snapshots,
+};
 
 use std::path::Path;
 use std::sync::Once;

@@ -105,9 +105,31 @@ pub struct DecaySeries {
     pub fit: Option<PowerLaw>,
 }
 
+/// A guideline on the decay plot: its level as a horizontal dashed line, and where the
+/// series meet it as labelled vertical markers.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DecayGuide {
+    /// Legend text, e.g. "DIN 4150-3 dwelling: 5 mm/s".
+    pub label: String,
+    /// Level [m/s].
+    pub level: f64,
+    /// Distances [m] where it is met, with their labels.
+    pub met_beyond: Vec<VMarker>,
+}
+
 /// PPV against distance on log-log axes: markers for the receivers, the fitted A d^-q as a
-/// dashed line of the same colour, q in the legend.
-pub fn ppv_decay(path: &Path, title: &str, series: &[DecaySeries]) -> Result<(), PlotError> {
+/// dashed line of the same colour, q in the legend; guideline levels in grey with the
+/// distances where they are met.
+pub fn ppv_decay(
+    path: &Path,
+    title: &str,
+    series: &[DecaySeries],
+    guides: &[DecayGuide],
+) -> Result<(), PlotError> {
+    let markers: Vec<VMarker> = guides.iter().flat_map(|g| g.met_beyond.clone()).collect();
+    let mut span: Vec<f64> = series.iter().flat_map(|s| s.distance_m.clone()).collect();
+    span.extend(markers.iter().map(|m| m.x));
+    let (lo, hi) = extent(&span);
     let mut out = Vec::new();
     for (i, s) in series.iter().enumerate() {
         let label = match s.fit {
@@ -125,12 +147,7 @@ pub fn ppv_decay(path: &Path, title: &str, series: &[DecaySeries]) -> Result<(),
         ));
         if let Some(f) = s.fit {
             check_finite(title, &format!("fit of {:?}", s.label), &[f.a, f.q])?;
-            let (lo, hi) = s
-                .distance_m
-                .iter()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &d| {
-                    (a.min(d), b.max(d))
-                });
+            // Over the whole plotted span, so its crossing with a guideline shows.
             if lo > 0.0 && hi.is_finite() {
                 let d: Vec<f64> = (0..=40)
                     .map(|k| lo * (hi / lo).powf(f64::from(k) / 40.0))
@@ -142,6 +159,14 @@ pub fn ppv_decay(path: &Path, title: &str, series: &[DecaySeries]) -> Result<(),
             }
         }
     }
+    for (k, g) in guides.iter().enumerate() {
+        check_finite(title, &format!("level of {:?}", g.label), &[g.level])?;
+        out.push(Line::new(
+            Series::new(g.label.clone(), vec![lo, hi], vec![g.level * 1e3; 2]),
+            Mark::Dashed,
+            GUIDE_COLOUR + k,
+        ));
+    }
     LineChart {
         title: title.to_string(),
         x_label: "distance from track centre [m]".to_string(),
@@ -149,9 +174,24 @@ pub fn ppv_decay(path: &Path, title: &str, series: &[DecaySeries]) -> Result<(),
         x_scale: Scale::Log,
         y_scale: Scale::Log,
         lines: out,
+        markers,
         ..Default::default()
     }
     .write(path)
+}
+
+/// Palette index of guideline lines (grey, then olive), apart from the series' colours.
+const GUIDE_COLOUR: usize = 7;
+/// Palette indices of criterion curves: grey, olive, cyan, purple, brown (the series take
+/// blue, orange and, for differences, red).
+const CRITERION_COLOURS: [usize; 5] = [7, 8, 9, 4, 5];
+
+/// (min, max) of `v`.
+fn extent(v: &[f64]) -> (f64, f64) {
+    v.iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &d| {
+            (a.min(d), b.max(d))
+        })
 }
 
 /// Abscissa of the contact-force plot.
@@ -194,4 +234,122 @@ pub fn sleeper_loads(path: &Path, title: &str, series: &[Series]) -> Result<(), 
         ..Default::default()
     }
     .write(path)
+}
+
+/// One-third-octave band rms velocities of one series.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BandSeries {
+    pub label: String,
+    /// Band centres [Hz].
+    pub centre_hz: Vec<f64>,
+    /// rms velocity in each band [m/s].
+    pub rms: Vec<f64>,
+}
+
+/// A criterion curve over the bands: (frequency [Hz], level [VdB re 1 micro-inch/s]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct BandCriterion {
+    pub label: String,
+    pub points: Vec<(f64, f64)>,
+}
+
+/// The series' band levels in dB [re `v_ref`], bands with no energy left out.
+fn band_levels(s: &BandSeries, v_ref: f64) -> Series {
+    let (x, y) = s
+        .centre_hz
+        .iter()
+        .zip(&s.rms)
+        .filter(|(_, r)| **r > 0.0)
+        .map(|(f, r)| (*f, 20.0 * (r / v_ref).log10()))
+        .unzip();
+    Series::new(s.label.clone(), x, y)
+}
+
+/// One-third-octave band spectra: levels re 1 micro-inch/s (FTA) with the criterion curves,
+/// levels re 5e-8 m/s (the paper), and, for two series or more, the first minus the second
+/// per band (defect minus smooth); three panels in one PNG.
+pub fn band_spectra(
+    path: &Path,
+    title: &str,
+    series: &[BandSeries],
+    criteria: &[BandCriterion],
+    v_ref_fta: f64,
+    v_ref_paper: f64,
+) -> Result<(), PlotError> {
+    for s in series {
+        check_finite(title, &format!("bands of {:?}", s.label), &s.rms)?;
+        check_finite(
+            title,
+            &format!("band centres of {:?}", s.label),
+            &s.centre_hz,
+        )?;
+    }
+    let levels = |v_ref: f64| -> Vec<Line> {
+        series
+            .iter()
+            .enumerate()
+            .map(|(i, s)| Line::new(band_levels(s, v_ref), Mark::LineAndMarkers, i))
+            .collect()
+    };
+    let mut fta = levels(v_ref_fta);
+    for (k, c) in criteria.iter().enumerate() {
+        let (x, y) = c.points.iter().copied().unzip();
+        fta.push(Line::new(
+            Series::new(c.label.clone(), x, y),
+            Mark::Dashed,
+            CRITERION_COLOURS[k % CRITERION_COLOURS.len()],
+        ));
+    }
+    let x_range = {
+        let (lo, hi) = extent(
+            &series
+                .iter()
+                .flat_map(|s| s.centre_hz.clone())
+                .collect::<Vec<_>>(),
+        );
+        (lo / 1.12, hi * 1.12)
+    };
+    let panel = |title: &str, y_label: &str, lines: Vec<Line>| LineChart {
+        title: title.to_string(),
+        x_label: "one-third-octave band centre [Hz]".to_string(),
+        y_label: y_label.to_string(),
+        x_scale: Scale::Log,
+        x_range: Some(x_range),
+        lines,
+        ..Default::default()
+    };
+    let mut charts = vec![
+        panel(
+            "Band levels with FTA detailed-analysis criteria",
+            "band level [VdB re 1 µin/s]",
+            fta,
+        ),
+        panel(
+            "Band levels, the paper's reference",
+            "band level [dB re 5e-8 m/s]",
+            levels(v_ref_paper),
+        ),
+    ];
+    if let [a, b, ..] = series {
+        let (la, lb) = (band_levels(a, v_ref_paper), band_levels(b, v_ref_paper));
+        let (x, y) =
+            la.x.iter()
+                .zip(&la.y)
+                .filter_map(|(f, ya)| {
+                    let j = lb.x.iter().position(|g| (g / f - 1.0).abs() < 1e-6)?;
+                    Some((*f, ya - lb.y[j]))
+                })
+                .unzip();
+        charts.push(panel(
+            &format!("{} minus {} per band", a.label, b.label),
+            "level difference [dB]",
+            vec![Line::new(
+                Series::new(format!("{} - {}", a.label, b.label), x, y),
+                Mark::LineAndMarkers,
+                3,
+            )],
+        ));
+    }
+    let cols = charts.len();
+    super::line_panels(path, title, &charts, cols)
 }
