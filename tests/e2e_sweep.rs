@@ -1,5 +1,6 @@
 //! `railvib sweep` on the tiny train scenario: a 2 x 2 grid (ramp heights x speeds) stopped
-//! after half its cases and resumed ends with the same tables as an uninterrupted sweep.
+//! after half its cases and resumed, or run as two shards into separate folders and
+//! collected, ends with the same tables as an uninterrupted sweep.
 
 mod e2e_support;
 
@@ -79,6 +80,35 @@ fn interrupted_and_resumed_sweep_gives_the_uninterrupted_tables() {
     for case in ["ramp-5mm-100kmh", "ramp-10mm-120kmh"] {
         assert!(whole.join("cases").join(case).join("result.json").is_file());
     }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn shards_run_apart_and_collected_give_the_unsharded_tables() {
+    let dir = scratch("collect");
+    let file = sweep_file(&dir, "[100.0, 120.0]");
+    let f = file.to_str().unwrap();
+    let sweep = |extra: &[&str]| {
+        let mut args = vec!["sweep", f, "--quiet", "--backend", "cpu"];
+        args.extend_from_slice(extra);
+        let (ok, err) = railvib(&args);
+        (ok, err)
+    };
+    let path = |name: &str| dir.join(name).to_str().unwrap().to_string();
+    let (whole, s1, s2, out) = (path("whole"), path("s1"), path("s2"), path("collected"));
+    assert!(sweep(&["--out", &whole]).0);
+    assert!(sweep(&["--out", &s1, "--shard", "1/2"]).0);
+    let (ok, err) = sweep(&["--out", &out, "--collect", &s1]);
+    assert!(
+        !ok && err.contains("complete in none of the 1 shard folder(s)"),
+        "{err}"
+    );
+    assert!(sweep(&["--out", &s2, "--shard", "2/2"]).0);
+    let (ok, err) = sweep(&["--out", &out, "--collect", &s1, &s2]);
+    assert!(ok, "{err}");
+    let (a, b) = (tables(Path::new(&whole)), tables(Path::new(&out)));
+    assert!(!a.is_empty());
+    assert_eq!(a, b, "collected tables differ from the unsharded sweep's");
     std::fs::remove_dir_all(&dir).ok();
 }
 

@@ -295,3 +295,66 @@ fn the_papers_grid_gives_tables_of_the_papers_shape() {
         png_size(&out.join(format!("plots/{p}.png"))).unwrap();
     }
 }
+
+#[test]
+fn shards_run_into_separate_folders_are_collected_into_the_unsharded_tables() {
+    let spec = SweepSpec::from_toml(SPEC_2X2).unwrap();
+    let whole = fresh("collect-whole");
+    run_sweep(&spec, SPEC_2X2, &opts(&whole, 1), &fake).unwrap();
+    let shard_dir = |i: usize| fresh(&format!("collect-shard-{i}"));
+    let dirs: Vec<PathBuf> = (1..=2).map(shard_dir).collect();
+    let out = fresh("collected");
+
+    // Only the first shard so far: refused, naming the missing cases.
+    let o = SweepOptions {
+        shard: Some(Shard { index: 1, count: 2 }),
+        ..opts(&dirs[0], 1)
+    };
+    run_sweep(&spec, SPEC_2X2, &o, &fake).unwrap();
+    let err = collect_sweep(&spec, SPEC_2X2, &dirs[..1], &out, "base-1").unwrap_err();
+    assert!(matches!(err, SweepError::IncompleteShards { .. }), "{err}");
+    let text = err.to_string();
+    let cases = expand(&spec);
+    assert!(
+        text.contains(&cases[1].id) && text.contains("2 of 4"),
+        "{text}"
+    );
+    assert!(!out.join("summary.md").exists());
+
+    let o = SweepOptions {
+        shard: Some(Shard { index: 2, count: 2 }),
+        ..opts(&dirs[1], 1)
+    };
+    run_sweep(&spec, SPEC_2X2, &o, &fake).unwrap();
+    let files = collect_sweep(&spec, SPEC_2X2, &dirs, &out, "base-1").unwrap();
+    assert!(
+        files
+            .iter()
+            .any(|f| f.ends_with("plots/indicators_by_size.png"))
+    );
+    assert_eq!(table_files(&out), table_files(&whole));
+
+    // Another base scenario, or another sweep file, is refused.
+    let err = collect_sweep(&spec, SPEC_2X2, &dirs, &out, "base-2").unwrap_err();
+    assert!(err.to_string().contains("another base scenario"), "{err}");
+    let other = SPEC_2X2.replace("[120]", "[100]");
+    let other_dir = fresh("collect-other");
+    run_sweep(
+        &SweepSpec::from_toml(&other).unwrap(),
+        &other,
+        &opts(&other_dir, 1),
+        &fake,
+    )
+    .unwrap();
+    let err = collect_sweep(
+        &spec,
+        SPEC_2X2,
+        &[dirs[0].clone(), other_dir],
+        &out,
+        "base-1",
+    )
+    .unwrap_err();
+    assert!(err.to_string().contains("another sweep file"), "{err}");
+    let err = collect_sweep(&spec, SPEC_2X2, &[fresh("not-a-sweep")], &out, "base-1").unwrap_err();
+    assert!(err.to_string().contains("no readable sweep.toml"), "{err}");
+}

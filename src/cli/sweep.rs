@@ -1,5 +1,6 @@
 //! `railvib sweep <sweep.toml>`: the paper's parameter study (defect type x size x speed),
-//! each case a full prediction in its own run folder, then the study tables and plots.
+//! each case a full prediction in its own run folder, then the study tables and plots;
+//! `--collect` builds those from shard folders run apart.
 
 use std::path::Path;
 
@@ -12,7 +13,8 @@ use crate::scenario::Scenario;
 use crate::scenario::presets::preset;
 use crate::solver::backend::{Backend, BackendSelection};
 use crate::sweep::{
-    BaseScenario, Case, CaseResult, DefectKind, StudyIndicators, SweepArgs, SweepSpec, run_sweep,
+    BaseScenario, Case, CaseResult, DefectKind, StudyIndicators, SweepArgs, SweepSpec,
+    collect_sweep, run_sweep,
 };
 use crate::track::DefectSpec;
 
@@ -112,6 +114,20 @@ fn study_result(p: &prediction::Prediction) -> CaseResult {
 pub fn run(args: &SweepCommand) -> anyhow::Result<()> {
     let (spec, text) = SweepSpec::load(&args.sweep.sweep_file)?;
     let base = base_scenario(&spec, &args.sweep.sweep_file)?;
+    let base_hash = scenario_hash(&base.to_toml());
+    if !args.sweep.collect.is_empty() {
+        let out = args.sweep.out_dir();
+        let files = collect_sweep(&spec, &text, &args.sweep.collect, &out, &base_hash)?;
+        if !args.sweep.quiet {
+            println!(
+                "sweep: collected {} shard folder(s), {} table and plot files in {}",
+                args.sweep.collect.len(),
+                files.len(),
+                out.display()
+            );
+        }
+        return Ok(());
+    }
     let backend: Backend = args.backend.resolve()?;
     if !args.sweep.quiet {
         eprintln!("soil backend: {}", backend.record());
@@ -122,12 +138,7 @@ pub fn run(args: &SweepCommand) -> anyhow::Result<()> {
         prediction::report::write(&p, folder)?;
         Ok(study_result(&p))
     };
-    let outcome = run_sweep(
-        &spec,
-        &text,
-        &args.sweep.options(&scenario_hash(&base.to_toml())),
-        &runner,
-    )?;
+    let outcome = run_sweep(&spec, &text, &args.sweep.options(&base_hash), &runner)?;
     if !args.sweep.quiet {
         println!(
             "sweep: {} cases run, {} skipped (complete), {} failed, {} not yet run; folder {}",

@@ -4,7 +4,7 @@ use super::case::Shard;
 use super::runner::SweepOptions;
 use std::path::PathBuf;
 
-/// `railvib sweep <sweep.toml> [--out DIR] [--shard i/N] [--jobs N] [--quiet]`
+/// `railvib sweep <sweep.toml> [--out DIR] [--shard i/N | --collect DIR...] [--jobs N] [--quiet]`
 #[derive(Debug, Clone, clap::Args)]
 pub struct SweepArgs {
     /// Sweep file (TOML): base scenario, defect types and sizes [mm], speeds [km/h].
@@ -13,8 +13,12 @@ pub struct SweepArgs {
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Run only shard i of N (1-based), e.g. `--shard $SLURM_ARRAY_TASK_ID/8`.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "collect")]
     pub shard: Option<Shard>,
+    /// Run nothing: build the study tables and plots in --out from these shard folders
+    /// (each run with --shard i/N into its own --out), refusing incomplete or mismatched ones.
+    #[arg(long, num_args = 1.., value_name = "SHARD_DIR")]
+    pub collect: Vec<PathBuf>,
     /// Cases run at the same time.
     #[arg(long, default_value_t = 1)]
     pub jobs: usize,

@@ -1,7 +1,8 @@
 //! `railvib sweep <sweep.toml>`: a grid of cases (defect type x size x speed) over a base
 //! scenario, each run in its own run folder with a manifest; shardable (`--shard i/N`),
 //! resumable (complete cases are skipped), sequential or parallel (`--jobs`); and, once every
-//! case of the grid is complete, the paper's study tables and plots.
+//! case of the grid is complete, the paper's study tables and plots, also from shard folders
+//! run apart (`--collect`).
 //!
 //! The case runner is generic ([`CaseRunner`]): the coordinator passes the real pipeline,
 //! tests pass a cheap deterministic function.
@@ -16,7 +17,9 @@ mod tables;
 pub use args::SweepArgs;
 pub use case::{Case, Shard, ShardError, expand};
 pub use result::{CaseResult, RESULT_FILE, StudyIndicators};
-pub use runner::{CASE_FILE, CaseRunner, SweepOptions, SweepOutcome, load_results, run_sweep};
+pub use runner::{
+    CASE_FILE, CaseRunner, SweepOptions, SweepOutcome, collect_sweep, load_results, run_sweep,
+};
 pub use spec::{BaseScenario, DefectAxis, DefectKind, SpecError, SweepSpec, TableDistances};
 pub use tables::{StudyTables, study_tables, write_study};
 
@@ -63,6 +66,27 @@ pub enum SweepError {
         case: String,
         distance_m: f64,
         available: Vec<f64>,
+    },
+    #[error("--collect {path}: {what}; collect only the shard folders of this sweep")]
+    ShardMismatch { path: PathBuf, what: String },
+    #[error(
+        "--collect: {} of {total} case(s) are complete in none of the {shards} shard folder(s): \
+         {}; run the shards that hold them (--shard i/N) to completion first",
+        .missing.len(), .missing.join(", ")
+    )]
+    IncompleteShards {
+        missing: Vec<String>,
+        total: usize,
+        shards: usize,
+    },
+    #[error(
+        "--collect: case {case} is complete in {first} and in {second} with different results; \
+         remove one of the two case folders"
+    )]
+    ShardsDisagree {
+        case: String,
+        first: PathBuf,
+        second: PathBuf,
     },
     #[error("no case for {0} in the sweep")]
     MissingCase(String),

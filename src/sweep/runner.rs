@@ -243,3 +243,78 @@ pub fn run_sweep(
     }
     Ok(outcome)
 }
+
+/// Builds the study tables and plots in `out` from shard folders run apart (`--shard i/N`
+/// into separate `--out` folders, e.g. on the nodes of a cluster): each folder must hold
+/// this sweep file, every case of the grid must be complete in one of them, from the same
+/// base scenario, and a case complete in two must have the same result. Returns the
+/// written files.
+pub fn collect_sweep(
+    spec: &SweepSpec,
+    spec_text: &str,
+    shards: &[PathBuf],
+    out: &Path,
+    base_hash: &str,
+) -> Result<Vec<PathBuf>, SweepError> {
+    spec.validate()?;
+    for dir in shards {
+        let file = dir.join("sweep.toml");
+        let mismatch = |what: String| SweepError::ShardMismatch {
+            path: dir.clone(),
+            what,
+        };
+        let text = std::fs::read_to_string(&file).map_err(|e| {
+            mismatch(format!(
+                "it has no readable sweep.toml ({e}); is it a sweep folder?"
+            ))
+        })?;
+        match SweepSpec::from_toml(&text) {
+            Ok(s) if s == *spec => {}
+            Ok(_) => return Err(mismatch("it was run from another sweep file".into())),
+            Err(e) => return Err(mismatch(format!("its sweep.toml is not valid: {e}"))),
+        }
+    }
+    let cases = expand(spec);
+    let mut results = Vec::with_capacity(cases.len());
+    let mut missing = Vec::new();
+    for case in &cases {
+        let mut found: Option<(CaseResult, &PathBuf)> = None;
+        for dir in shards {
+            let r = completed(dir, case, base_hash).map_err(|e| match e {
+                SweepError::CaseMismatch { path, .. } => SweepError::ShardMismatch {
+                    path,
+                    what: "it was run from another base scenario".into(),
+                },
+                e => e,
+            })?;
+            match (r, &found) {
+                (Some(r), Some((first, at))) if r != *first => {
+                    return Err(SweepError::ShardsDisagree {
+                        case: case.id.clone(),
+                        first: (*at).clone(),
+                        second: dir.clone(),
+                    });
+                }
+                (Some(r), None) => found = Some((r, dir)),
+                _ => {}
+            }
+        }
+        match found {
+            Some((r, _)) => results.push(r),
+            None => missing.push(case.id.clone()),
+        }
+    }
+    if !missing.is_empty() {
+        return Err(SweepError::IncompleteShards {
+            missing,
+            total: cases.len(),
+            shards: shards.len(),
+        });
+    }
+    std::fs::create_dir_all(out).map_err(|source| SweepError::Io {
+        path: out.to_path_buf(),
+        source,
+    })?;
+    write_atomic(&out.join("sweep.toml"), spec_text.as_bytes())?;
+    write_study(out, spec, &cases, &results)
+}
