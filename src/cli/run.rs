@@ -13,7 +13,7 @@ use crate::prediction::{self, LoadsSource, stage_bar};
 use crate::report::run_folder::{RunFolder, scenario_hash};
 use crate::scenario::Scenario;
 use crate::scenario::presets::{self, DEFAULT_PRESET};
-use crate::solver::backend::{Backend, BackendSelection};
+use crate::solver::backend::{Backend, BackendSelection, gpu_refusal};
 use crate::track::SleeperLoads;
 
 /// Arguments of `railvib run`.
@@ -121,11 +121,34 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
         "backend.json",
         serde_json::to_string_pretty(&record)?.as_bytes(),
     )?;
-    let result = if scenario.train.is_some() {
-        run_prediction(&scenario, source, &backend, &mut folder, args.quiet)
-    } else {
-        run_soil_only(&scenario, &backend, &mut folder, args.quiet)
+    let mut source = Some(source);
+    let mut attempt = |backend: &Backend, folder: &mut RunFolder| {
+        if scenario.train.is_some() {
+            // A repeat (the CPU after a GPU refusal) reads the loads of --from again.
+            let source = match (source.take(), &args.from) {
+                (Some(s), _) => s,
+                (None, Some(p)) => loads_from(p)?,
+                (None, None) => LoadsSource::VehicleTrack,
+            };
+            run_prediction(&scenario, source, backend, folder, args.quiet)
+        } else {
+            run_soil_only(&scenario, backend, folder, args.quiet)
+        }
     };
+    let mut result = attempt(&backend, &mut folder);
+    if let Err(e) = &result
+        && matches!(backend, Backend::Gpu(_))
+        && args.backend.falls_back()
+        && let Some(why) = gpu_refusal(e)
+    {
+        eprintln!("--backend auto: {why}; running on the CPU instead");
+        let record = Backend::Cpu.record();
+        folder.write_file(
+            "backend.json",
+            serde_json::to_string_pretty(&record)?.as_bytes(),
+        )?;
+        result = attempt(&Backend::Cpu, &mut folder);
+    }
     match result {
         Ok(()) => {
             let path = folder.path().to_path_buf();

@@ -11,7 +11,7 @@ use crate::prediction::{self, LoadsSource, vector_ppv};
 use crate::report::run_folder::{RunFolder, scenario_hash};
 use crate::scenario::Scenario;
 use crate::scenario::presets::preset;
-use crate::solver::backend::{Backend, BackendSelection};
+use crate::solver::backend::{Backend, BackendSelection, gpu_refusal};
 use crate::sweep::{
     BaseScenario, Case, CaseResult, DefectKind, StudyIndicators, SweepArgs, SweepSpec,
     collect_sweep, run_sweep,
@@ -134,7 +134,19 @@ pub fn run(args: &SweepCommand) -> anyhow::Result<()> {
     }
     let runner = |case: &Case, folder: &mut RunFolder| -> anyhow::Result<CaseResult> {
         let s = case_scenario(&base, case);
-        let p = prediction::predict(&s, LoadsSource::VehicleTrack, &backend, true)?;
+        let p = match prediction::predict(&s, LoadsSource::VehicleTrack, &backend, true) {
+            Err(e) if args.backend.falls_back() && matches!(backend, Backend::Gpu(_)) => {
+                let Some(why) = gpu_refusal(&e) else {
+                    return Err(e);
+                };
+                eprintln!(
+                    "case {}: --backend auto: {why}; running it on the CPU",
+                    case.id
+                );
+                prediction::predict(&s, LoadsSource::VehicleTrack, &Backend::Cpu, true)?
+            }
+            r => r?,
+        };
         prediction::report::write(&p, folder)?;
         Ok(study_result(&p))
     };

@@ -29,7 +29,8 @@ pub enum BackendKind {
 /// `#[command(flatten)]`.
 #[derive(Debug, Clone, Default, PartialEq, Eq, clap::Args)]
 pub struct BackendSelection {
-    /// Backend of the soil stage: auto takes a hardware GPU if present, else the CPU.
+    /// Backend of the soil stage: auto takes a hardware GPU if present and usable for the
+    /// model, else the CPU (saying why).
     #[arg(long, value_enum, default_value_t = BackendKind::Auto)]
     pub backend: BackendKind,
     /// Use the adapter whose name contains this (case-insensitive), e.g. `llvmpipe` for the
@@ -61,10 +62,43 @@ impl BackendSelection {
             BackendKind::Auto => match GpuDevice::request(&request) {
                 Ok(device) => Ok(Backend::Gpu(Box::new(device))),
                 Err(GpuError::NoAdapter | GpuError::OnlySoftware { .. }) => Ok(Backend::Cpu),
-                Err(e) => Err(e),
+                Err(e) => {
+                    eprintln!("{}", auto_fallback(e)?);
+                    Ok(Backend::Cpu)
+                }
             },
         }
     }
+
+    /// Whether a run that the GPU refuses (see [`gpu_refusal`]) goes on on the CPU.
+    pub fn falls_back(&self) -> bool {
+        self.backend == BackendKind::Auto
+    }
+}
+
+/// What `--backend auto` does with an error of the hardware adapter it found: when the
+/// adapter cannot be opened or lacks a limit the model needs, the reason to print before
+/// running on the CPU; any other error (e.g. a named adapter that is missing) stands.
+pub fn auto_fallback(e: GpuError) -> Result<String, GpuError> {
+    match e {
+        GpuError::RequestDevice { .. }
+        | GpuError::ExceedsLimit { .. }
+        | GpuError::Device { .. } => Ok(format!("--backend auto: {e}; running on the CPU instead")),
+        e => Err(e),
+    }
+}
+
+/// The GPU's refusal of a model if that is why `e` failed (an adapter limit exceeded, or
+/// the device failing while the run was set up): with `--backend auto` the run is repeated
+/// on the CPU.
+pub fn gpu_refusal(e: &anyhow::Error) -> Option<&GpuError> {
+    e.chain().find_map(|c| {
+        let g = match c.downcast_ref::<BackendError>() {
+            Some(BackendError::Gpu(g)) => g,
+            _ => c.downcast_ref::<GpuError>()?,
+        };
+        matches!(g, GpuError::ExceedsLimit { .. } | GpuError::Device { .. }).then_some(g)
+    })
 }
 
 /// What a run records about the backend it used.
@@ -125,5 +159,50 @@ impl std::fmt::Display for BackendRecord {
             BackendRecord::Cpu { threads } => write!(f, "cpu ({threads} threads)"),
             BackendRecord::Gpu { adapter } => write!(f, "gpu on {adapter}"),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn exceeds() -> GpuError {
+        GpuError::ExceedsLimit {
+            adapter: "Big GPU".into(),
+            what: "the PPV map".into(),
+            needed: 8,
+            allowed: 4,
+            limit: "max_storage_buffer_binding_size",
+        }
+    }
+
+    #[test]
+    fn auto_falls_back_on_an_unusable_adapter_but_not_on_a_missing_named_one() {
+        let why = auto_fallback(exceeds()).unwrap();
+        assert!(
+            why.contains("Big GPU") && why.contains("running on the CPU"),
+            "{why}"
+        );
+        let missing = GpuError::AdapterNotFound {
+            wanted: "h100".into(),
+            found: "none".into(),
+        };
+        assert!(matches!(
+            auto_fallback(missing),
+            Err(GpuError::AdapterNotFound { .. })
+        ));
+    }
+
+    #[test]
+    fn a_limit_refusal_is_found_under_the_run_contexts() {
+        let e =
+            anyhow::Error::from(BackendError::Gpu(exceeds())).context("soil stage, defect passage");
+        assert!(matches!(
+            gpu_refusal(&e),
+            Some(GpuError::ExceedsLimit { .. })
+        ));
+        let e = anyhow::Error::from(BackendError::Gpu(GpuError::NoAdapter)).context("soil");
+        assert!(gpu_refusal(&e).is_none());
+        assert!(gpu_refusal(&anyhow::anyhow!("mesh file missing")).is_none());
     }
 }
