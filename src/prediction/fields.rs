@@ -131,7 +131,7 @@ impl SurfaceSamples {
         s
     }
 
-    /// A per-point value drawn as plan-view quads (mean of the quad's four points).
+    /// A per-point value drawn as plan-view quads (each quad with its four points' values).
     pub fn field(&self, value: impl Fn(usize) -> f64) -> SurfaceField {
         SurfaceField::Quads(
             self.quads
@@ -141,7 +141,7 @@ impl SurfaceSamples {
                         let p = self.points[i as usize];
                         [p[0], p[1]]
                     }),
-                    value: q.iter().map(|&i| value(i as usize)).sum::<f64>() / 4.0,
+                    values: q.map(|i| value(i as usize)),
                 })
                 .collect(),
         )
