@@ -59,12 +59,7 @@ impl Scenario {
     pub fn build(&self) -> Result<Built, BuildError> {
         let mut r = self.clone();
         r.resolve_mesh_sizes();
-        let cs_min = r
-            .soil
-            .materials
-            .iter()
-            .map(|m| m.cs())
-            .fold(f64::INFINITY, f64::min);
+        let cs_min = r.soil.cs_min();
         let mut absorbing = None;
         if r.absorbing.thickness > 0.0 {
             let a = *r

@@ -82,6 +82,16 @@ pub struct Soil {
     pub layers: Vec<Layer>,
 }
 
+impl Soil {
+    /// The S-wave speed of the softest material (m/s).
+    pub fn cs_min(&self) -> f64 {
+        self.materials
+            .iter()
+            .map(|m| m.cs())
+            .fold(f64::INFINITY, f64::min)
+    }
+}
+
 fn default_true() -> bool {
     true
 }

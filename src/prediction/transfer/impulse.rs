@@ -57,12 +57,7 @@ pub struct ImpulseModel {
 /// 0.9 c_s of the softest material over the farthest recorded point plus `cfg.ring`.
 pub fn duration(s: &Scenario, plan: &TransferPlan, cfg: &TransferConfig) -> f64 {
     cfg.duration.unwrap_or_else(|| {
-        let cs = s
-            .soil
-            .materials
-            .iter()
-            .map(|m| m.cs())
-            .fold(f64::INFINITY, f64::min);
+        let cs = s.soil.cs_min();
         let far = plan
             .points
             .iter()
