@@ -1,6 +1,8 @@
 use clap::Parser;
 
 fn main() -> std::process::ExitCode {
+    // SAFETY: no other thread has started yet.
+    unsafe { railvib::solver::gpu::quiet_mesa_device_select() };
     let cli = railvib::cli::Cli::parse();
     match railvib::cli::dispatch(cli) {
         Ok(()) => std::process::ExitCode::SUCCESS,

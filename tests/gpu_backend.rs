@@ -35,24 +35,39 @@ fn cpu_is_always_available() {
 
 #[test]
 fn a_missing_named_adapter_is_an_error_that_names_it() {
+    // With no adapter at all too: `auto` must not fall back to the CPU when one is named.
     for kind in [BackendKind::Auto, BackendKind::Gpu] {
         let err = selection(kind, Some("no-such-adapter-42"))
             .resolve()
             .err()
             .expect("must fail");
         let msg = err.to_string();
+        assert!(
+            msg.starts_with("--adapter \"no-such-adapter-42\": "),
+            "{msg}"
+        );
         if list_adapters().is_empty() {
             assert!(
                 msg.contains("apt-get install mesa-vulkan-drivers libvulkan1"),
                 "{msg}"
             );
         } else {
-            assert!(
-                msg.contains("no-such-adapter-42") && msg.contains("wgpu found"),
-                "{msg}"
-            );
+            assert!(msg.contains("wgpu found: "), "{msg}");
         }
     }
+}
+
+#[test]
+fn an_adapter_with_the_cpu_backend_is_refused() {
+    let msg = selection(BackendKind::Cpu, Some("llvmpipe"))
+        .resolve()
+        .err()
+        .expect("must fail")
+        .to_string();
+    assert_eq!(
+        msg,
+        "--adapter \"llvmpipe\" names a GPU adapter but --backend cpu was given: drop one of them"
+    );
 }
 
 #[test]

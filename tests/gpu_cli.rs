@@ -52,3 +52,43 @@ fn bench_reports_element_steps_per_second_for_every_backend() {
     }
     assert_eq!(rows.iter().filter(|r| r["backend"] == "cpu").count(), 2);
 }
+
+#[test]
+fn no_mesa_noise_without_xdg_runtime_dir() {
+    // Mesa's device-select layer prints this where the variable is unset (cron, CI).
+    let out = Command::new(env!("CARGO_BIN_EXE_railvib"))
+        .args(["adapters"])
+        .env_remove("XDG_RUNTIME_DIR")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!err.contains("XDG_RUNTIME_DIR"), "{err}");
+}
+
+#[test]
+fn a_run_with_a_missing_adapter_is_refused_before_its_folder_exists() {
+    let dir = std::env::temp_dir().join(format!("railvib-nosuchcard-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let fixture = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/fixtures/tiny_train.toml"
+    );
+    let out = railvib(&[
+        "run",
+        fixture,
+        "--quiet",
+        "--adapter",
+        "nosuchcard",
+        "--output",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("error: --adapter \"nosuchcard\": "), "{err}");
+    // It lists what there is, or says how to get an adapter.
+    assert!(
+        err.contains("wgpu found: ") || err.contains("apt-get install mesa-vulkan-drivers"),
+        "{err}"
+    );
+    assert!(!dir.exists(), "nothing is written for a refused run");
+}

@@ -46,19 +46,23 @@ pub enum Backend {
 }
 
 impl BackendSelection {
-    /// Resolves the selection against what this machine has.
+    /// Resolves the selection against what this machine has. A named adapter is never
+    /// ignored: missing (or no adapter at all), or named with `--backend cpu`, is an error.
     pub fn resolve(&self) -> Result<Backend, GpuError> {
         let request = match &self.adapter {
             Some(name) => AdapterRequest::NameContains(name.clone()),
             None => AdapterRequest::Hardware,
         };
-        match self.backend {
-            BackendKind::Cpu => Ok(Backend::Cpu),
-            BackendKind::Gpu => Ok(Backend::Gpu(Box::new(GpuDevice::request(&request)?))),
-            // No adapter at all, or only a software one: the CPU is the right choice. An
-            // explicitly named adapter that is missing stays an error (a typo must not
-            // silently change the backend).
-            BackendKind::Auto => match GpuDevice::request(&request) {
+        match (self.backend, &self.adapter) {
+            (BackendKind::Cpu, Some(wanted)) => Err(GpuError::AdapterWithCpu {
+                wanted: wanted.clone(),
+            }),
+            (BackendKind::Cpu, None) => Ok(Backend::Cpu),
+            (BackendKind::Gpu, _) | (BackendKind::Auto, Some(_)) => {
+                Ok(Backend::Gpu(Box::new(GpuDevice::request(&request)?)))
+            }
+            // No adapter at all, or only a software one: the CPU is the right choice.
+            (BackendKind::Auto, None) => match GpuDevice::request(&request) {
                 Ok(device) => Ok(Backend::Gpu(Box::new(device))),
                 Err(GpuError::NoAdapter | GpuError::OnlySoftware { .. }) => Ok(Backend::Cpu),
                 Err(e) => Err(e),

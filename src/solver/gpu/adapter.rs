@@ -2,6 +2,7 @@
 
 use super::GpuError;
 use serde::Serialize;
+use std::path::Path;
 
 /// One adapter as `railvib adapters` lists it and as a run records it.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize)]
@@ -41,6 +42,27 @@ impl std::fmt::Display for AdapterDescription {
             write!(f, ", software")?;
         }
         write!(f, ")")
+    }
+}
+
+/// Mesa's implicit Vulkan layer `VK_LAYER_MESA_device_select` tries Wayland on every
+/// instance and, where `XDG_RUNTIME_DIR` is unset (a plain shell, cron, CI), prints "error:
+/// XDG_RUNTIME_DIR is invalid or not set" several times per run, which reads as a failure
+/// of railvib. The layer only reorders adapters, which railvib does itself, so it is
+/// switched off there (`NODEVICE_SELECT=1`) unless the user set that or chose a device with
+/// `MESA_VK_DEVICE_SELECT`.
+///
+/// # Safety
+/// Sets an environment variable: call before any other thread is started (first in `main`).
+pub unsafe fn quiet_mesa_device_select() {
+    use std::env::var_os;
+    let runtime_dir = var_os("XDG_RUNTIME_DIR").filter(|d| Path::new(d).is_dir());
+    if runtime_dir.is_none()
+        && var_os("NODEVICE_SELECT").is_none()
+        && var_os("MESA_VK_DEVICE_SELECT").is_none()
+    {
+        // SAFETY: the caller guarantees no other thread runs yet.
+        unsafe { std::env::set_var("NODEVICE_SELECT", "1") };
     }
 }
 
@@ -85,7 +107,12 @@ pub enum AdapterRequest {
 pub(crate) fn find_adapter(request: &AdapterRequest) -> Result<Option<wgpu::Adapter>, GpuError> {
     let mut adapters = enumerate();
     if adapters.is_empty() {
-        return Err(GpuError::NoAdapter);
+        return Err(match request {
+            AdapterRequest::NameContains(wanted) => GpuError::NamedButNone {
+                wanted: wanted.clone(),
+            },
+            _ => GpuError::NoAdapter,
+        });
     }
     adapters.sort_by_key(|a| {
         let d = AdapterDescription::of(a);

@@ -22,6 +22,8 @@ mod layout;
 pub mod shaders;
 mod solver;
 
-pub use adapter::{AdapterDescription, AdapterRequest, GpuDevice, list_adapters};
+pub use adapter::{
+    AdapterDescription, AdapterRequest, GpuDevice, list_adapters, quiet_mesa_device_select,
+};
 pub use error::GpuError;
 pub use solver::{GpuOptions, GpuSolver, run};
