@@ -4,12 +4,10 @@
 
 mod e2e_support;
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-use e2e_support::{railvib, scratch};
+use e2e_support::{TINY, railvib, scratch, variant};
 use railvib::report::plots::png_size;
-
-const TINY: &str = "tests/fixtures/tiny_train.toml";
 
 fn run_ok(args: &[&str]) {
     let (ok, err) = railvib(args);
@@ -232,15 +230,6 @@ fn an_existing_output_folder_is_refused_and_kept() {
         "nothing may be added to an existing folder"
     );
     std::fs::remove_dir_all(&dir).ok();
-}
-
-/// The tiny scenario with one text replacement, written to a scratch file.
-fn variant(dir: &Path, from: &str, to: &str) -> PathBuf {
-    let text = std::fs::read_to_string(TINY).unwrap();
-    assert!(text.contains(from), "fixture lacks {from:?}");
-    let p = dir.join("variant.toml");
-    std::fs::write(&p, text.replacen(from, to, 1)).unwrap();
-    p
 }
 
 #[test]

@@ -115,3 +115,59 @@ fn an_incomplete_run_restarts_clean_and_a_complete_one_is_kept() {
     assert!(matches!(e, RunFolderError::Exists { .. }));
     assert!(d.join("done.csv").exists());
 }
+
+#[test]
+fn a_run_that_panics_marks_its_folder_failed_with_the_message() {
+    install_panic_hook();
+    let d = fresh("panics");
+    let r = std::panic::catch_unwind(|| {
+        let mut f = RunFolder::create(&d, "h").unwrap();
+        f.write_file("partial.csv", b"1").unwrap();
+        panic!("capacity overflow");
+    });
+    assert!(r.is_err());
+    let m = read_manifest(&d).unwrap().unwrap();
+    assert_eq!(m.status, RunStatus::Failed);
+    let e = m.error.unwrap();
+    assert!(
+        e.starts_with("panicked: capacity overflow at tests/report_run_folder.rs:"),
+        "{e}"
+    );
+    assert_eq!(m.files.len(), 1, "the files written so far stay listed");
+}
+
+#[test]
+fn a_running_manifest_is_stale_only_when_its_process_is_gone() {
+    let d = fresh("stale");
+    let f = RunFolder::create(&d, "h").unwrap();
+    assert_eq!(f.manifest().process, Some(ProcessId::current()));
+    assert_eq!(mark_if_stale(&d).unwrap(), None, "this process is alive");
+    std::mem::forget(f); // as if killed: no drop, status stays "running"
+    let mut child = std::process::Command::new("true").spawn().unwrap();
+    let pid = child.id();
+    child.wait().unwrap();
+    let path = d.join(MANIFEST_FILE);
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut m: Manifest = serde_json::from_str(&text).unwrap();
+    m.process = Some(ProcessId {
+        pid,
+        start_ticks: Some(1),
+    });
+    std::fs::write(&path, serde_json::to_string(&m).unwrap()).unwrap();
+    let marked = mark_stale_runs(d.parent().unwrap());
+    assert!(marked.contains(&(
+        d.clone(),
+        format!(
+            "the process that ran it (pid {pid}) ended without finishing it: killed or crashed"
+        )
+    )));
+    assert_eq!(
+        read_manifest(&d).unwrap().unwrap().status,
+        RunStatus::Failed
+    );
+    // A manifest of an older version, without a process, is never judged stale.
+    m.process = None;
+    m.status = RunStatus::Running;
+    std::fs::write(&path, serde_json::to_string(&m).unwrap()).unwrap();
+    assert_eq!(mark_if_stale(&d).unwrap(), None);
+}

@@ -3,7 +3,7 @@
 //! run separately give the same tables too; a changed base scenario is refused.
 
 use railvib::report::plots::png_size;
-use railvib::report::run_folder::{RunFolder, RunStatus, read_manifest};
+use railvib::report::run_folder::{RunFolder, RunStatus, install_panic_hook, read_manifest};
 use railvib::sweep::*;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -104,14 +104,23 @@ fn interrupted_and_resumed_sweep_ends_with_the_same_tables() {
         }
         fake(c, f)
     };
+    install_panic_hook();
     let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
         run_sweep(&spec, SPEC_2X2, &opts(&out, 1), &dying)
     }));
     assert!(r.is_err());
     let second = out.join("cases").join(&cases[1].id);
+    let m = read_manifest(&second).unwrap().unwrap();
     assert_eq!(
-        read_manifest(&second).unwrap().unwrap().status,
-        RunStatus::Running
+        m.status,
+        RunStatus::Failed,
+        "a panicking case is marked failed"
+    );
+    assert!(
+        m.error
+            .unwrap()
+            .starts_with("panicked: simulated kill at tests/sweep_resume.rs:"),
+        "the panic's message and place are recorded"
     );
     assert!(second.join("partial.csv").exists());
     assert!(
@@ -248,6 +257,47 @@ fn a_complete_case_of_another_base_scenario_is_refused() {
     let err = run_sweep(&spec, SPEC_2X2, &other, &fake).unwrap_err();
     assert!(matches!(err, SweepError::CaseMismatch { .. }), "{err}");
     assert!(err.to_string().contains("another output folder"), "{err}");
+}
+
+/// A pid that no process has now: a child that has exited and been reaped.
+fn dead_pid() -> u32 {
+    let mut child = std::process::Command::new("true").spawn().unwrap();
+    let pid = child.id();
+    child.wait().unwrap();
+    pid
+}
+
+#[test]
+fn a_case_left_running_by_a_killed_sweep_is_marked_failed_and_rerun() {
+    let spec = SweepSpec::from_toml(SPEC_2X2).unwrap();
+    let cases = expand(&spec);
+    let out = fresh("stale");
+    run_sweep(&spec, SPEC_2X2, &opts(&out, 1), &fake).unwrap();
+    // What a SIGKILL mid-case leaves: "running", with the pid of a process that is gone.
+    let case = out.join("cases").join(&cases[2].id);
+    let path = case.join("manifest.json");
+    let mut m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    m["status"] = "running".into();
+    let pid = dead_pid();
+    m["process"] = serde_json::json!({ "pid": pid, "start_ticks": 1 });
+    std::fs::write(&path, m.to_string()).unwrap();
+
+    let o = run_sweep(&spec, SPEC_2X2, &opts(&out, 1), &fake).unwrap();
+    assert_eq!(o.ran, vec![cases[2].id.clone()]);
+    assert_eq!(
+        o.stale,
+        vec![(
+            cases[2].id.clone(),
+            format!(
+                "the process that ran it (pid {pid}) ended without finishing it: killed or crashed"
+            )
+        )]
+    );
+    assert_eq!(
+        read_manifest(&case).unwrap().unwrap().status,
+        RunStatus::Complete
+    );
 }
 
 #[test]

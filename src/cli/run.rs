@@ -10,7 +10,7 @@ use anyhow::{Context, bail};
 use clap::Args;
 
 use crate::prediction::{self, LoadsSource, stage_bar};
-use crate::report::run_folder::{RunFolder, scenario_hash};
+use crate::report::run_folder::{RunFolder, mark_stale_runs, scenario_hash};
 use crate::scenario::Scenario;
 use crate::scenario::presets::{self, DEFAULT_PRESET};
 use crate::solver::backend::{Backend, BackendSelection};
@@ -86,8 +86,24 @@ fn loads_from(path: &Path) -> anyhow::Result<LoadsSource> {
     })
 }
 
-/// A new run folder: `--output` if new or empty, else the next free runs/<stem>-NNN.
+/// A new run folder: `--output` if new or empty, else the next free runs/<stem>-NNN. Runs
+/// beside it left "running" by a process that is gone are marked failed first, and named.
 fn open_folder(args: &RunArgs, stem: &str, hash: &str) -> anyhow::Result<RunFolder> {
+    let parent = match &args.output {
+        Some(p) => p.parent().unwrap_or(Path::new("")),
+        None => Path::new("runs"),
+    };
+    let parent = if parent.as_os_str().is_empty() {
+        Path::new(".")
+    } else {
+        parent
+    };
+    for (dir, why) in mark_stale_runs(parent) {
+        eprintln!(
+            "warning: {} was left \"running\": {why}; marked failed",
+            dir.display()
+        );
+    }
     Ok(match &args.output {
         Some(p) => RunFolder::create(p, hash)?,
         None => RunFolder::allocate(Path::new("runs"), stem, hash)?,

@@ -128,6 +128,9 @@ pub fn run(args: &SweepCommand) -> anyhow::Result<()> {
         &args.sweep.options(&scenario_hash(&base.to_toml())),
         &runner,
     )?;
+    for (id, why) in &outcome.stale {
+        eprintln!("warning: case {id} was left \"running\": {why}; marked failed and rerun");
+    }
     if !args.sweep.quiet {
         println!(
             "sweep: {} cases run, {} skipped (complete), {} failed, {} not yet run; folder {}",

@@ -1,6 +1,11 @@
 //! The run-folder discipline: an output folder never silently replaces an earlier run, files
 //! appear atomically (written to a temporary name, then renamed), and a JSON manifest records
 //! what the folder holds and whether the run completed.
+//!
+//! A run that panics marks its folder failed as it unwinds (the panic message comes from
+//! [`install_panic_hook`]); one that is killed cannot, so the manifest records the process,
+//! and a later run or sweep that finds "running" without that process marks it failed
+//! ([`mark_if_stale`]).
 
 use serde::{Deserialize, Serialize};
 use std::fs;
@@ -76,6 +81,116 @@ pub struct Manifest {
     pub files: Vec<FileEntry>,
     /// Why the run failed, when it did.
     pub error: Option<String>,
+    /// The process writing the folder (absent in manifests of older versions).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub process: Option<ProcessId>,
+}
+
+/// A process, told apart from a later one that reuses its pid by its start time.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ProcessId {
+    pub pid: u32,
+    /// Start time in clock ticks since boot (`/proc/<pid>/stat`); None where unknown.
+    pub start_ticks: Option<u64>,
+}
+
+/// Start time of process `pid` (field 22 of `/proc/<pid>/stat`), None without procfs.
+fn start_ticks(pid: u32) -> Option<u64> {
+    let stat = fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
+    // The command name (field 2) is in parentheses and may hold spaces: count after it.
+    let after_name = &stat[stat.rfind(')')? + 1..];
+    after_name.split_whitespace().nth(19)?.parse().ok()
+}
+
+impl ProcessId {
+    /// This process.
+    pub fn current() -> Self {
+        let pid = std::process::id();
+        Self {
+            pid,
+            start_ticks: start_ticks(pid),
+        }
+    }
+
+    /// Whether the process is known to be gone: false where it cannot be told (no procfs).
+    pub fn is_gone(&self) -> bool {
+        if !Path::new("/proc/self/stat").exists() {
+            return false;
+        }
+        match (start_ticks(self.pid), self.start_ticks) {
+            (None, _) => true,
+            (Some(now), Some(then)) => now != then,
+            (Some(_), None) => false,
+        }
+    }
+}
+
+impl Manifest {
+    /// Why a manifest that says "running" is stale: its process is gone (killed or crashed).
+    pub fn stale_reason(&self) -> Option<String> {
+        let p = self
+            .process
+            .filter(|p| self.status == RunStatus::Running && p.is_gone())?;
+        Some(format!(
+            "the process that ran it (pid {}) ended without finishing it: killed or crashed",
+            p.pid
+        ))
+    }
+}
+
+/// Marks the run in `dir` failed when its manifest says "running" but its process is gone;
+/// returns the reason when it did. Folders without a manifest, or unreadable, are left alone.
+pub fn mark_if_stale(dir: &Path) -> Result<Option<String>, RunFolderError> {
+    let Some(mut m) = read_manifest(dir)? else {
+        return Ok(None);
+    };
+    let Some(reason) = m.stale_reason() else {
+        return Ok(None);
+    };
+    m.status = RunStatus::Failed;
+    m.error = Some(reason.clone());
+    m.finished_s = Some(now_s());
+    save_manifest(dir, &m)?;
+    Ok(Some(reason))
+}
+
+/// [`mark_if_stale`] on every sub-folder of `parent` (the runs/ folder a new run goes to);
+/// returns the folders marked, with why. A missing `parent` has none.
+pub fn mark_stale_runs(parent: &Path) -> Vec<(PathBuf, String)> {
+    let Ok(entries) = fs::read_dir(parent) else {
+        return Vec::new();
+    };
+    let mut marked: Vec<(PathBuf, String)> = entries
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.join(MANIFEST_FILE).is_file())
+        .filter_map(|p| Some((p.clone(), mark_if_stale(&p).ok()??)))
+        .collect();
+    marked.sort();
+    marked
+}
+
+/// The message of the latest panic, for the folder a panicking run marks failed.
+static LAST_PANIC: std::sync::Mutex<Option<String>> = std::sync::Mutex::new(None);
+
+/// Keeps each panic's message (and location) for the run folders that unwind through it,
+/// then reports it as before. Call once, first thing in `main`.
+pub fn install_panic_hook() {
+    let previous = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let payload = info.payload();
+        let message = payload
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| payload.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "(no message)".to_string());
+        let at = info
+            .location()
+            .map_or_else(String::new, |l| format!(" at {}:{}", l.file(), l.line()));
+        *LAST_PANIC.lock().unwrap_or_else(|e| e.into_inner()) = Some(format!("{message}{at}"));
+        previous(info);
+    }));
 }
 
 /// Stable 64-bit FNV-1a hash of a resolved scenario text, as 16 hex digits.
@@ -242,6 +357,7 @@ impl RunFolder {
                 finished_s: None,
                 files: Vec::new(),
                 error: None,
+                process: Some(ProcessId::current()),
             },
         };
         folder.save_manifest()?;
@@ -337,12 +453,29 @@ impl RunFolder {
     }
 
     fn save_manifest(&self) -> Result<(), RunFolderError> {
-        let text = serde_json::to_string_pretty(&self.manifest).map_err(|e| {
-            RunFolderError::BadManifest {
-                path: self.root.join(MANIFEST_FILE),
-                message: e.to_string(),
-            }
-        })?;
-        write_atomic(&self.root.join(MANIFEST_FILE), text.as_bytes())
+        save_manifest(&self.root, &self.manifest)
     }
+}
+
+/// A run that unwinds from a panic before it completed or failed is marked failed here.
+impl Drop for RunFolder {
+    fn drop(&mut self) {
+        if self.manifest.status == RunStatus::Running && std::thread::panicking() {
+            let message = LAST_PANIC
+                .lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .clone()
+                .unwrap_or_else(|| "(message not recorded)".to_string());
+            // Nothing more can be done about a failure here: the panic goes on.
+            let _ = self.finish(RunStatus::Failed, Some(format!("panicked: {message}")));
+        }
+    }
+}
+
+fn save_manifest(dir: &Path, manifest: &Manifest) -> Result<(), RunFolderError> {
+    let text = serde_json::to_string_pretty(manifest).map_err(|e| RunFolderError::BadManifest {
+        path: dir.join(MANIFEST_FILE),
+        message: e.to_string(),
+    })?;
+    write_atomic(&dir.join(MANIFEST_FILE), text.as_bytes())
 }

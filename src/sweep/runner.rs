@@ -6,7 +6,9 @@ use super::case::{Case, Shard, expand};
 use super::result::{CaseResult, RESULT_FILE};
 use super::spec::SweepSpec;
 use super::tables::write_study;
-use crate::report::run_folder::{RunFolder, RunStatus, read_manifest, scenario_hash, write_atomic};
+use crate::report::run_folder::{
+    RunFolder, RunStatus, mark_if_stale, read_manifest, scenario_hash, write_atomic,
+};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
@@ -55,6 +57,9 @@ pub struct SweepOutcome {
     pub skipped: Vec<String>,
     /// Case ids that failed now, with the reason (their folders are marked failed).
     pub failed: Vec<(String, String)>,
+    /// Case ids an earlier sweep left "running" when its process was killed or crashed,
+    /// with why: marked failed, then rerun.
+    pub stale: Vec<(String, String)>,
     /// Cases of the grid not complete yet (other shards, or failed).
     pub incomplete: usize,
     /// Files of the study tables and plots, written once the grid is complete.
@@ -194,7 +199,12 @@ pub fn run_sweep(
     {
         match completed(&opts.out, case, &opts.base_hash)? {
             Some(_) => outcome.skipped.push(case.id.clone()),
-            None => todo.push(case),
+            None => {
+                if let Some(why) = mark_if_stale(&case_dir(&opts.out, case))? {
+                    outcome.stale.push((case.id.clone(), why));
+                }
+                todo.push(case)
+            }
         }
     }
 

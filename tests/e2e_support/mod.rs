@@ -1,6 +1,6 @@
 //! Shared pieces of the end-to-end tests: scratch folders and running the built binary.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::Command;
 
 /// A fresh, empty scratch folder for one test.
@@ -21,4 +21,17 @@ pub fn railvib(args: &[&str]) -> (bool, String) {
         out.status.success(),
         String::from_utf8_lossy(&out.stderr).into_owned(),
     )
+}
+
+/// The tiny train scenario of the end-to-end tests.
+pub const TINY: &str = "tests/fixtures/tiny_train.toml";
+
+/// The tiny scenario with one text replacement, written to a scratch file.
+#[allow(dead_code)] // not every test file that shares this module uses it
+pub fn variant(dir: &Path, from: &str, to: &str) -> PathBuf {
+    let text = std::fs::read_to_string(TINY).unwrap();
+    assert!(text.contains(from), "fixture lacks {from:?}");
+    let p = dir.join("variant.toml");
+    std::fs::write(&p, text.replacen(from, to, 1)).unwrap();
+    p
 }
