@@ -254,9 +254,16 @@ fn a_complete_case_of_another_base_scenario_is_refused() {
         base_hash: "base-2".into(),
         ..opts(&out, 1)
     };
-    let err = run_sweep(&spec, SPEC_2X2, &other, &fake).unwrap_err();
+    let sweep_toml = std::fs::read(out.join("sweep.toml")).unwrap();
+    let changed = SPEC_2X2.replace("[120]", "[120] # edited");
+    let err = run_sweep(&spec, &changed, &other, &fake).unwrap_err();
     assert!(matches!(err, SweepError::CaseMismatch { .. }), "{err}");
     assert!(err.to_string().contains("another output folder"), "{err}");
+    assert_eq!(
+        std::fs::read(out.join("sweep.toml")).unwrap(),
+        sweep_toml,
+        "a refused sweep leaves the folder's sweep.toml alone"
+    );
 }
 
 /// A pid that no process has now: a child that has exited and been reaped.

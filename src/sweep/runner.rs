@@ -185,11 +185,6 @@ pub fn run_sweep(
     runner: &dyn CaseRunner,
 ) -> Result<SweepOutcome, SweepError> {
     spec.validate()?;
-    std::fs::create_dir_all(&opts.out).map_err(|source| SweepError::Io {
-        path: opts.out.clone(),
-        source,
-    })?;
-    write_atomic(&opts.out.join("sweep.toml"), spec_text.as_bytes())?;
     let cases = expand(spec);
     let mut outcome = SweepOutcome::default();
     let mut todo = Vec::new();
@@ -207,6 +202,13 @@ pub fn run_sweep(
             }
         }
     }
+    // Only once every case folder is known to belong to this base: a refused sweep leaves
+    // the folder's sweep.toml naming the base its results came from.
+    std::fs::create_dir_all(&opts.out).map_err(|source| SweepError::Io {
+        path: opts.out.clone(),
+        source,
+    })?;
+    write_atomic(&opts.out.join("sweep.toml"), spec_text.as_bytes())?;
 
     let bar = if opts.quiet {
         ProgressBar::hidden()
