@@ -11,8 +11,8 @@ use clap::Args;
 
 use crate::prediction::{self, LoadsSource, stage_bar};
 use crate::report::run_folder::{RunFolder, mark_stale_runs, scenario_hash};
-use crate::scenario::Scenario;
 use crate::scenario::presets::{self, DEFAULT_PRESET};
+use crate::scenario::{MemoryLimit, Scenario, parse_memory};
 use crate::solver::backend::{Backend, BackendSelection};
 use crate::track::SleeperLoads;
 
@@ -37,6 +37,10 @@ pub struct RunArgs {
     /// Worker threads of the CPU work (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
+    /// Most memory the run may take (e.g. 8G, 512M; default: what the machine has free).
+    /// A run estimated past it is refused before anything is built.
+    #[arg(long, value_parser = parse_memory)]
+    pub max_memory: Option<f64>,
     #[command(flatten)]
     pub backend: BackendSelection,
 }
@@ -127,6 +131,17 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
         Some(p) => loads_from(p)?,
         None => LoadsSource::VehicleTrack,
     };
+    let given = match &source {
+        LoadsSource::Given { defect, .. } => Some(defect),
+        LoadsSource::VehicleTrack => None,
+    };
+    let budget = scenario.budget(given)?;
+    if !args.quiet {
+        eprintln!("{budget}");
+    }
+    if let Some(limit) = MemoryLimit::of(args.max_memory) {
+        budget.check(limit)?;
+    }
     let backend = args.backend.resolve()?;
     let record = backend.record();
     if !args.quiet {

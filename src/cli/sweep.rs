@@ -8,8 +8,8 @@ use clap::Args;
 
 use crate::prediction::{self, LoadsSource, vector_ppv};
 use crate::report::run_folder::{RunFolder, scenario_hash};
-use crate::scenario::Scenario;
 use crate::scenario::presets::preset;
+use crate::scenario::{MemoryLimit, Scenario, parse_memory};
 use crate::solver::backend::{Backend, BackendSelection};
 use crate::sweep::{
     BaseScenario, Case, CaseResult, DefectKind, StudyIndicators, SweepArgs, SweepSpec, run_sweep,
@@ -23,6 +23,10 @@ pub struct SweepCommand {
     pub sweep: SweepArgs,
     #[command(flatten)]
     pub backend: BackendSelection,
+    /// Most memory all cases running at once may take (e.g. 8G; default: what the machine
+    /// has free); a case estimated past its share is refused before it is built.
+    #[arg(long, value_parser = parse_memory)]
+    pub max_memory: Option<f64>,
 }
 
 /// The base scenario of a sweep, validated.
@@ -116,8 +120,12 @@ pub fn run(args: &SweepCommand) -> anyhow::Result<()> {
     if !args.sweep.quiet {
         eprintln!("soil backend: {}", backend.record());
     }
+    let limit = MemoryLimit::of(args.max_memory).map(|l| l.per_job(args.sweep.jobs));
     let runner = |case: &Case, folder: &mut RunFolder| -> anyhow::Result<CaseResult> {
         let s = case_scenario(&base, case);
+        if let Some(limit) = limit {
+            s.budget(None)?.check(limit)?;
+        }
         let p = prediction::predict(&s, LoadsSource::VehicleTrack, &backend, true)?;
         prediction::report::write(&p, folder)?;
         Ok(study_result(&p))

@@ -306,7 +306,7 @@ impl MeshConfig {
 }
 
 impl MeshFile {
-    fn read(&self) -> Result<crate::soil::mesh::gmsh::MshMesh, BuildError> {
+    pub(super) fn read(&self) -> Result<crate::soil::mesh::gmsh::MshMesh, BuildError> {
         read_msh(&self.file).map_err(|e| BuildError::MeshFile {
             path: self.file.display().to_string(),
             what: e.to_string(),

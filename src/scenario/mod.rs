@@ -11,11 +11,13 @@
 // Validation is written `!(x > 0.0)` on purpose: NaN must fail it.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+mod budget;
 mod build;
 mod mesh;
 pub mod presets;
 mod train;
 
+pub use budget::{Budget, BudgetError, MemoryLimit, available_memory, parse_memory};
 pub use build::{BuildError, Built};
 pub use mesh::{MeshConfig, MeshFile};
 

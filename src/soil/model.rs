@@ -263,10 +263,7 @@ impl SoilModel {
         // Stable step (centred central difference with lagged stiffness damping).
         let dt_limit = kinds
             .iter()
-            .map(|k| {
-                let xi = k.beta as f64 * k.omega_max / 2.0;
-                2.0 / k.omega_max * ((1.0 + xi * xi).sqrt() - xi)
-            })
+            .map(|k| stable_step(k.omega_max, k.beta as f64))
             .fold(f64::INFINITY, f64::min);
         let dt = match opts.dt {
             Some(dt) if dt > dt_limit => {
@@ -517,6 +514,39 @@ fn edge_range(x: &[[f64; 3]; 8]) -> (f64, f64) {
 
 /// Greedy colouring: each element takes the lowest colour not used by an earlier element
 /// sharing a node (8 colours on structured grids).
+/// Stable step of the centred central difference with lagged stiffness damping `beta` for
+/// an element whose highest angular frequency is `omega_max`.
+fn stable_step(omega_max: f64, beta: f64) -> f64 {
+    let xi = beta * omega_max / 2.0;
+    2.0 / omega_max * ((1.0 + xi * xi).sqrt() - xi)
+}
+
+/// The stable step of one box element of `material` with edges `size` (m): the run's step
+/// estimated before a mesh exists (the smallest element and the fastest material).
+pub fn box_step(material: &Material, size: [f64; 3]) -> f64 {
+    let [a, b, c] = size;
+    let x = [
+        [0.0, 0.0, 0.0],
+        [a, 0.0, 0.0],
+        [a, b, 0.0],
+        [0.0, b, 0.0],
+        [0.0, 0.0, c],
+        [a, 0.0, c],
+        [a, b, c],
+        [0.0, b, c],
+    ];
+    let Ok(ints) = element::integrate(&x) else {
+        return 0.0;
+    };
+    let (lam, mu) = (material.lambda(), material.mu());
+    let mut k = [0.0f64; 576];
+    for ((k, kl), km) in k.iter_mut().zip(&ints.k_lambda).zip(&ints.k_mu) {
+        *k = lam * kl + mu * km;
+    }
+    let masses = ints.volume_share.map(|v| v * material.density);
+    stable_step(element::max_frequency(&k, &masses), material.beta)
+}
+
 fn greedy_colouring(elements: &[[u32; 8]], n_nodes: usize) -> Vec<u32> {
     let mut start = vec![0u32; n_nodes + 1];
     for el in elements {

@@ -195,14 +195,19 @@ impl TrainConfig {
 
     /// Cars of the whole train, front to rear.
     pub fn consist(&self) -> Vec<CarConfig> {
-        let unit = if self.cars.is_empty() {
+        let unit = self.unit();
+        (0..self.units).flat_map(|_| unit.clone()).collect()
+    }
+
+    /// The cars of one unit: `cars`, or the preset's.
+    pub fn unit(&self) -> Vec<CarConfig> {
+        if self.cars.is_empty() {
             match self.preset {
                 TrainPreset::Am96 => CarConfig::am96_unit(),
             }
         } else {
             self.cars.clone()
-        };
-        (0..self.units).flat_map(|_| unit.clone()).collect()
+        }
     }
 
     /// Checks every field; the error names the field and the valid range.

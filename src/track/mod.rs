@@ -339,6 +339,79 @@ fn auto_time_step(
     feature.map_or(contact, |l| contact.min(l / (8.0 * speed)))
 }
 
+/// The sizes of a passage, known before anything is allocated (the run's budget).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PassagePlan {
+    /// Simulated time of the passage (s).
+    pub duration: f64,
+    /// Time step (s): `track.time_step` or the automatic one.
+    pub dt: f64,
+    pub steps: f64,
+    /// Output rows (one every `track.output_interval`).
+    pub rows: f64,
+    /// Sleepers whose loads go to the soil.
+    pub exported_sleepers: f64,
+    /// Degrees of freedom of the track model and of the train.
+    pub track_dofs: f64,
+    pub train_dofs: f64,
+    pub wheels: f64,
+}
+
+/// Plans a passage from the configuration alone: one unit of the train is built, not the
+/// consist, and no track (so an absurd `train.units` or track length costs nothing here).
+pub fn plan(
+    train: &TrainConfig,
+    track: &TrackConfig,
+    defects: &DefectConfig,
+) -> Result<PassagePlan, TrackError> {
+    train.validate()?;
+    track.validate()?;
+    let unit_cars = train.unit();
+    let unit = Vehicle::new(&unit_cars);
+    let units = train.units as f64;
+    let wheels = units * unit.wheels.len() as f64;
+    defects.validate(train.wheel_radius, wheels.min(usize::MAX as f64) as usize)?;
+    let unit_length: f64 = unit_cars.iter().map(|c| c.length).sum();
+    let span = (units - 1.0) * unit_length + unit.axle_span;
+    let travel = track.export_to - track.export_from + 2.0 * track.lead_in + span;
+    let speed = train.speed();
+    let profile = SeenProfile::new(&defects.list, train.wheel_radius);
+    let hertz = Hertz {
+        constant: contact::hertz_constant(&track.contact, train.wheel_radius),
+    };
+    let wheel_mass = unit
+        .wheels
+        .iter()
+        .map(|w| unit.mass[w.dof])
+        .fold(f64::INFINITY, f64::min);
+    let wheel_load = 0.5 * unit.weight / unit.wheels.len() as f64;
+    let dt = track.time_step.unwrap_or_else(|| {
+        auto_time_step(
+            &hertz,
+            wheel_load,
+            wheel_mass,
+            track,
+            profile.shortest_feature(),
+            speed,
+        )
+    });
+    let duration = travel / speed;
+    let steps = (duration / dt).ceil();
+    let sleepers = ((travel + span + 2.0 * track.end_margin) / track.sleeper_spacing).ceil() + 2.0;
+    let nodes = (sleepers - 1.0) * track.elements_per_bay as f64 + 1.0;
+    Ok(PassagePlan {
+        duration,
+        dt,
+        steps,
+        rows: steps / (track.output_interval / dt).round().max(1.0),
+        exported_sleepers: ((track.export_to - track.export_from) / track.sleeper_spacing).floor()
+            + 1.0,
+        track_dofs: 2.0 * nodes + 2.0 * sleepers,
+        train_dofs: units * unit.mass.len() as f64,
+        wheels,
+    })
+}
+
 /// Runs the vehicle/track stage: the whole train passes the exported sleepers (from its first
 /// axle `lead_in` before `export_from` until its last axle is `lead_in` past `export_to`).
 /// `quiet` hides the progress bar.

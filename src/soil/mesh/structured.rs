@@ -140,9 +140,14 @@ fn err(field: &str, value: impl ToString, what: &str) -> SpecError {
     }
 }
 
+/// Most nodes along one axis: far beyond any run (a mesh with that many elements in a row
+/// does not fit a machine), small enough that an absurd one is refused after 8 MB of work.
+pub const MAX_AXIS_NODES: usize = 1_000_000;
+
 /// Node positions along one axis from 0 to `extent`: uniform pieces of about `h` between
 /// consecutive `breaks` (all within [0, roi]), then sizes growing by `ratio` up to `hmax`.
-fn axis(extent: f64, roi: f64, h: f64, hmax: f64, ratio: f64, breaks: &[f64]) -> Vec<f64> {
+/// `None` past [`MAX_AXIS_NODES`].
+fn axis(extent: f64, roi: f64, h: f64, hmax: f64, ratio: f64, breaks: &[f64]) -> Option<Vec<f64>> {
     let mut pts = vec![0.0];
     let mut marks: Vec<f64> = breaks
         .iter()
@@ -154,7 +159,11 @@ fn axis(extent: f64, roi: f64, h: f64, hmax: f64, ratio: f64, breaks: &[f64]) ->
     marks.dedup();
     let mut x0 = 0.0;
     for m in marks {
-        let n = ((m - x0) / h - 1e-9).ceil().max(1.0) as usize;
+        let n = ((m - x0) / h - 1e-9).ceil().max(1.0);
+        if pts.len() as f64 + n > MAX_AXIS_NODES as f64 {
+            return None;
+        }
+        let n = n as usize;
         for i in 1..=n {
             pts.push(x0 + (m - x0) * i as f64 / n as f64);
         }
@@ -162,6 +171,9 @@ fn axis(extent: f64, roi: f64, h: f64, hmax: f64, ratio: f64, breaks: &[f64]) ->
     }
     let mut s = h;
     while extent - x0 > 1e-9 * extent {
+        if pts.len() >= MAX_AXIS_NODES {
+            return None;
+        }
         s = (s * ratio).min(hmax);
         if extent - x0 < 1.5 * s {
             pts.push(extent);
@@ -170,15 +182,86 @@ fn axis(extent: f64, roi: f64, h: f64, hmax: f64, ratio: f64, breaks: &[f64]) ->
         x0 += s;
         pts.push(x0);
     }
-    pts
+    Some(pts)
 }
 
-/// Generates the mesh. `layers` from the top down, each naming a material.
-pub fn generate(
+/// The node coordinates of a structured mesh along each axis, and its embankment's levels.
+struct Axes {
+    xs: Vec<f64>,
+    ys: Vec<f64>,
+    zs: Vec<f64>,
+    /// Half width of the embankment base, if any.
+    half_base: Option<f64>,
+    /// Element layers of the embankment (0 without one).
+    embankment_levels: usize,
+}
+
+/// Element and node counts and the smallest spacings of a structured mesh, known before it
+/// is generated (the budget of a run).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MeshSize {
+    pub elements: f64,
+    pub nodes: f64,
+    /// Nodes on the top surface (where the surface fields are read).
+    pub surface_nodes: f64,
+    /// Smallest node spacing along x, y and z (m), the embankment's included.
+    pub min_spacing: [f64; 3],
+    /// Distinct element shapes (upper bound): each is a stiffness matrix of the model.
+    pub shapes: f64,
+}
+
+impl MeshSpec {
+    /// Counts of the mesh [`generate`] would make, without making it.
+    pub fn size(
+        &self,
+        layers: &[Layer],
+        embankment: Option<&Embankment>,
+    ) -> Result<MeshSize, SpecError> {
+        let a = axes(self, layers, embankment)?;
+        let (nx, ny, nz) = (a.xs.len() as f64, a.ys.len() as f64, a.zs.len() as f64);
+        let mut min_spacing = [&a.xs, &a.ys, &a.zs].map(|p| {
+            p.windows(2)
+                .map(|w| w[1] - w[0])
+                .fold(f64::INFINITY, f64::min)
+        });
+        let distinct = |p: &[f64]| {
+            let mut d: Vec<i64> = p
+                .windows(2)
+                .map(|w| ((w[1] - w[0]) / self.element_size * 1e6).round() as i64)
+                .collect();
+            d.sort_unstable();
+            d.dedup();
+            d.len() as f64
+        };
+        let (mut elements, mut nodes) = ((nx - 1.0) * (ny - 1.0) * (nz - 1.0), nx * ny * nz);
+        let mut shapes = distinct(&a.xs) * distinct(&a.ys) * distinct(&a.zs) * layers.len() as f64;
+        if let (Some(e), Some(b)) = (embankment, a.half_base) {
+            let cols = a.ys.iter().filter(|y| y.abs() <= b + 1e-9).count() as f64;
+            let levels = a.embankment_levels as f64;
+            let emb = levels * (cols - 1.0) * (nx - 1.0);
+            elements += emb;
+            nodes += levels * cols * nx;
+            // The mapped hexes shrink toward the crest and are sheared on the slopes.
+            min_spacing[1] *= (0.5 * e.crest_width / b).min(1.0);
+            min_spacing[2] = min_spacing[2].min(e.height / levels);
+            shapes += levels * (cols - 1.0) * distinct(&a.xs);
+        }
+        Ok(MeshSize {
+            elements,
+            nodes,
+            surface_nodes: nx * ny,
+            min_spacing,
+            shapes: shapes.min(elements),
+        })
+    }
+}
+
+/// Checks the generator's parameters and places the nodes along each axis.
+fn axes(
     spec: &MeshSpec,
     layers: &[Layer],
     embankment: Option<&Embankment>,
-) -> Result<Mesh, SpecError> {
+) -> Result<Axes, SpecError> {
     for (f, v) in [
         ("mesh.length", spec.length),
         ("mesh.width", spec.width),
@@ -268,19 +351,25 @@ pub fn generate(
         None => None,
     };
 
-    // Axes.
+    let too_many = |field: &str, value: f64, along: &str| {
+        err(
+            field,
+            value,
+            &format!(
+                "gives more than {MAX_AXIS_NODES} nodes along {along}: no machine holds such a \
+                 mesh; use a larger mesh.element_size (or grading up to mesh.max_element_size)"
+            ),
+        )
+    };
     let roi_x = spec.roi_length.unwrap_or(spec.length);
     let xs: Vec<f64> = if spec.x_symmetry {
         axis(spec.length, roi_x, h, hmax, spec.grading, &[])
+            .ok_or_else(|| too_many("mesh.length", spec.length, "x"))?
     } else {
-        mirror(&axis(
-            0.5 * spec.length,
-            0.5 * roi_x,
-            h,
-            hmax,
-            spec.grading,
-            &[],
-        ))
+        mirror(
+            &axis(0.5 * spec.length, 0.5 * roi_x, h, hmax, spec.grading, &[])
+                .ok_or_else(|| too_many("mesh.length", spec.length, "x"))?,
+        )
     };
     let roi_y = spec
         .roi_width
@@ -288,7 +377,8 @@ pub fn generate(
         .max(half_base.unwrap_or(0.0));
     let crest = embankment.map(|e| 0.5 * e.crest_width);
     let breaks: Vec<f64> = half_base.into_iter().chain(crest).collect();
-    let ypos = axis(spec.width, roi_y, h, hmax, spec.grading, &breaks);
+    let ypos = axis(spec.width, roi_y, h, hmax, spec.grading, &breaks)
+        .ok_or_else(|| too_many("mesh.width", spec.width, "y"))?;
     let ys: Vec<f64> = if spec.half_model { ypos } else { mirror(&ypos) };
     let zs: Vec<f64> = axis(
         spec.depth,
@@ -298,10 +388,43 @@ pub fn generate(
         spec.grading,
         &[],
     )
+    .ok_or_else(|| too_many("mesh.depth", spec.depth, "z"))?
     .iter()
     .rev()
     .map(|z| -z)
     .collect();
+    let embankment_levels = match embankment {
+        Some(e) => {
+            let levels = (e.height / h - 1e-9).ceil().max(1.0);
+            if levels > MAX_AXIS_NODES as f64 {
+                return Err(too_many("embankment.height", e.height, "z"));
+            }
+            levels as usize
+        }
+        None => 0,
+    };
+    Ok(Axes {
+        xs,
+        ys,
+        zs,
+        half_base,
+        embankment_levels,
+    })
+}
+
+/// Generates the mesh. `layers` from the top down, each naming a material.
+pub fn generate(
+    spec: &MeshSpec,
+    layers: &[Layer],
+    embankment: Option<&Embankment>,
+) -> Result<Mesh, SpecError> {
+    let Axes {
+        xs,
+        ys,
+        zs,
+        half_base,
+        embankment_levels,
+    } = axes(spec, layers, embankment)?;
     let (nx, ny, nz) = (xs.len(), ys.len(), zs.len());
 
     // Regions: layer materials, then the embankment's.
@@ -398,7 +521,7 @@ pub fn generate(
         }
     }
     if let (Some(e), Some(b)) = (embankment, half_base) {
-        let nk = (e.height / h - 1e-9).ceil().max(1.0) as usize;
+        let nk = embankment_levels;
         let cols: Vec<usize> = (0..ny).filter(|&j| ys[j].abs() <= b + 1e-9).collect();
         let (j0, j1) = (cols[0], *cols.last().unwrap());
         // Node ids of embankment level kk >= 1 (level 0 is the ground surface).
@@ -481,7 +604,7 @@ mod tests {
 
     #[test]
     fn axis_is_uniform_in_roi_then_graded() {
-        let a = axis(20.0, 5.0, 1.0, 3.0, 1.5, &[2.5]);
+        let a = axis(20.0, 5.0, 1.0, 3.0, 1.5, &[2.5]).unwrap();
         assert_eq!(a[0], 0.0);
         assert!((a.last().unwrap() - 20.0).abs() < 1e-12);
         assert!(a.contains(&2.5) && a.contains(&5.0));

@@ -1,0 +1,130 @@
+//! Inputs that used to abort, hang or silently change the model: each is refused with the
+//! field named, before anything large is allocated (the run's memory budget), or up front.
+
+mod e2e_support;
+
+use std::time::Instant;
+
+use e2e_support::{TINY, railvib, scratch, variant};
+use railvib::scenario::{MemoryLimit, Scenario};
+
+/// The tiny scenario with text replacements (each must occur once).
+fn tiny(replacements: &[(&str, &str)]) -> String {
+    let mut text = std::fs::read_to_string(TINY).unwrap();
+    for (from, to) in replacements {
+        assert!(text.contains(from), "fixture lacks {from:?}");
+        text = text.replacen(from, to, 1);
+    }
+    text
+}
+
+/// The budget refusal of a scenario that parses, under a 4 GiB limit.
+fn over_budget(replacements: &[(&str, &str)]) -> String {
+    let s = Scenario::from_toml_str(&tiny(replacements)).unwrap();
+    let limit = MemoryLimit::Given(4.0 * 1024f64.powi(3));
+    s.budget(None)
+        .unwrap()
+        .check(limit)
+        .unwrap_err()
+        .to_string()
+}
+
+#[test]
+fn the_budget_counts_the_mesh_the_build_makes() {
+    let s = Scenario::load(std::path::Path::new(TINY)).unwrap();
+    let b = s.budget(None).unwrap();
+    let built = s.build().unwrap();
+    assert_eq!(b.elements, built.model.connectivity.len() as f64);
+    assert_eq!(b.nodes, built.model.n_nodes as f64);
+    // The step is estimated from the smallest element: within a factor 1.5, never above.
+    assert!(
+        b.dt <= built.model.dt && b.dt > built.model.dt / 1.5,
+        "{}",
+        b.dt
+    );
+    assert_eq!(b.passages, 2);
+    assert!(b.bytes() < 64e6, "{}", b.bytes());
+    b.check(MemoryLimit::Given(1e9)).unwrap();
+}
+
+#[test]
+fn absurd_values_are_refused_by_the_budget_naming_what_drives_it() {
+    let cases: [(&[(&str, &str)], &[&str]); 6] = [
+        (
+            &[("young = 120e6", "young = 1e36")],
+            &["soil.materials[0] 'top' (c_p = 2.9"],
+        ),
+        (
+            &[("density = 1600.0", "density = 1e-10")],
+            &["soil.materials[0] 'top'", "young, poisson, density"],
+        ),
+        (
+            &[("[solver]", "[solver]\ndt = 1e-15")],
+            &["/ 1.000e-15 s (solver.dt)"],
+        ),
+        (
+            &[("[solver]", "[solver]\nduration = 1e9")],
+            &["= 1000000000.0000 s (solver.duration)", "load histories"],
+        ),
+        (
+            &[("units = 1", "units = 100000")],
+            &["vehicle/track", "train.units", "(the passage (train length"],
+        ),
+        (
+            &[
+                ("length = 14.0", "length = 1000.0"),
+                ("width = 12.0", "width = 500.0"),
+                ("depth = 8.0", "depth = 100.0"),
+            ],
+            &[
+                "soil model",
+                "50.0",
+                "mesh.length, mesh.width, mesh.depth, mesh.element_size",
+            ],
+        ),
+    ];
+    for (replacements, expected) in cases {
+        let e = over_budget(replacements);
+        assert!(
+            e.starts_with("the run needs about ") && e.contains(" but --max-memory is 4.000 GiB: "),
+            "{replacements:?}: {e}"
+        );
+        for x in expected {
+            assert!(e.contains(x), "{replacements:?}: {x:?} not in\n{e}");
+        }
+    }
+}
+
+#[test]
+fn a_50_million_element_mesh_is_refused_within_a_second_and_writes_nothing() {
+    let dir = scratch("budget50m");
+    let p = variant(
+        &dir,
+        "[mesh]\nlength = 14.0\nwidth = 12.0\ndepth = 8.0",
+        "[mesh]\nlength = 1000.0\nwidth = 500.0\ndepth = 100.0",
+    );
+    let out = dir.join("out");
+    let start = Instant::now();
+    let (ok, err) = railvib(&[
+        "run",
+        p.to_str().unwrap(),
+        "--max-memory",
+        "4G",
+        "--output",
+        out.to_str().unwrap(),
+    ]);
+    let seconds = start.elapsed().as_secs_f64();
+    assert!(!ok);
+    assert!(seconds < 1.0, "took {seconds} s");
+    assert!(
+        err.contains("budget (estimated before building): 50.0"),
+        "the estimate is printed:\n{err}"
+    );
+    assert!(err.contains("error: the run needs about "), "{err}");
+    assert!(err.contains(" but --max-memory is 4.000 GiB: "), "{err}");
+    assert!(!out.exists(), "nothing is written");
+    let (ok, err) = railvib(&["run", TINY, "--max-memory", "lots"]);
+    assert!(!ok);
+    assert!(err.contains("\"lots\" is not a memory size"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}
