@@ -128,3 +128,51 @@ fn a_50_million_element_mesh_is_refused_within_a_second_and_writes_nothing() {
     assert!(err.contains("\"lots\" is not a memory size"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn geometry_that_would_silently_change_the_model_is_refused() {
+    let cases: [(&[(&str, &str)], &str); 6] = [
+        (
+            &[(
+                "layers = [{ material = \"top\", depth = 3.0, dip_deg = 18.0 }, { material = \"bottom\" }]",
+                "layers = [{ material = \"top\", depth = 3.0 }, { material = \"bottom\", depth = 2.0 }, { material = \"top\" }]",
+            )],
+            "soil.layers[1].depth = 2: must be deeper than soil.layers[0].depth = 3 m (layers are listed top down); otherwise soil.layers[1] gets no elements",
+        ),
+        (
+            &[("depth = 3.0, dip_deg", "depth = 9.0, dip_deg")],
+            "soil.layers[0].depth = 9: must lie above the mesh bottom (mesh.depth = 8 m): the layers under it would have no elements",
+        ),
+        (
+            &[("thickness = 2.0", "thickness = 9.0")],
+            "absorbing.thickness: 9 m leaves no undamped interior: it must be smaller than 7 m (from mesh.length)",
+        ),
+        (
+            &[("thickness = 2.0", "thickness = 5.0")],
+            "receivers[1]: 'r8' at x = 0, y = 8 lies in the absorbing layer (absorbing.thickness = 5 m inside the outer faces: |x| <= 2, |y| <= 7 m are undamped); its response would be damped: move it or enlarge the mesh",
+        ),
+        (
+            &[(
+                "element_size = 1.0",
+                "element_size = 1.0\nroi_length = 20.0",
+            )],
+            "mesh.roi_length = 20: must be positive and at most mesh.length = 14 m",
+        ),
+        (
+            &[(
+                "[solver]",
+                "[[loads]]\nkind = \"point\"\nposition = [0.0, 0.0, 0.0]\ndirection = [0.0, 0.0, 0.0]\nhistory = { ricker = { f0 = 10.0, amplitude = 1.0 } }\n\n[solver]",
+            )],
+            "loads[0].direction: [0.0, 0.0, 0.0] must be a finite, non-zero vector (the force is direction x history)",
+        ),
+    ];
+    for (replacements, expected) in cases {
+        let text = tiny(replacements);
+        let e = match Scenario::from_toml_str(&text) {
+            // Mesh-generator checks run when the mesh is sized or built.
+            Ok(s) => s.budget(None).map(|_| ()).unwrap_err().to_string(),
+            Err(e) => e.to_string(),
+        };
+        assert_eq!(e, expected, "{replacements:?}");
+    }
+}

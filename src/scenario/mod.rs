@@ -307,8 +307,18 @@ impl Scenario {
                 format!("{a} must be >= 0 (1/s)"),
             ));
         }
+        self.validate_absorbing_zone()?;
         for (i, l) in self.loads.iter().enumerate() {
             let f = |k: &str| format!("loads[{i}].{k}");
+            if !l.direction.iter().all(|c| c.is_finite()) || l.direction == [0.0; 3] {
+                return Err(invalid(
+                    f("direction"),
+                    format!(
+                        "{:?} must be a finite, non-zero vector (the force is direction x history)",
+                        l.direction
+                    ),
+                ));
+            }
             match l.kind {
                 LoadKind::Point if l.position.is_none() => {
                     return Err(invalid(
@@ -388,6 +398,62 @@ impl Scenario {
             && !(dt > 0.0)
         {
             return Err(invalid("solver.dt", format!("{dt} must be positive (s)")));
+        }
+        Ok(())
+    }
+
+    /// The absorbing layers of a generated mesh must leave an undamped interior, and the
+    /// receivers must lie in it (a damped receiver under-reads).
+    fn validate_absorbing_zone(&self) -> Result<(), ScenarioError> {
+        let t = self.absorbing.thickness;
+        let MeshConfig::Structured(m) = &self.mesh else {
+            return Ok(());
+        };
+        if t == 0.0 {
+            return Ok(());
+        }
+        // Interior extent between absorbing faces along x, y (from the centre line), z.
+        let x_half = if m.x_symmetry {
+            m.length
+        } else {
+            0.5 * m.length
+        };
+        for (field, extent) in [
+            ("mesh.length", x_half),
+            ("mesh.width", m.width),
+            ("mesh.depth", m.depth),
+        ] {
+            if !(t < extent) {
+                return Err(invalid(
+                    "absorbing.thickness",
+                    format!(
+                        "{t} m leaves no undamped interior: it must be smaller than {extent} m \
+                         (from {field})"
+                    ),
+                ));
+            }
+        }
+        for (i, r) in self.receivers.iter().enumerate() {
+            let x_in = if m.x_symmetry {
+                r.x <= x_half - t
+            } else {
+                r.x.abs() <= x_half - t
+            };
+            if !(x_in && r.y.abs() <= m.width - t) {
+                return Err(invalid(
+                    format!("receivers[{i}]"),
+                    format!(
+                        "'{}' at x = {}, y = {} lies in the absorbing layer (absorbing.thickness = \
+                         {t} m inside the outer faces: |x| <= {}, |y| <= {} m are undamped); its \
+                         response would be damped: move it or enlarge the mesh",
+                        r.name,
+                        r.x,
+                        r.y,
+                        x_half - t,
+                        m.width - t
+                    ),
+                ));
+            }
         }
         Ok(())
     }

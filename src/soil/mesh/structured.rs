@@ -284,6 +284,27 @@ fn axes(
     if !(spec.grading >= 1.0 && spec.grading <= 2.0) {
         return Err(err("mesh.grading", spec.grading, "must be in [1, 2]"));
     }
+    // A region of interest larger than the mesh would be silently cut to it.
+    for (f, roi, extent, of) in [
+        (
+            "mesh.roi_length",
+            spec.roi_length,
+            spec.length,
+            "mesh.length",
+        ),
+        ("mesh.roi_width", spec.roi_width, spec.width, "mesh.width"),
+        ("mesh.roi_depth", spec.roi_depth, spec.depth, "mesh.depth"),
+    ] {
+        if let Some(r) = roi
+            && !(r > 0.0 && r <= extent)
+        {
+            return Err(err(
+                f,
+                r,
+                &format!("must be positive and at most {of} = {extent} m"),
+            ));
+        }
+    }
     if layers.is_empty() {
         return Err(err("soil.layers", "[]", "at least one layer is needed"));
     }
@@ -311,7 +332,32 @@ fn axes(
                     "must be positive (m)",
                 ));
             }
+            Some(d) if !(d < spec.depth) => {
+                return Err(err(
+                    &format!("soil.layers[{i}].depth"),
+                    d,
+                    &format!(
+                        "must lie above the mesh bottom (mesh.depth = {} m): the layers under \
+                         it would have no elements",
+                        spec.depth
+                    ),
+                ));
+            }
             _ => {}
+        }
+        // Top down: an interface above the previous one would make a layer vanish.
+        if let (Some(d), Some(above)) = (l.depth, i.checked_sub(1).and_then(|k| layers[k].depth))
+            && !(d > above)
+        {
+            return Err(err(
+                &format!("soil.layers[{i}].depth"),
+                d,
+                &format!(
+                    "must be deeper than soil.layers[{}].depth = {above} m (layers are listed top \
+                     down); otherwise soil.layers[{i}] gets no elements",
+                    i - 1
+                ),
+            ));
         }
         if !(l.dip_deg.abs() < 80.0) {
             return Err(err(
