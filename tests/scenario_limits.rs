@@ -176,3 +176,17 @@ fn geometry_that_would_silently_change_the_model_is_refused() {
         assert_eq!(e, expected, "{replacements:?}");
     }
 }
+
+#[test]
+fn threads_are_capped_at_a_few_per_core() {
+    let (ok, err) = railvib(&["run", TINY, "--threads", "100000"]);
+    assert!(!ok);
+    let cores = std::thread::available_parallelism().unwrap().get();
+    assert!(
+        err.contains(&format!(
+            "error: --threads 100000: give 1 to {} (4 x the {cores} cores of this machine)",
+            4 * cores
+        )),
+        "{err}"
+    );
+}

@@ -45,6 +45,10 @@ pub struct RunArgs {
     pub backend: BackendSelection,
 }
 
+/// Most `--threads` per core: beyond the cores threads only add switching (5000 threads
+/// made a 0.06 s run take 60 s).
+const THREADS_PER_CORE: usize = 4;
+
 /// The scenario to run and the name its run folder is called after.
 fn scenario_of(args: &RunArgs) -> anyhow::Result<(Scenario, String)> {
     match &args.scenario {
@@ -117,6 +121,14 @@ fn open_folder(args: &RunArgs, stem: &str, hash: &str) -> anyhow::Result<RunFold
 /// Executes `railvib run`.
 pub fn run(args: &RunArgs) -> anyhow::Result<()> {
     if let Some(n) = args.threads {
+        let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
+        let most = THREADS_PER_CORE * cores;
+        if n == 0 || n > most {
+            bail!(
+                "--threads {n}: give 1 to {most} ({THREADS_PER_CORE} x the {cores} cores of this \
+                 machine); more threads than cores only add overhead"
+            );
+        }
         rayon::ThreadPoolBuilder::new()
             .num_threads(n)
             .build_global()
