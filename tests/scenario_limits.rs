@@ -8,6 +8,9 @@ use std::time::Instant;
 use e2e_support::{TINY, railvib, scratch, variant};
 use railvib::scenario::{MemoryLimit, Scenario};
 
+/// Text replacements in the tiny scenario.
+type Edits<'a> = &'a [(&'a str, &'a str)];
+
 /// The tiny scenario with text replacements (each must occur once).
 fn tiny(replacements: &[(&str, &str)]) -> String {
     let mut text = std::fs::read_to_string(TINY).unwrap();
@@ -49,7 +52,7 @@ fn the_budget_counts_the_mesh_the_build_makes() {
 
 #[test]
 fn absurd_values_are_refused_by_the_budget_naming_what_drives_it() {
-    let cases: [(&[(&str, &str)], &[&str]); 6] = [
+    let cases: [(Edits, &[&str]); 6] = [
         (
             &[("young = 120e6", "young = 1e36")],
             &["soil.materials[0] 'top' (c_p = 2.9"],
@@ -131,7 +134,7 @@ fn a_50_million_element_mesh_is_refused_within_a_second_and_writes_nothing() {
 
 #[test]
 fn geometry_that_would_silently_change_the_model_is_refused() {
-    let cases: [(&[(&str, &str)], &str); 6] = [
+    let cases: [(Edits, &str); 6] = [
         (
             &[(
                 "layers = [{ material = \"top\", depth = 3.0, dip_deg = 18.0 }, { material = \"bottom\" }]",
