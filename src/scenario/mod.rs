@@ -434,12 +434,10 @@ impl Scenario {
             }
         }
         for (i, r) in self.receivers.iter().enumerate() {
-            let x_in = if m.x_symmetry {
-                r.x <= x_half - t
-            } else {
-                r.x.abs() <= x_half - t
-            };
-            if !(x_in && r.y.abs() <= m.width - t) {
+            let x_from_face = if m.x_symmetry { r.x } else { r.x.abs() };
+            // One outside the mesh is reported as such when the receivers are placed.
+            let in_mesh = x_from_face <= x_half && r.y.abs() <= m.width;
+            if in_mesh && !(x_from_face <= x_half - t && r.y.abs() <= m.width - t) {
                 return Err(invalid(
                     format!("receivers[{i}]"),
                     format!(
