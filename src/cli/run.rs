@@ -11,9 +11,9 @@ use clap::Args;
 
 use super::soil_method::SoilMethodArgs;
 use crate::prediction::{self, LoadsSource, PredictOptions, stage_bar};
-use crate::report::run_folder::{RunFolder, scenario_hash};
-use crate::scenario::Scenario;
+use crate::report::run_folder::{RunFolder, mark_stale_runs, scenario_hash};
 use crate::scenario::presets::{self, DEFAULT_PRESET};
+use crate::scenario::{MemoryLimit, Scenario, parse_memory};
 use crate::solver::backend::{Backend, BackendSelection, gpu_refusal};
 use crate::track::SleeperLoads;
 
@@ -38,11 +38,19 @@ pub struct RunArgs {
     /// Worker threads of the CPU work (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
+    /// Most memory the run may take (e.g. 8G, 512M; default: what the machine has free).
+    /// A run estimated past it is refused before anything is built.
+    #[arg(long, value_parser = parse_memory)]
+    pub max_memory: Option<f64>,
     #[command(flatten)]
     pub backend: BackendSelection,
     #[command(flatten)]
     pub soil: SoilMethodArgs,
 }
+
+/// Most `--threads` per core: beyond the cores threads only add switching (5000 threads
+/// made a 0.06 s run take 60 s).
+const THREADS_PER_CORE: usize = 4;
 
 /// The scenario to run and the name its run folder is called after.
 fn scenario_of(args: &RunArgs) -> anyhow::Result<(Scenario, String)> {
@@ -89,8 +97,24 @@ fn loads_from(path: &Path) -> anyhow::Result<LoadsSource> {
     })
 }
 
-/// A new run folder: `--output` if new or empty, else the next free runs/<stem>-NNN.
+/// A new run folder: `--output` if new or empty, else the next free runs/<stem>-NNN. Runs
+/// beside it left "running" by a process that is gone are marked failed first, and named.
 fn open_folder(args: &RunArgs, stem: &str, hash: &str) -> anyhow::Result<RunFolder> {
+    let parent = match &args.output {
+        Some(p) => p.parent().unwrap_or(Path::new("")),
+        None => Path::new("runs"),
+    };
+    let parent = if parent.as_os_str().is_empty() {
+        Path::new(".")
+    } else {
+        parent
+    };
+    for (dir, why) in mark_stale_runs(parent) {
+        eprintln!(
+            "warning: {} was left \"running\": {why}; marked failed",
+            dir.display()
+        );
+    }
     Ok(match &args.output {
         Some(p) => RunFolder::create(p, hash)?,
         None => RunFolder::allocate(Path::new("runs"), stem, hash)?,
@@ -100,6 +124,14 @@ fn open_folder(args: &RunArgs, stem: &str, hash: &str) -> anyhow::Result<RunFold
 /// Executes `railvib run`.
 pub fn run(args: &RunArgs) -> anyhow::Result<()> {
     if let Some(n) = args.threads {
+        let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
+        let most = THREADS_PER_CORE * cores;
+        if n == 0 || n > most {
+            bail!(
+                "--threads {n}: give 1 to {most} ({THREADS_PER_CORE} x the {cores} cores of this \
+                 machine); more threads than cores only add overhead"
+            );
+        }
         rayon::ThreadPoolBuilder::new()
             .num_threads(n)
             .build_global()
@@ -114,6 +146,17 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
         Some(p) => loads_from(p)?,
         None => LoadsSource::VehicleTrack,
     };
+    let given = match &source {
+        LoadsSource::Given { defect, .. } => Some(defect),
+        LoadsSource::VehicleTrack => None,
+    };
+    let budget = scenario.budget(given)?;
+    if !args.quiet {
+        eprintln!("{budget}");
+    }
+    if let Some(limit) = MemoryLimit::of(args.max_memory) {
+        budget.check(limit)?;
+    }
     let backend = args.backend.resolve()?;
     let record = backend.record();
     if !args.quiet {

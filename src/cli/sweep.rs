@@ -10,8 +10,8 @@ use clap::Args;
 use super::soil_method::SoilMethodArgs;
 use crate::prediction::{self, LoadsSource, vector_ppv};
 use crate::report::run_folder::{RunFolder, scenario_hash};
-use crate::scenario::Scenario;
 use crate::scenario::presets::preset;
+use crate::scenario::{MemoryLimit, Scenario, parse_memory};
 use crate::solver::backend::{Backend, BackendSelection, gpu_refusal};
 use crate::sweep::{
     BaseScenario, Case, CaseResult, DefectKind, StudyIndicators, SweepArgs, SweepSpec,
@@ -28,6 +28,10 @@ pub struct SweepCommand {
     pub backend: BackendSelection,
     #[command(flatten)]
     pub soil: SoilMethodArgs,
+    /// Most memory all cases running at once may take (e.g. 8G; default: what the machine
+    /// has free); a case estimated past its share is refused before it is built.
+    #[arg(long, value_parser = parse_memory)]
+    pub max_memory: Option<f64>,
 }
 
 /// The base scenario of a sweep, validated.
@@ -135,10 +139,14 @@ pub fn run(args: &SweepCommand) -> anyhow::Result<()> {
     if !args.sweep.quiet {
         eprintln!("soil backend: {}", backend.record());
     }
+    let limit = MemoryLimit::of(args.max_memory).map(|l| l.per_job(args.sweep.jobs));
     // Every case on the same site shares one set of transfer functions through the cache.
     let opts = args.soil.options(true);
     let runner = |case: &Case, folder: &mut RunFolder| -> anyhow::Result<CaseResult> {
         let s = case_scenario(&base, case);
+        if let Some(limit) = limit {
+            s.budget(None)?.check(limit)?;
+        }
         let p = match prediction::predict(&s, LoadsSource::VehicleTrack, &backend, &opts) {
             Err(e) if args.backend.falls_back() && matches!(backend, Backend::Gpu(_)) => {
                 let Some(why) = gpu_refusal(&e) else {
@@ -156,6 +164,9 @@ pub fn run(args: &SweepCommand) -> anyhow::Result<()> {
         Ok(study_result(&p))
     };
     let outcome = run_sweep(&spec, &text, &args.sweep.options(&base_hash), &runner)?;
+    for (id, why) in &outcome.stale {
+        eprintln!("warning: case {id} was left \"running\": {why}; marked failed and rerun");
+    }
     if !args.sweep.quiet {
         println!(
             "sweep: {} cases run, {} skipped (complete), {} failed, {} not yet run; folder {}",
