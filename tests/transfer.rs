@@ -278,3 +278,17 @@ fn tempdir(tag: &str) -> std::path::PathBuf {
     std::fs::create_dir_all(&d).expect("temp dir");
     d
 }
+
+#[test]
+fn a_mesh_from_a_file_is_not_taken_as_invariant() {
+    let mut s = fixture();
+    s.mesh = railvib::scenario::MeshConfig::File(railvib::scenario::MeshFile {
+        file: "meshes/watermael_embankment.msh".into(),
+        elements_per_wavelength: 10.0,
+        frequency_max: None,
+    });
+    let sleepers = one_sleeper_pulse().x;
+    let why = railvib::prediction::transfer::plan::invariant_mesh(&s, &sleepers, 0.6)
+        .expect_err("a file mesh is not known to be invariant");
+    assert!(why.contains("mesh.file") && why.contains("trench"), "{why}");
+}
