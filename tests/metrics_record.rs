@@ -261,3 +261,35 @@ fn assess_command_writes_files_and_never_overwrites() {
     assert!(err.contains("already exists"), "{err}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn spreadsheet_csv_files_and_time_units_are_read_as_meant() {
+    let plain = receivers_csv(1e-3, 1500);
+    let reference = read(&plain).unwrap();
+    // A byte-order mark and trailing empty columns (Excel) change nothing.
+    let sheet = format!("\u{feff}{}", plain.replace('\n', ",,\n"));
+    let rec = read(&sheet).unwrap();
+    assert_eq!(rec.dt, reference.dt);
+    assert_eq!(rec.channels.len(), reference.channels.len());
+    for (a, b) in rec.channels.iter().zip(&reference.channels) {
+        assert_eq!(a.name, b.name);
+        assert_eq!(a.samples, b.samples);
+    }
+    // Times in milliseconds are read as milliseconds, not as seconds.
+    let mut lines = plain.lines();
+    let header = lines.next().unwrap().replacen("time_s", "time_ms", 1);
+    let mut ms = header + "\n";
+    for l in lines {
+        let (t, rest) = l.split_once(',').unwrap();
+        ms.push_str(&format!("{},{rest}\n", t.parse::<f64>().unwrap() * 1e3));
+    }
+    let rec = read(&ms).unwrap();
+    assert!((rec.dt - reference.dt).abs() < 1e-12, "{}", rec.dt);
+    // An unknown unit is refused by name.
+    let weeks = plain.replacen("time_s", "time_weeks", 1);
+    let e = read(&weeks).unwrap_err().to_string();
+    assert!(
+        e.contains("time_weeks") && e.contains("unknown unit"),
+        "{e}"
+    );
+}

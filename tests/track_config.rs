@@ -190,5 +190,11 @@ fn sleeper_loads_csv_round_trip_and_validation() {
         let e = SleeperLoads::read_csv(&bad).unwrap_err().to_string();
         assert!(e.contains(what), "{content:?}: {e}");
     }
+    // What a spreadsheet saves: a byte-order mark and trailing empty columns.
+    let sheet = dir.join("sheet.csv");
+    std::fs::write(&sheet, format!("\u{feff}{}", text.replace('\n', ",,\n"))).unwrap();
+    let from_sheet = SleeperLoads::read_csv(&sheet).unwrap();
+    assert_eq!(from_sheet.force, back.force);
+    assert_eq!(from_sheet.x, back.x);
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -101,6 +101,10 @@ pub enum RecordError {
          (the time in seconds)"
     )]
     NoTimeColumn { header: String },
+    #[error(
+        "time column `{name}`: unknown unit; name it `time_s` (seconds), `time_ms`, `time_us` or `time_min`"
+    )]
+    TimeUnit { name: String },
     #[error("header `{header}` has a time column but no velocity channel")]
     NoChannels { header: String },
     #[error("column `{name}` appears twice in the header")]
@@ -221,6 +225,8 @@ impl VelocityRecord {
     /// (or semicolons or tabs when the header has no comma); lines starting with `#` and blank
     /// lines are skipped. The time column is the one named `time*`, `t`, `t_s` (seconds).
     pub fn from_csv_str(text: &str, options: &ReadOptions) -> Result<Self, RecordError> {
+        // Spreadsheets start UTF-8 files with a byte-order mark.
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         let mut lines = text
             .lines()
             .enumerate()
@@ -231,10 +237,14 @@ impl VelocityRecord {
             .into_iter()
             .find(|&c| header.contains(c))
             .unwrap_or(',');
-        let names: Vec<String> = header
+        let mut names: Vec<String> = header
             .split(sep)
             .map(|s| s.trim().trim_matches('"').to_string())
             .collect();
+        // Trailing separators (a spreadsheet's empty columns) name no column.
+        while names.len() > 1 && names.last().is_some_and(|n| n.is_empty()) {
+            names.pop();
+        }
         for (i, n) in names.iter().enumerate() {
             if names[..i].contains(n) {
                 return Err(RecordError::DuplicateColumn { name: n.clone() });
@@ -245,6 +255,7 @@ impl VelocityRecord {
                 header: header.to_string(),
             }
         })?;
+        let time_unit = time_unit(&names[time_col])?;
         if names.len() < 2 {
             return Err(RecordError::NoChannels {
                 header: header.to_string(),
@@ -253,7 +264,10 @@ impl VelocityRecord {
         let mut time = Vec::new();
         let mut columns = vec![Vec::new(); names.len()];
         for (line, row) in lines {
-            let fields: Vec<&str> = row.split(sep).collect();
+            let mut fields: Vec<&str> = row.split(sep).collect();
+            while fields.len() > names.len() && fields.last().is_some_and(|f| f.trim().is_empty()) {
+                fields.pop();
+            }
             if fields.len() != names.len() {
                 return Err(RecordError::RaggedRow {
                     line,
@@ -276,6 +290,7 @@ impl VelocityRecord {
                     });
                 }
                 if c == time_col {
+                    let value = value * time_unit;
                     if let Some(&(_, previous)) = time.last()
                         && value <= previous
                     {
@@ -345,6 +360,30 @@ impl VelocityRecord {
             }
         }
         out
+    }
+}
+
+/// Seconds per unit of the time column, from its name: `time`, `t`, `time_s`, `t [s]` are
+/// seconds; `time_ms` / `t (ms)` milliseconds, `time_us` microseconds, `time_min` minutes;
+/// any other unit is refused by name rather than read as seconds.
+fn time_unit(name: &str) -> Result<f64, RecordError> {
+    let n = name.to_ascii_lowercase();
+    let rest = n
+        .strip_prefix("time")
+        .or_else(|| n.strip_prefix('t'))
+        .unwrap_or(&n);
+    let unit: String = rest
+        .chars()
+        .filter(|c| !matches!(c, '_' | ' ' | '[' | ']' | '(' | ')' | '/' | '-'))
+        .collect();
+    match unit.as_str() {
+        "" | "s" | "sec" | "seconds" => Ok(1.0),
+        "ms" => Ok(1e-3),
+        "us" | "\u{b5}s" => Ok(1e-6),
+        "min" => Ok(60.0),
+        _ => Err(RecordError::TimeUnit {
+            name: name.to_string(),
+        }),
     }
 }
 

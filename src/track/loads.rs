@@ -43,7 +43,10 @@ impl SleeperLoads {
             line,
             what,
         };
-        let mut lines = text.lines();
+        // A spreadsheet's byte-order mark and trailing empty columns are not data.
+        let text = text.strip_prefix('\u{feff}').unwrap_or(&text);
+        let trailing = |l: &'_ str| l.trim_end().trim_end_matches(',').to_string();
+        let mut lines = text.lines().map(trailing);
         let header = lines.next().ok_or_else(|| bad(1, "empty file".into()))?;
         let mut cols = header.split(',');
         if cols.next().map(str::trim) != Some("time_s") {
