@@ -261,7 +261,14 @@ pub fn predict(
     };
     stage_times.extend(soil.times);
     stage_times.push(("soil".to_string(), start.elapsed().as_secs_f64()));
-    let built = soil.built;
+    let mut built = soil.built;
+    for (kind, out, _) in &passages {
+        for w in out.iter().flat_map(|o| o.quality_warnings()) {
+            let w = format!("{} passage: {w}", kind.label());
+            eprintln!("warning: {w}");
+            built.warnings.push(w);
+        }
+    }
 
     // Step 3: indicators.
     let start = Instant::now();

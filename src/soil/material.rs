@@ -3,6 +3,10 @@
 use serde::{Deserialize, Serialize};
 
 /// An isotropic linear elastic material. Damping: C = alpha * M + beta * K.
+/// Largest Poisson's ratio accepted: c_p / c_s = 7.1 there, and the explicit step (set by
+/// c_p) already 7 times the shear waves' need.
+pub const MAX_POISSON: f64 = 0.49;
+
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Material {
@@ -10,7 +14,7 @@ pub struct Material {
     pub name: String,
     /// Young's modulus (Pa).
     pub young: f64,
-    /// Poisson's ratio, in (-1, 0.5).
+    /// Poisson's ratio, in (-1, 0.49].
     pub poisson: f64,
     /// Density (kg/m^3).
     pub density: f64,
@@ -29,6 +33,10 @@ pub enum MaterialError {
     Young { field: String, value: f64 },
     #[error("{field} = {value}: Poisson's ratio must be in (-1, 0.5)")]
     Poisson { field: String, value: f64 },
+    #[error(
+        "{field} = {value}: nearly incompressible; above {MAX_POISSON} c_p grows without bound and the explicit step shrinks toward 0 (model saturated soil with poisson <= {MAX_POISSON})"
+    )]
+    NearlyIncompressible { field: String, value: f64 },
     #[error("{field} = {value}: density must be positive (kg/m^3)")]
     Density { field: String, value: f64 },
     #[error("{field} = {value}: damping coefficients must be finite and >= 0")]
@@ -47,6 +55,12 @@ impl Material {
         }
         if !(self.poisson > -1.0 && self.poisson < 0.5) {
             return Err(MaterialError::Poisson {
+                field: f("poisson"),
+                value: self.poisson,
+            });
+        }
+        if self.poisson > MAX_POISSON {
+            return Err(MaterialError::NearlyIncompressible {
                 field: f("poisson"),
                 value: self.poisson,
             });

@@ -4,6 +4,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::track::{MAX_DEFECT_CHORD, MAX_DEFECT_HEIGHT};
+
 /// A local defect type (model.md, "Local defects").
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -65,9 +67,9 @@ impl DefectKind {
 
     /// Largest size [mm] accepted as a local defect (beyond it the model does not apply).
     fn max_size_mm(self) -> f64 {
-        match self {
-            DefectKind::NegativePulse | DefectKind::WheelFlat => 100.0,
-            _ => 50.0,
+        1e3 * match self {
+            DefectKind::NegativePulse | DefectKind::WheelFlat => MAX_DEFECT_CHORD,
+            _ => MAX_DEFECT_HEIGHT,
         }
     }
 

@@ -569,12 +569,12 @@ impl DefectConfig {
                 DefectSpec::Ramp { x, height, length }
                 | DefectSpec::Pulse { x, height, length } => {
                     finite(&format!("{at}.x"), x)?;
-                    positive(&format!("{at}.height"), height)?;
+                    local(&format!("{at}.height"), height, MAX_DEFECT_HEIGHT)?;
                     positive(&format!("{at}.length"), length)?;
                 }
                 DefectSpec::StepUp { x, height } | DefectSpec::StepDown { x, height } => {
                     finite(&format!("{at}.x"), x)?;
-                    positive(&format!("{at}.height"), height)?;
+                    local(&format!("{at}.height"), height, MAX_DEFECT_HEIGHT)?;
                     if height >= wheel_radius {
                         return Err(TrackError::Config(format!(
                             "{at}.height = {height}: a step must be lower than the wheel radius {wheel_radius}"
@@ -583,7 +583,7 @@ impl DefectConfig {
                 }
                 DefectSpec::Gap { x, length } => {
                     finite(&format!("{at}.x"), x)?;
-                    positive(&format!("{at}.length"), length)?;
+                    local(&format!("{at}.length"), length, MAX_DEFECT_CHORD)?;
                     if length >= 2.0 * wheel_radius {
                         return Err(TrackError::Config(format!(
                             "{at}.length = {length}: a gap must be shorter than the wheel diameter {}",
@@ -597,7 +597,7 @@ impl DefectConfig {
                     wheelset,
                 } => {
                     finite(&format!("{at}.x"), x)?;
-                    positive(&format!("{at}.length"), length)?;
+                    local(&format!("{at}.length"), length, MAX_DEFECT_CHORD)?;
                     let circumference = 2.0 * std::f64::consts::PI * wheel_radius;
                     if length >= 2.0 * wheel_radius {
                         return Err(TrackError::Config(format!(
@@ -616,6 +616,24 @@ impl DefectConfig {
         }
         Ok(())
     }
+}
+
+/// Largest height of a rail defect (m): beyond it the contact model of a local defect does
+/// not apply (a 1 m ramp gave 1270 x the static wheel load).
+pub const MAX_DEFECT_HEIGHT: f64 = 0.05;
+/// Largest gap length or wheel-flat chord (m).
+pub const MAX_DEFECT_CHORD: f64 = 0.1;
+
+/// A positive size of a local defect, at most `max`.
+fn local(field: &str, value: f64, max: f64) -> Result<(), TrackError> {
+    positive(field, value)?;
+    if value > max {
+        return Err(TrackError::Config(format!(
+            "{field} = {value} m: a local defect is at most {max} m ({} mm); larger ones are not local irregularities the contact model covers",
+            max * 1e3
+        )));
+    }
+    Ok(())
 }
 
 fn finite(field: &str, value: f64) -> Result<(), TrackError> {

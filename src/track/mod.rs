@@ -19,8 +19,8 @@ pub mod vehicle;
 use std::time::Instant;
 
 pub use config::{
-    CarConfig, ContactConfig, DefectConfig, DefectSpec, FoundationConfig, TrackConfig, TrainConfig,
-    TrainPreset,
+    CarConfig, ContactConfig, DefectConfig, DefectSpec, FoundationConfig, MAX_DEFECT_CHORD,
+    MAX_DEFECT_HEIGHT, TrackConfig, TrainConfig, TrainPreset,
 };
 pub use loads::SleeperLoads;
 pub use track::Foundation;
@@ -175,6 +175,29 @@ impl StageOutput {
         let path = dir.join("track_summary.json");
         std::fs::write(&path, self.summary_json())
             .map_err(|e| TrackError::Io(path.display().to_string(), e))
+    }
+
+    /// What makes this run's loads untrustworthy, as sentences naming the field to change:
+    /// a Hertz energy error above 1 % (the step is too coarse for the contact), and loads
+    /// sampled below 250 Hz (they cannot carry the indicators' band up to 80-100 Hz).
+    pub fn quality_warnings(&self) -> Vec<String> {
+        let mut w = Vec::new();
+        let e = self.summary.contact_energy_error;
+        if e > 0.01 {
+            w.push(format!(
+                "vehicle/track stage: the Hertz contact's energy error is {:.1} % of the contact work (above 1 %): track.time_step = {:.3e} s is too coarse for the contact; leave it out for the automatic step",
+                100.0 * e,
+                self.summary.time_step
+            ));
+        }
+        let dt = self.sleeper_loads.time_step();
+        if dt > 1.0 / 250.0 {
+            w.push(format!(
+                "vehicle/track stage: track.output_interval = {dt:.3e} s samples the sleeper loads at {:.0} Hz, too coarse for the indicators' band (1-80 Hz; impacts vanish between samples): use at most 4e-3 s (default 5e-4 s)",
+                1.0 / dt
+            ));
+        }
+        w
     }
 
     /// The run summary plus, per wheel, the static, largest and smallest contact force and
