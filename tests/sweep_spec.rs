@@ -140,3 +140,21 @@ fn the_base_scenario_resolves_against_the_sweep_folder() {
         BaseScenario::Preset("watermael".into())
     );
 }
+
+#[test]
+fn table_distances_without_a_receiver_are_refused_before_any_case_runs() {
+    let spec = SweepSpec::from_toml(
+        "base_preset = \"watermael\"\n[tables]\nindicator_distance_m = 10\ntype_distances_m = [8, 10]\nspeed_distances_m = [30]\n",
+    )
+    .unwrap();
+    let receivers = [5.0, 8.0, 10.0, 12.0, 25.0];
+    let e = railvib::sweep::check_distances(&spec, &receivers)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("30 m") && e.contains("before any case ran"),
+        "{e}"
+    );
+    let ok = SweepSpec::from_toml("base_preset = \"watermael\"\n[tables]\nspeed_distances_m = [10, 12]\ntype_distances_m = [8]\n").unwrap();
+    railvib::sweep::check_distances(&ok, &receivers).expect("all present");
+}

@@ -15,7 +15,7 @@ use crate::scenario::{MemoryLimit, Scenario, parse_memory};
 use crate::solver::backend::{Backend, BackendSelection, gpu_refusal};
 use crate::sweep::{
     BaseScenario, Case, CaseResult, DefectKind, StudyIndicators, SweepArgs, SweepSpec,
-    collect_sweep, run_sweep,
+    check_distances, collect_sweep, run_sweep,
 };
 use crate::track::DefectSpec;
 
@@ -135,6 +135,8 @@ pub fn run(args: &SweepCommand) -> anyhow::Result<()> {
         }
         return Ok(());
     }
+    let distances: Vec<f64> = base.receivers.iter().map(|r| r.y.abs()).collect();
+    check_distances(&spec, &distances)?;
     let backend: Backend = args.backend.resolve()?;
     if !args.sweep.quiet {
         eprintln!("soil backend: {}", backend.record());

@@ -21,7 +21,7 @@ pub use runner::{
     CASE_FILE, CaseRunner, SweepOptions, SweepOutcome, collect_sweep, load_results, run_sweep,
 };
 pub use spec::{BaseScenario, DefectAxis, DefectKind, SpecError, SweepSpec, TableDistances};
-pub use tables::{StudyTables, study_tables, write_study};
+pub use tables::{StudyTables, check_distances, study_tables, write_study};
 
 use crate::report::plots::PlotError;
 use crate::report::run_folder::RunFolderError;

@@ -63,6 +63,25 @@ impl Lookup<'_> {
     }
 }
 
+/// Checks before any case runs that every distance the tables use has a receiver of the
+/// base scenario (at `distances`, m from the track) within 5 cm.
+pub fn check_distances(spec: &SweepSpec, distances: &[f64]) -> Result<(), SweepError> {
+    let t = &spec.tables;
+    let wanted = std::iter::once(t.indicator_distance_m)
+        .chain(t.type_distances_m.iter().copied())
+        .chain(t.speed_distances_m.iter().copied());
+    for d in wanted {
+        if !distances.iter().any(|r| (r - d).abs() <= DISTANCE_TOL_M) {
+            return Err(SweepError::MissingReceiver {
+                case: "base scenario (before any case ran)".to_string(),
+                distance_m: d,
+                available: distances.to_vec(),
+            });
+        }
+    }
+    Ok(())
+}
+
 fn size_label(case: &Case) -> String {
     format!(
         "{} = {} mm",
