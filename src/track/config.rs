@@ -574,22 +574,24 @@ impl DefectConfig {
                 }
                 DefectSpec::StepUp { x, height } | DefectSpec::StepDown { x, height } => {
                     finite(&format!("{at}.x"), x)?;
-                    local(&format!("{at}.height"), height, MAX_DEFECT_HEIGHT)?;
+                    positive(&format!("{at}.height"), height)?;
                     if height >= wheel_radius {
                         return Err(TrackError::Config(format!(
                             "{at}.height = {height}: a step must be lower than the wheel radius {wheel_radius}"
                         )));
                     }
+                    local(&format!("{at}.height"), height, MAX_DEFECT_HEIGHT)?;
                 }
                 DefectSpec::Gap { x, length } => {
                     finite(&format!("{at}.x"), x)?;
-                    local(&format!("{at}.length"), length, MAX_DEFECT_CHORD)?;
+                    positive(&format!("{at}.length"), length)?;
                     if length >= 2.0 * wheel_radius {
                         return Err(TrackError::Config(format!(
                             "{at}.length = {length}: a gap must be shorter than the wheel diameter {}",
                             2.0 * wheel_radius
                         )));
                     }
+                    local(&format!("{at}.length"), length, MAX_DEFECT_CHORD)?;
                 }
                 DefectSpec::WheelFlat {
                     x,
@@ -597,7 +599,7 @@ impl DefectConfig {
                     wheelset,
                 } => {
                     finite(&format!("{at}.x"), x)?;
-                    local(&format!("{at}.length"), length, MAX_DEFECT_CHORD)?;
+                    positive(&format!("{at}.length"), length)?;
                     let circumference = 2.0 * std::f64::consts::PI * wheel_radius;
                     if length >= 2.0 * wheel_radius {
                         return Err(TrackError::Config(format!(
@@ -605,6 +607,7 @@ impl DefectConfig {
                             2.0 * wheel_radius
                         )));
                     }
+                    local(&format!("{at}.length"), length, MAX_DEFECT_CHORD)?;
                     if wheelset >= wheelsets {
                         return Err(TrackError::Config(format!(
                             "{at}.wheelset = {wheelset}: the train has wheelsets 0..{}",
