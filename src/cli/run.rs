@@ -10,6 +10,7 @@ use anyhow::{Context, bail};
 use clap::Args;
 
 use super::soil_method::SoilMethodArgs;
+use crate::prediction::fields::SurfaceSamples;
 use crate::prediction::{self, LoadsSource, PredictOptions, stage_bar};
 use crate::report::run_folder::{RunFolder, mark_stale_runs, scenario_hash};
 use crate::scenario::presets::{self, DEFAULT_PRESET};
@@ -287,7 +288,11 @@ fn run_soil_only(
     let wall = start.elapsed().as_secs_f64();
     folder.write_file("receivers.csv", out.traces.to_csv().as_bytes())?;
     if built.resolved.output.ppv_map {
-        folder.write_file("ppv_map.csv", out.ppv.to_csv(model).as_bytes())?;
+        let surface = SurfaceSamples::of_model(model);
+        folder.write_file(
+            "ppv_map.csv",
+            surface.to_csv("ppv", &out.ppv.ppv).as_bytes(),
+        )?;
     }
     let rate = (model.connectivity.len() * out.steps) as f64 / wall;
     let mut summary = format!(

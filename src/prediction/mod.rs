@@ -23,7 +23,7 @@ use crate::metrics::assessment::{AssessmentConfig, ReceiverIndicators, assess_re
 use crate::metrics::decay::{DecayFit, fit_decay};
 use crate::metrics::record::ReceiverTrace;
 use crate::metrics::spectrum::TrainPassage;
-use crate::scenario::{Built, MeshConfig, Scenario};
+use crate::scenario::{Built, MeshSpec, Scenario};
 use crate::solver::Traces;
 use crate::solver::backend::Backend;
 use crate::track::{DefectConfig, SleeperLoads, StageOutput};
@@ -244,7 +244,7 @@ pub fn predict(
     s.solver.duration.get_or_insert(duration);
     s.resolve_mesh_sizes();
     let mut cfg = s.transfer.clone().unwrap_or_default();
-    let method = choose_method(&s, &cfg, opts.method, &passages[0].2.x, &coupling)?;
+    let (method, invariant) = choose_method(&s, &cfg, opts.method, &passages[0].2.x, &coupling)?;
     if !quiet {
         eprintln!(
             "soil stage: {} method ({})",
@@ -254,10 +254,9 @@ pub fn predict(
     }
     cfg.method = method.method;
     s.transfer = Some(cfg.clone());
-    let soil = if method.method == SoilMethod::Transfer {
-        transfer_stage(&mut s, &mut cfg, &coupling, &passages, backend, opts)?
-    } else {
-        direct_stage(&s, &coupling, &passages, backend, quiet)?
+    let soil = match invariant {
+        Some(mesh) => transfer_stage(&mut s, &mesh, &mut cfg, &coupling, &passages, backend, opts)?,
+        None => direct_stage(&s, &coupling, &passages, backend, quiet)?,
     };
     stage_times.extend(soil.times);
     stage_times.push(("soil".to_string(), start.elapsed().as_secs_f64()));
@@ -348,34 +347,45 @@ struct SoilPassage {
 }
 
 /// The method to run: `requested` (or the scenario's), with `auto` resolved by whether the
-/// ground is the same seen from every sleeper.
+/// ground is the same seen from every sleeper; for the transfer method also the generated
+/// mesh that is.
 fn choose_method(
     s: &Scenario,
     cfg: &TransferConfig,
     requested: Option<SoilMethod>,
     sleepers: &[f64],
     coupling: &CouplingConfig,
-) -> Result<MethodChoice, TransferError> {
+) -> Result<(MethodChoice, Option<MeshSpec>), TransferError> {
     let asked = requested.unwrap_or(cfg.method);
     let invariant = transfer::plan::invariant_mesh(s, sleepers, coupling.footprint_length);
     Ok(match (asked, invariant) {
-        (SoilMethod::Direct, _) => MethodChoice {
-            method: SoilMethod::Direct,
-            reason: "requested".to_string(),
-        },
-        (SoilMethod::Transfer | SoilMethod::Auto, Ok(_)) => MethodChoice {
-            method: SoilMethod::Transfer,
-            reason: if asked == SoilMethod::Auto {
-                "auto: the generated ground is the same seen from every loaded sleeper".to_string()
-            } else {
-                "requested".to_string()
+        (SoilMethod::Direct, _) => (
+            MethodChoice {
+                method: SoilMethod::Direct,
+                reason: "requested".to_string(),
             },
-        },
+            None,
+        ),
+        (SoilMethod::Transfer | SoilMethod::Auto, Ok(mesh)) => (
+            MethodChoice {
+                method: SoilMethod::Transfer,
+                reason: if asked == SoilMethod::Auto {
+                    "auto: the generated ground is the same seen from every loaded sleeper"
+                        .to_string()
+                } else {
+                    "requested".to_string()
+                },
+            },
+            Some(mesh.clone()),
+        ),
         (SoilMethod::Transfer, Err(reason)) => return Err(TransferError::NotInvariant { reason }),
-        (SoilMethod::Auto, Err(reason)) => MethodChoice {
-            method: SoilMethod::Direct,
-            reason: format!("auto: not invariant along the track: {reason}"),
-        },
+        (SoilMethod::Auto, Err(reason)) => (
+            MethodChoice {
+                method: SoilMethod::Direct,
+                reason: format!("auto: not invariant along the track: {reason}"),
+            },
+            None,
+        ),
     })
 }
 
@@ -476,6 +486,7 @@ fn direct_stage(
 /// One impulse run (or a stored one), then every passage by convolution.
 fn transfer_stage(
     s: &mut Scenario,
+    mesh: &MeshSpec,
     cfg: &mut TransferConfig,
     coupling: &CouplingConfig,
     passages: &[(PassageKind, Option<StageOutput>, SleeperLoads)],
@@ -490,9 +501,6 @@ fn transfer_stage(
             k.label()
         );
     }
-    let mesh = transfer::plan::invariant_mesh(s, sleepers, coupling.footprint_length)
-        .map_err(|reason| TransferError::NotInvariant { reason })?
-        .clone();
     let fields = s.fields.clone().unwrap_or_default();
     if fields.volume_stride > 0 {
         eprintln!(
@@ -501,13 +509,13 @@ fn transfer_stage(
         );
     }
     let with_map = s.output.ppv_map || fields.snapshots || fields.vtu_interval > 0.0;
-    let plan = TransferPlan::new(s, &mesh, sleepers, cfg, s.defect_section(), with_map);
+    let plan = TransferPlan::new(s, mesh, sleepers, cfg, s.defect_section(), with_map);
     let impulse_length = transfer::impulse::duration(s, &plan, cfg);
     cfg.duration = Some(impulse_length);
     s.transfer = Some(cfg.clone());
 
     let start = Instant::now();
-    let impulse = ImpulseModel::build(s, &mesh, &plan, coupling, impulse_length)
+    let impulse = ImpulseModel::build(s, mesh, &plan, coupling, impulse_length)
         .map_err(|e| plan.name_receiver(e, &s.receivers))?;
     for w in &impulse.built.warnings {
         eprintln!("warning: {w}");
@@ -574,7 +582,7 @@ fn transfer_stage(
     built.extent = crate::soil::mesh::MeshExtent {
         lo: [-quarter.hi[0], quarter.lo[1], quarter.lo[2]],
         x_symmetry: false,
-        half_model: matches!(&s.mesh, MeshConfig::Structured(m) if m.half_model),
+        half_model: mesh.half_model,
         ..quarter
     };
     built.n_steps = n_steps;

@@ -1,4 +1,4 @@
-//! The explicit soil stage: central difference on a [`SoilModel`], one backend per module.
+//! The explicit soil stage: central difference on a [`SoilModel`](crate::soil::model::SoilModel), one backend per module.
 //!
 //! One time step is five passes, with the same names on every backend:
 //! 1. `internal_forces`: f_int = sum_e K_kind w_e, colour by colour, with
@@ -22,8 +22,6 @@
 pub mod backend;
 pub mod cpu;
 pub mod gpu;
-
-use crate::soil::model::SoilModel;
 
 /// Receiver velocities of a run.
 #[derive(Debug, Clone, PartialEq)]
@@ -70,18 +68,6 @@ pub struct PpvMap {
     pub nodes: Vec<u32>,
     /// Peak |v| (m/s) per node.
     pub ppv: Vec<f32>,
-}
-
-impl PpvMap {
-    /// CSV `x,y,ppv` (m, m, m/s), one line per surface node.
-    pub fn to_csv(&self, model: &SoilModel) -> String {
-        let mut s = String::from("x,y,ppv\n");
-        for (n, v) in self.nodes.iter().zip(&self.ppv) {
-            let p = model.coords[*n as usize];
-            s.push_str(&format!("{:.6},{:.6},{:.6e}\n", p[0], p[1], v));
-        }
-        s
-    }
 }
 
 /// The results of a run.

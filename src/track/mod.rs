@@ -261,6 +261,44 @@ struct Setup {
     sleepers: Vec<usize>,
 }
 
+/// Distance the first axle travels: from `lead_in` before the exported sleepers until the
+/// last axle (`span` behind it) is `lead_in` past them.
+fn travel(track: &TrackConfig, span: f64) -> f64 {
+    track.export_to - track.export_from + 2.0 * track.lead_in + span
+}
+
+/// The Hertz contact, the defect profile the wheels see and the integration step
+/// (`track.time_step` or the automatic one). `vehicle` is the whole consist or one unit of
+/// it: the lightest wheelset and the mean wheel load are the same.
+fn contact_and_step(
+    train: &TrainConfig,
+    track: &TrackConfig,
+    defects: &DefectConfig,
+    vehicle: &Vehicle,
+) -> (SeenProfile, Hertz, f64) {
+    let profile = SeenProfile::new(&defects.list, train.wheel_radius);
+    let hertz = Hertz {
+        constant: contact::hertz_constant(&track.contact, train.wheel_radius),
+    };
+    let wheel_mass = vehicle
+        .wheels
+        .iter()
+        .map(|w| vehicle.mass[w.dof])
+        .fold(f64::INFINITY, f64::min);
+    let wheel_load = 0.5 * vehicle.weight / vehicle.wheels.len() as f64;
+    let dt = track.time_step.unwrap_or_else(|| {
+        auto_time_step(
+            &hertz,
+            wheel_load,
+            wheel_mass,
+            track,
+            profile.shortest_feature(),
+            train.speed(),
+        )
+    });
+    (profile, hertz, dt)
+}
+
 impl Setup {
     fn new(
         train: &TrainConfig,
@@ -274,32 +312,13 @@ impl Setup {
         let speed = train.speed();
         let span = vehicle.axle_span;
         let first_axle = track.export_from - track.lead_in;
-        let travel = track.export_to - track.export_from + 2.0 * track.lead_in + span;
+        let travel = travel(track, span);
         let mesh = Track::new(
             track,
             first_axle - span - track.end_margin,
             first_axle + travel + track.end_margin,
         );
-        let profile = SeenProfile::new(&defects.list, train.wheel_radius);
-        let hertz = Hertz {
-            constant: contact::hertz_constant(&track.contact, train.wheel_radius),
-        };
-        let wheel_mass = vehicle
-            .wheels
-            .iter()
-            .map(|w| vehicle.mass[w.dof])
-            .fold(f64::INFINITY, f64::min);
-        let wheel_load = 0.5 * vehicle.weight / vehicle.wheels.len() as f64;
-        let dt = track.time_step.unwrap_or_else(|| {
-            auto_time_step(
-                &hertz,
-                wheel_load,
-                wheel_mass,
-                track,
-                profile.shortest_feature(),
-                speed,
-            )
-        });
+        let (profile, hertz, dt) = contact_and_step(train, track, defects, &vehicle);
         let eps = 1e-9;
         let sleepers = (0..mesh.sleeper.len())
             .filter(|&k| {
@@ -396,28 +415,9 @@ pub fn plan(
     defects.validate(train.wheel_radius, wheels.min(usize::MAX as f64) as usize)?;
     let unit_length: f64 = unit_cars.iter().map(|c| c.length).sum();
     let span = (units - 1.0) * unit_length + unit.axle_span;
-    let travel = track.export_to - track.export_from + 2.0 * track.lead_in + span;
+    let travel = travel(track, span);
     let speed = train.speed();
-    let profile = SeenProfile::new(&defects.list, train.wheel_radius);
-    let hertz = Hertz {
-        constant: contact::hertz_constant(&track.contact, train.wheel_radius),
-    };
-    let wheel_mass = unit
-        .wheels
-        .iter()
-        .map(|w| unit.mass[w.dof])
-        .fold(f64::INFINITY, f64::min);
-    let wheel_load = 0.5 * unit.weight / unit.wheels.len() as f64;
-    let dt = track.time_step.unwrap_or_else(|| {
-        auto_time_step(
-            &hertz,
-            wheel_load,
-            wheel_mass,
-            track,
-            profile.shortest_feature(),
-            speed,
-        )
-    });
+    let (_, _, dt) = contact_and_step(train, track, defects, &unit);
     let duration = travel / speed;
     let steps = (duration / dt).ceil();
     let sleepers = ((travel + span + 2.0 * track.end_margin) / track.sleeper_spacing).ceil() + 2.0;

@@ -175,21 +175,23 @@ pub fn respond(
         .collect();
     let time: Vec<f64> = (0..n_steps).map(|n| (n as f64 + 0.5) * t.dt).collect();
 
-    // Receivers: per passage, per receiver.
-    let mut out: Vec<PassageResponse> = spectra
-        .iter()
-        .map(|f| {
-            let per_receiver: Vec<[Vec<f64>; 3]> = plan
-                .receivers
-                .par_iter()
-                .map(|taps| {
-                    let h = spectra_of(t, &fft, taps.iter());
-                    sum_over_sleepers(taps, f, &fft, &h, n_steps)
-                })
-                .collect();
-            let nr = per_receiver.len();
+    // Receivers: each receiver's point spectra made once, for every passage.
+    let per_receiver: Vec<Vec<[Vec<f64>; 3]>> = plan
+        .receivers
+        .par_iter()
+        .map(|taps| {
+            let h = spectra_of(t, &fft, taps.iter());
+            spectra
+                .iter()
+                .map(|f| sum_over_sleepers(taps, f, &fft, &h, n_steps))
+                .collect()
+        })
+        .collect();
+    let nr = per_receiver.len();
+    let mut out: Vec<PassageResponse> = (0..spectra.len())
+        .map(|p| {
             let mut data = vec![[0.0f32; 3]; n_steps * nr];
-            for (r, v) in per_receiver.iter().enumerate() {
+            for (r, v) in per_receiver.iter().map(|v| &v[p]).enumerate() {
                 for n in 0..n_steps {
                     data[n * nr + r] = [0, 1, 2].map(|c| v[c][n] as f32);
                 }
