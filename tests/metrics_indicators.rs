@@ -515,12 +515,21 @@ fn weighted_acceleration_rms_and_mtvv_of_a_sine_burst() {
     }
     let b = a * 2.0 * PI * f * Weighting::wm().gain(f);
     let aw = iso2631::weighted_acceleration(&v, dt, AccelerationMethod::InFilter);
-    let s = iso2631::summarise(&aw, dt, 1.0);
+    let acc = iso2631::band_limited_acceleration(&v, dt, AccelerationMethod::InFilter);
+    let s = iso2631::summarise(&aw, &acc, dt, 1.0);
     assert!(
         rel(s.a_w_rms, b / SQRT_2 * 0.2f64.sqrt()) < 0.02,
         "a_w {}",
         s.a_w_rms
     );
+    // The unweighted rms: the same burst with the band limit's gain alone (0.997 at 16 Hz).
+    let b0 = a * 2.0 * PI * f * Weighting::band_limit().gain(f);
+    assert!(
+        rel(s.a_rms, b0 / SQRT_2 * 0.2f64.sqrt()) < 0.02,
+        "a_rms {}",
+        s.a_rms
+    );
+    assert!(Weighting::band_limit().gain(f) > 0.99);
     assert!(
         rel(s.mtvv, b / SQRT_2 * (1.0 - (-2.0f64).exp()).sqrt()) < 0.02,
         "mtvv {}",

@@ -35,8 +35,10 @@ fn fake(case: &Case, folder: &mut RunFolder) -> anyhow::Result<CaseResult> {
                 name: format!("R{k}"),
                 distance_m: d,
                 a_w: 3.0 * ppv,
+                a_rms: 9.0 * ppv,
                 kb_fmax: 0.4 * ppv,
                 ppv,
+                ppv_max_component: 0.95 * ppv,
                 vdb: 20.0 * (0.35 * ppv / 5e-8).log10(),
             }
         })
@@ -185,12 +187,12 @@ fn tables_hold_the_expected_values_and_changes() {
     run_sweep(&spec, SPEC_2X2, &opts(&out, 1), &fake).unwrap();
     let csv = std::fs::read_to_string(out.join("tables/indicators_by_size.csv")).unwrap();
     // ramp 5 mm vs reference 10 mm: A scales with (1 + 100 size), (1.5 / 2.0 - 1) = -25 %
-    // for every indicator proportional to PPV; written with 3 decimals.
+    // for every indicator proportional to PPV (all but VdB); written with 3 decimals.
     let ramp5 = csv
         .lines()
         .find(|l| l.starts_with("ramp,h = 5 mm"))
         .unwrap();
-    assert_eq!(ramp5.matches(",-25.000").count(), 3, "{ramp5}");
+    assert_eq!(ramp5.matches(",-25.000").count(), 5, "{ramp5}");
     let ramp10 = csv
         .lines()
         .find(|l| l.starts_with("ramp,h = 10 mm"))

@@ -187,13 +187,14 @@ fn din4150_2_cell(r: &ReceiverIndicators) -> String {
 /// The on-screen summary, one line per receiver.
 pub fn table(results: &[ReceiverIndicators]) -> String {
     let mut s = format!(
-        "{:<14} {:>10} {:>7} {:>10} {:>9} {:>10} {:>10} {:>8} {:<36} {:>8} {:>8} {:<6}\n",
+        "{:<14} {:>10} {:>7} {:>10} {:>9} {:>10} {:>10} {:>10} {:>8} {:<36} {:>8} {:>8} {:<6}\n",
         "receiver",
         "PPV mm/s",
         "f Hz",
         "PPVvec",
         "4150-3",
         "a_w mm/s2",
+        "a mm/s2",
         "MTVV",
         "KB_Fmax",
         "4150-2",
@@ -209,7 +210,7 @@ pub fn table(results: &[ReceiverIndicators]) -> String {
             .get(1)
             .map_or("", |v| if v.complies { "ok" } else { "exceeds" });
         s += &format!(
-            "{:<14} {:>10.4} {:>7} {:>10} {:>9} {:>10.4} {:>10.4} {:>8.4} {:<36} {:>8.1} {:>8.1} {:<6}\n",
+            "{:<14} {:>10.4} {:>7} {:>10} {:>9} {:>10.4} {:>10.4} {:>10.4} {:>8.4} {:<36} {:>8.1} {:>8.1} {:<6}\n",
             r.receiver,
             p.max_component.value * 1e3,
             p.max_component
@@ -223,6 +224,7 @@ pub fn table(results: &[ReceiverIndicators]) -> String {
                 "exceeds"
             },
             r.iso2631.a_w_rms * 1e3,
+            r.iso2631.a_rms * 1e3,
             r.iso2631.mtvv * 1e3,
             r.din4150_2.kb_f_max,
             din4150_2_cell(r),

@@ -107,10 +107,12 @@ fn study_result(p: &prediction::Prediction) -> CaseResult {
                 name: i.receiver.clone(),
                 distance_m: d,
                 a_w: i.iso2631.a_w_rms,
+                a_rms: i.iso2631.a_rms,
                 // DIN 4150-2 KB values are velocities in mm/s (dimensionless); the study
                 // results hold SI m/s.
                 kb_fmax: i.din4150_2.kb_f_max * 1e-3,
                 ppv: vector_ppv(i),
+                ppv_max_component: i.ppv.max_component.value,
                 vdb: i.fta.levels.overall_vdb_re_5e8_m_s,
             })
             .collect(),

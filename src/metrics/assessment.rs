@@ -222,6 +222,8 @@ pub struct PpvSummary {
 pub struct Iso2631Summary {
     pub component: String,
     pub a_w_rms: f64,
+    /// Largest rms of the unweighted band-limited acceleration over the components (m/s^2).
+    pub a_rms: f64,
     /// Largest MTVV over the components (m/s^2).
     pub mtvv: f64,
 }
@@ -360,6 +362,10 @@ pub fn assess_receiver(
     let iso2631 = Iso2631Summary {
         component: by_aw.label.clone(),
         a_w_rms: by_aw.weighted_acceleration.a_w_rms,
+        a_rms: components
+            .iter()
+            .map(|c| c.weighted_acceleration.a_rms)
+            .fold(0.0, f64::max),
         mtvv: components
             .iter()
             .map(|c| c.weighted_acceleration.mtvv)
@@ -462,11 +468,12 @@ fn check_input(
 fn assess_component(c: &Component<'_>, dt: f64, cfg: &AssessmentConfig) -> ComponentIndicators {
     let v = c.velocity;
     let a_w = iso2631::weighted_acceleration(v, dt, cfg.acceleration);
+    let a = iso2631::band_limited_acceleration(v, dt, cfg.acceleration);
     ComponentIndicators {
         label: c.label.clone(),
         axis: c.axis,
         peak: ppv::component_peak(v, dt),
-        weighted_acceleration: iso2631::summarise(&a_w, dt, cfg.mtvv_tau_s),
+        weighted_acceleration: iso2631::summarise(&a_w, &a, dt, cfg.mtvv_tau_s),
         kb: din4150::summarise(&din4150::kb_f(v, dt), dt),
         levels: vdb::velocity_levels(v, dt),
         spectrum: spectrum::amplitude_spectrum(v, dt, cfg.spectrum_max_hz),
@@ -477,7 +484,7 @@ fn assess_component(c: &Component<'_>, dt: f64, cfg: &AssessmentConfig) -> Compo
 /// Header of the one-line-per-receiver CSV; commas in the clause labels are written as `;`.
 pub const CSV_HEADER: &str = "receiver,ppv_component,ppv_m_s,ppv_time_s,ppv_frequency_hz,\
 ppv_vector_m_s,din4150_3_building,din4150_3_position,din4150_3_component,din4150_3_limit_m_s,\
-din4150_3_complies,din4150_3_clause,a_w_component,a_w_rms_m_s2,mtvv_m_s2,kb_component,kb_f_max,\
+din4150_3_complies,din4150_3_clause,a_w_component,a_w_rms_m_s2,a_rms_m_s2,mtvv_m_s2,kb_component,kb_f_max,\
 kb_ftm,kb_occupied_cycles,kb_ftr,din4150_2_area,din4150_2_period,din4150_2_source,a_u,a_o,a_r,\
 din4150_2_verdict,din4150_2_investigate,din4150_2_clause,vdb_component,v_rms_max_1s_m_s,\
 max_1s_vdb_re_5e-8_m_s,max_1s_vdb_re_1uin_s,overall_vdb_re_5e-8_m_s,overall_vdb_re_1uin_s,\
@@ -538,6 +545,7 @@ pub fn csv_row(r: &ReceiverIndicators) -> String {
         csv_text(&r.ppv.din4150_3.clause),
         r.iso2631.component.clone(),
         format!("{:e}", r.iso2631.a_w_rms),
+        format!("{:e}", r.iso2631.a_rms),
         format!("{:e}", r.iso2631.mtvv),
         d2.component.clone(),
         format!("{:e}", d2.kb_f_max),

@@ -183,6 +183,24 @@ impl Weighting {
         w
     }
 
+    /// Wm's band limiting alone (ISO 8041: 0.7943 Hz high-pass, 100 Hz low-pass), applied
+    /// to acceleration.
+    pub fn band_limit() -> Self {
+        let mut w = Self::wm();
+        w.name = "band-limit";
+        w.sections.truncate(2);
+        w
+    }
+
+    /// [`Weighting::band_limit`] times s, applied to velocity: the unweighted, band-limited
+    /// acceleration.
+    pub fn band_limit_from_velocity() -> Self {
+        let mut w = Self::wm_from_velocity();
+        w.name = "band-limit*s";
+        w.sections.truncate(2);
+        w
+    }
+
     /// DIN 4150-2 KB (first-order high-pass at 5.6 Hz) with the DIN 45669-1 band limit.
     pub fn kb() -> Self {
         let (lo, hi) = KB_BAND_LIMIT_HZ;

@@ -24,6 +24,10 @@ pub enum AccelerationMethod {
 pub struct WeightedAcceleration {
     /// <a_w>: rms of the Wm-weighted acceleration over the whole record (m/s^2).
     pub a_w_rms: f64,
+    /// rms of the unweighted acceleration over the whole record, band-limited as Wm is
+    /// (0.79-100 Hz) (m/s^2): the like-for-like value for studies that report an rms
+    /// acceleration without the Wm weighting.
+    pub a_rms: f64,
     /// MTVV: maximum of the running rms (m/s^2).
     pub mtvv: f64,
     /// Time of the MTVV from the start of the record (s).
@@ -40,11 +44,23 @@ pub fn weighted_acceleration(velocity: &[f64], dt: f64, method: AccelerationMeth
     }
 }
 
-/// <a_w> and MTVV of a Wm-weighted acceleration `a_w`; `tau` is the running-rms constant.
-pub fn summarise(a_w: &[f64], dt: f64, tau: f64) -> WeightedAcceleration {
+/// The unweighted acceleration from a velocity record, band-limited as Wm is.
+pub fn band_limited_acceleration(velocity: &[f64], dt: f64, method: AccelerationMethod) -> Vec<f64> {
+    match method {
+        AccelerationMethod::InFilter => Weighting::band_limit_from_velocity().apply(velocity, dt),
+        AccelerationMethod::CentralDifference => {
+            Weighting::band_limit().apply(&central_difference(velocity, dt), dt)
+        }
+    }
+}
+
+/// <a_w> and MTVV of a Wm-weighted acceleration `a_w`, and the rms of the band-limited
+/// unweighted acceleration `a`; `tau` is the running-rms constant.
+pub fn summarise(a_w: &[f64], a: &[f64], dt: f64, tau: f64) -> WeightedAcceleration {
     let (i, mtvv) = argmax(&exponential_rms(a_w, dt, tau));
     WeightedAcceleration {
         a_w_rms: rms(a_w),
+        a_rms: rms(a),
         mtvv,
         mtvv_time_s: i as f64 * dt,
     }

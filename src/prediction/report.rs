@@ -589,11 +589,12 @@ fn summary(
         "PPV vector",
         "PPV max component",
         "a_w",
+        "a rms unweighted",
         "KB_F,max",
         "VdB re 5e-8 m/s",
     ]
     .iter()
-    .zip(["mm/s", "mm/s", "mm/s^2", "-", "dB"])
+    .zip(["mm/s", "mm/s", "mm/s^2", "mm/s^2", "-", "dB"])
     .map(|(n, u)| Column {
         name: n.to_string(),
         unit: u.to_string(),
@@ -609,6 +610,7 @@ fn summary(
                     vector_ppv(ind) * 1e3,
                     ind.ppv.max_component.value * 1e3,
                     ind.iso2631.a_w_rms * 1e3,
+                    ind.iso2631.a_rms * 1e3,
                     ind.din4150_2.kb_f_max,
                     ind.fta.levels.overall_vdb_re_5e8_m_s,
                 ],

@@ -16,10 +16,14 @@ pub struct StudyIndicators {
     pub distance_m: f64,
     /// ISO 2631-2 weighted rms acceleration <a_w> [m/s^2].
     pub a_w: f64,
+    /// rms of the unweighted acceleration, band-limited as Wm is [m/s^2].
+    pub a_rms: f64,
     /// DIN 4150-2 KB_F,max [m/s].
     pub kb_fmax: f64,
     /// Peak particle velocity [m/s] (the form the run reports).
     pub ppv: f64,
+    /// Largest single-component peak velocity [m/s] (DIN 4150-3).
+    pub ppv_max_component: f64,
     /// Velocity level [dB re 5e-8 m/s].
     pub vdb: f64,
 }
@@ -38,8 +42,10 @@ impl CaseResult {
             [
                 ("distance_m", r.distance_m),
                 ("a_w", r.a_w),
+                ("a_rms", r.a_rms),
                 ("kb_fmax", r.kb_fmax),
                 ("ppv", r.ppv),
+                ("ppv_max_component", r.ppv_max_component),
                 ("vdb", r.vdb),
             ]
             .into_iter()

@@ -23,13 +23,17 @@ pub struct StudyTables {
     pub by_speed: Table,
 }
 
-/// The four indicators: name with unit, and the value in that unit.
+/// The study's indicators: name with unit, and the value in that unit. Beside the four of
+/// the paper, the unweighted rms acceleration and the largest-component PPV, so that a
+/// study defining them so is compared like with like.
 type Indicator = (&'static str, fn(&StudyIndicators) -> f64);
-const INDICATORS: [Indicator; 4] = [
+const INDICATORS: [Indicator; 6] = [
     ("<a_w> [mm/s²]", |r| r.a_w * 1e3),
     ("KB_F,max [mm/s]", |r| r.kb_fmax * 1e3),
     ("PPV [mm/s]", |r| r.ppv * 1e3),
     ("VdB [dB]", |r| r.vdb),
+    ("a_rms unweighted [mm/s²]", |r| r.a_rms * 1e3),
+    ("PPV max component [mm/s]", |r| r.ppv_max_component * 1e3),
 ];
 
 fn at<'a>(case: &Case, result: &'a CaseResult, d: f64) -> Result<&'a StudyIndicators, SweepError> {
