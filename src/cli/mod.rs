@@ -3,6 +3,7 @@
 pub mod adapters;
 pub mod assess;
 pub mod bench;
+pub mod foundation;
 pub mod init;
 pub mod run;
 pub mod soil_method;
@@ -34,6 +35,8 @@ pub enum Command {
     Init(init::InitArgs),
     /// Run a grid of cases (defect type x size x speed) and tabulate the study.
     Sweep(sweep::SweepCommand),
+    /// Fit the track's coupled lumped-mass foundation to the soil model's receptance.
+    Foundation(foundation::FoundationArgs),
 }
 
 /// Runs the parsed command line.
@@ -48,5 +51,6 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
         Command::Bench(args) => bench::run(&args),
         Command::Init(args) => init::run(&args),
         Command::Sweep(args) => sweep::run(&args),
+        Command::Foundation(args) => foundation::run(&args),
     }
 }

@@ -53,9 +53,13 @@ pub struct RunArgs {
 /// made a 0.06 s run take 60 s).
 const THREADS_PER_CORE: usize = 4;
 
-/// The scenario to run and the name its run folder is called after.
-fn scenario_of(args: &RunArgs) -> anyhow::Result<(Scenario, String)> {
-    match &args.scenario {
+/// The scenario of a file or else of a built-in preset, and the name its run folder is
+/// called after.
+pub fn scenario_of(
+    scenario: Option<&Path>,
+    preset: Option<&str>,
+) -> anyhow::Result<(Scenario, String)> {
+    match scenario {
         Some(path) => {
             let stem = path
                 .file_stem()
@@ -65,7 +69,7 @@ fn scenario_of(args: &RunArgs) -> anyhow::Result<(Scenario, String)> {
             Ok((Scenario::load(path)?, stem))
         }
         None => {
-            let name = args.preset.as_deref().unwrap_or(DEFAULT_PRESET);
+            let name = preset.unwrap_or(DEFAULT_PRESET);
             Ok((presets::preset(name)?.scenario()?, name.to_string()))
         }
     }
@@ -98,10 +102,10 @@ fn loads_from(path: &Path) -> anyhow::Result<LoadsSource> {
     })
 }
 
-/// A new run folder: `--output` if new or empty, else the next free runs/<stem>-NNN. Runs
+/// A new run folder: `output` if new or empty, else the next free runs/<stem>-NNN. Runs
 /// beside it left "running" by a process that is gone are marked failed first, and named.
-fn open_folder(args: &RunArgs, stem: &str, hash: &str) -> anyhow::Result<RunFolder> {
-    let parent = match &args.output {
+pub fn open_folder(output: Option<&Path>, stem: &str, hash: &str) -> anyhow::Result<RunFolder> {
+    let parent = match output {
         Some(p) => p.parent().unwrap_or(Path::new("")),
         None => Path::new("runs"),
     };
@@ -116,29 +120,35 @@ fn open_folder(args: &RunArgs, stem: &str, hash: &str) -> anyhow::Result<RunFold
             dir.display()
         );
     }
-    Ok(match &args.output {
+    Ok(match output {
         Some(p) => RunFolder::create(p, hash)?,
         None => RunFolder::allocate(Path::new("runs"), stem, hash)?,
     })
 }
 
+/// Sizes the global worker pool to `threads` (capped at a few per core).
+pub fn set_threads(threads: Option<usize>) -> anyhow::Result<()> {
+    let Some(n) = threads else {
+        return Ok(());
+    };
+    let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
+    let most = THREADS_PER_CORE * cores;
+    if n == 0 || n > most {
+        bail!(
+            "--threads {n}: give 1 to {most} ({THREADS_PER_CORE} x the {cores} cores of this \
+             machine); more threads than cores only add overhead"
+        );
+    }
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(n)
+        .build_global()
+        .context("--threads")
+}
+
 /// Executes `railvib run`.
 pub fn run(args: &RunArgs) -> anyhow::Result<()> {
-    if let Some(n) = args.threads {
-        let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
-        let most = THREADS_PER_CORE * cores;
-        if n == 0 || n > most {
-            bail!(
-                "--threads {n}: give 1 to {most} ({THREADS_PER_CORE} x the {cores} cores of this \
-                 machine); more threads than cores only add overhead"
-            );
-        }
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build_global()
-            .context("--threads")?;
-    }
-    let (scenario, stem) = scenario_of(args)?;
+    set_threads(args.threads)?;
+    let (scenario, stem) = scenario_of(args.scenario.as_deref(), args.preset.as_deref())?;
     let source = match &args.from {
         Some(p) if scenario.train.is_none() => bail!(
             "--from {}: only a scenario with [train] takes sleeper loads",
@@ -163,7 +173,11 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
     if !args.quiet {
         eprintln!("soil backend: {record}");
     }
-    let mut folder = open_folder(args, &stem, &scenario_hash(&scenario.to_toml()))?;
+    let mut folder = open_folder(
+        args.output.as_deref(),
+        &stem,
+        &scenario_hash(&scenario.to_toml()),
+    )?;
     folder.write_file(
         "backend.json",
         serde_json::to_string_pretty(&record)?.as_bytes(),

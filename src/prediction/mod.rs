@@ -9,6 +9,7 @@
 
 pub mod coupling;
 pub mod fields;
+pub mod foundation;
 pub mod report;
 pub mod soil_run;
 pub mod transfer;
@@ -105,6 +106,8 @@ pub struct Prediction {
     pub transfer: Option<TransferUse>,
     /// The sleeper loads' low-pass frequency (Hz).
     pub low_pass_hz: f64,
+    /// The vehicle/track stage's foundation and its origin (None when the loads were given).
+    pub foundation: Option<foundation::FoundationChoice>,
 }
 
 /// How a prediction is run, beyond its scenario.
@@ -196,8 +199,7 @@ pub fn predict(
     let quiet = opts.quiet;
     let mut s = scenario.clone();
     s.resolve_train_tables();
-    let (Some(train), Some(track), Some(defects), Some(coupling)) =
-        (&s.train, &s.track, &s.defects, &s.coupling)
+    let (Some(_), Some(_), Some(_), Some(coupling)) = (&s.train, &s.track, &s.defects, &s.coupling)
     else {
         bail!(
             "the scenario has no [train] table: `railvib run` on a point-load scenario runs the soil stage alone"
@@ -206,6 +208,36 @@ pub fn predict(
     let coupling = coupling.clone();
     coupling.validate().map_err(anyhow::Error::msg)?;
     let mut stage_times = Vec::new();
+
+    // Step 0: the foundation, fitted to the soil model (its impulse run is the transfer
+    // method's, kept for the soil stage).
+    let mut prepared = None;
+    let mut found = None;
+    if matches!(source, LoadsSource::VehicleTrack) {
+        let start = Instant::now();
+        let (choice, mut p) = foundation::choose_foundation(&mut s, &coupling, backend, opts)?;
+        if !quiet {
+            eprintln!("foundation: {}", choice.describe());
+        }
+        // The impulse run is timed once, here, whether or not the soil stage reuses it.
+        let impulse = p.as_mut().map_or(0.0, |p| {
+            let t = std::mem::take(&mut p.times);
+            let total = t.iter().map(|x| x.1).sum::<f64>();
+            stage_times.extend(t);
+            total
+        });
+        stage_times.push((
+            "foundation fit".to_string(),
+            start.elapsed().as_secs_f64() - impulse,
+        ));
+        prepared = p;
+        found = Some(choice);
+    }
+    let (train, track, defects) = (
+        s.train.as_ref().expect("train scenario"),
+        s.track.as_ref().expect("train scenario"),
+        s.defects.as_ref().expect("train scenario"),
+    );
 
     // Step 1: vehicle/track, defect and reference passages.
     let start = Instant::now();
@@ -244,7 +276,8 @@ pub fn predict(
     s.solver.duration.get_or_insert(duration);
     s.resolve_mesh_sizes();
     let mut cfg = s.transfer.clone().unwrap_or_default();
-    let (method, invariant) = choose_method(&s, &cfg, opts.method, &passages[0].2.x, &coupling)?;
+    let sleepers = passages[0].2.x.clone();
+    let (method, invariant) = choose_method(&s, &cfg, opts.method, &sleepers, &coupling)?;
     if !quiet {
         eprintln!(
             "soil stage: {} method ({})",
@@ -255,7 +288,13 @@ pub fn predict(
     cfg.method = method.method;
     s.transfer = Some(cfg.clone());
     let soil = match invariant {
-        Some(mesh) => transfer_stage(&mut s, &mesh, &mut cfg, &coupling, &passages, backend, opts)?,
+        Some(mesh) => {
+            let prepared = match prepared {
+                Some(p) if p.plan.sleepers == sleepers && p.mesh == mesh => p,
+                _ => prepare_transfer(&mut s, &mesh, &coupling, &sleepers, backend, opts)?,
+            };
+            transfer_stage(&mut s, prepared, &coupling, &passages)?
+        }
         None => direct_stage(&s, &coupling, &passages, backend, quiet)?,
     };
     stage_times.extend(soil.times);
@@ -324,6 +363,7 @@ pub fn predict(
         method,
         transfer: soil.transfer,
         low_pass_hz: soil.low_pass_hz,
+        foundation: found,
     })
 }
 
@@ -483,17 +523,79 @@ fn direct_stage(
     })
 }
 
-/// One impulse run (or a stored one), then every passage by convolution.
-fn transfer_stage(
+/// The impulse run's plan, quarter model and responses: made once per prediction, for the
+/// foundation fit and the transfer method alike.
+pub struct PreparedTransfer {
+    pub mesh: MeshSpec,
+    pub plan: TransferPlan,
+    pub impulse: ImpulseModel,
+    pub functions: TransferFunctions,
+    pub origin: TransferOrigin,
+    /// Sub-stage wall times (s).
+    pub times: Vec<(String, f64)>,
+}
+
+/// Plans the impulse run of `sleepers` on the invariant mesh `mesh` and takes its
+/// responses from `opts.transfer_dir`, the cache, or a run on `backend`; records the
+/// resolved impulse length in `s.transfer`.
+pub fn prepare_transfer(
     s: &mut Scenario,
     mesh: &MeshSpec,
-    cfg: &mut TransferConfig,
     coupling: &CouplingConfig,
-    passages: &[(PassageKind, Option<StageOutput>, SleeperLoads)],
+    sleepers: &[f64],
     backend: &Backend,
     opts: &PredictOptions,
+) -> anyhow::Result<PreparedTransfer> {
+    let mut cfg = s.transfer.clone().unwrap_or_default();
+    let fields = s.fields.clone().unwrap_or_default();
+    let with_map = s.output.ppv_map || fields.snapshots || fields.vtu_interval > 0.0;
+    let footprint = [coupling.footprint_length, coupling.footprint_width];
+    let plan = TransferPlan::new(
+        s,
+        mesh,
+        sleepers,
+        footprint,
+        &cfg,
+        s.defect_section(),
+        with_map,
+    );
+    let impulse_length = transfer::impulse::duration(s, &plan, &cfg);
+    cfg.duration = Some(impulse_length);
+    s.transfer = Some(cfg);
+
+    let start = Instant::now();
+    let impulse = ImpulseModel::build(s, mesh, &plan, coupling, impulse_length)
+        .map_err(|e| plan.name_receiver(e, &s.receivers))?;
+    for w in &impulse.built.warnings {
+        eprintln!("warning: {w}");
+    }
+    if !opts.quiet {
+        print_model(&impulse.built, "impulse model (quarter)");
+    }
+    let mut times = vec![("impulse model".to_string(), start.elapsed().as_secs_f64())];
+    let start = Instant::now();
+    let (functions, origin) = transfer_functions(&impulse, backend, opts)?;
+    times.push((
+        "transfer functions".to_string(),
+        start.elapsed().as_secs_f64(),
+    ));
+    Ok(PreparedTransfer {
+        mesh: mesh.clone(),
+        plan,
+        impulse,
+        functions,
+        origin,
+        times,
+    })
+}
+
+/// Every passage by convolution with the prepared impulse responses.
+fn transfer_stage(
+    s: &mut Scenario,
+    prepared: PreparedTransfer,
+    coupling: &CouplingConfig,
+    passages: &[(PassageKind, Option<StageOutput>, SleeperLoads)],
 ) -> anyhow::Result<SoilStage> {
-    let quiet = opts.quiet;
     let sleepers = &passages[0].2.x;
     if let Some((k, _, _)) = passages.iter().find(|p| &p.2.x != sleepers) {
         bail!(
@@ -508,29 +610,14 @@ fn transfer_stage(
             fields.volume_stride
         );
     }
-    let with_map = s.output.ppv_map || fields.snapshots || fields.vtu_interval > 0.0;
-    let plan = TransferPlan::new(s, mesh, sleepers, cfg, s.defect_section(), with_map);
-    let impulse_length = transfer::impulse::duration(s, &plan, cfg);
-    cfg.duration = Some(impulse_length);
-    s.transfer = Some(cfg.clone());
-
-    let start = Instant::now();
-    let impulse = ImpulseModel::build(s, mesh, &plan, coupling, impulse_length)
-        .map_err(|e| plan.name_receiver(e, &s.receivers))?;
-    for w in &impulse.built.warnings {
-        eprintln!("warning: {w}");
-    }
-    if !quiet {
-        print_model(&impulse.built, "impulse model (quarter)");
-    }
-    let mut times = vec![("impulse model".to_string(), start.elapsed().as_secs_f64())];
-    let start = Instant::now();
-    let (functions, origin) = transfer_functions(&impulse, backend, opts)?;
-    times.push((
-        "transfer functions".to_string(),
-        start.elapsed().as_secs_f64(),
-    ));
-
+    let PreparedTransfer {
+        mesh,
+        plan,
+        impulse,
+        functions,
+        origin,
+        mut times,
+    } = prepared;
     let dt = impulse.built.model.dt;
     let n_steps = (s.solver.duration.unwrap_or(0.0) / dt).ceil() as usize;
     s.solver.dt = Some(dt);

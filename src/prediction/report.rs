@@ -49,6 +49,23 @@ pub fn write(p: &Prediction, folder: &mut RunFolder) -> anyhow::Result<String> {
     if let Some(t) = &p.transfer {
         files.extend(t.write(folder)?);
     }
+    if let Some(f) = &p.foundation {
+        f.write(folder)?;
+        files.push((
+            "foundation.json".to_string(),
+            "the vehicle/track stage's foundation: values used, where from, Lysmer's analog, the fit's error".to_string(),
+        ));
+        if f.receptance.is_some() {
+            files.push((
+                "foundation_receptance.csv".to_string(),
+                "per rail receptance between sleepers n apart: soil model, fit, Lysmer's analog".to_string(),
+            ));
+            files.push((
+                "plots/foundation_receptance.png".to_string(),
+                "the receptances of foundation_receptance.csv".to_string(),
+            ));
+        }
+    }
     files.extend(write_plots(p, &compliance, folder)?);
     let summary = summary(p, files, &compliance)
         .to_markdown()
@@ -576,6 +593,9 @@ fn summary(
     if let Some(t) = &p.transfer {
         mesh[0].0 = "elements (impulse run's quarter model)".to_string();
         mesh.push(("transfer functions".to_string(), t.describe()));
+    }
+    if let Some(f) = &p.foundation {
+        mesh.push(("track foundation".to_string(), f.describe()));
     }
     let taper = s.coupling.as_ref().map_or(0.0, |c| c.taper_length);
     mesh.push((

@@ -343,12 +343,28 @@ impl TrackConfig {
     }
 }
 
+/// How the foundation values left out of `[track.foundation]` are derived.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FoundationDerivation {
+    /// Fitted to the soil model's own receptance at the sleeper footprints (an impulse run
+    /// of the generated site); Lysmer's analog where the site cannot be fitted (a mesh read
+    /// from a file, a trench) or the loads are given.
+    #[default]
+    Fit,
+    /// Lysmer's analog of a rigid footprint on a half-space of the top soil.
+    Lysmer,
+}
+
 /// Coupled lumped-mass foundation, per rail and sleeper: a mass on a spring and damper to a
-/// fixed base, coupled to its neighbours by springs and dampers. Any value left out is derived
-/// from the soil (Lysmer's analog, see `Foundation::from_config`).
+/// fixed base, coupled to its neighbours by springs and dampers. Any value left out is
+/// derived as `derive` says (fitted to the soil model, or Lysmer's analog, see
+/// `Foundation::from_config`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct FoundationConfig {
+    /// fit (default) | lysmer: how left-out values are derived.
+    pub derive: FoundationDerivation,
     /// Top soil layer Young's modulus in Pa. Default 120e6 (Watermael).
     pub soil_young: f64,
     /// Top soil layer Poisson's ratio. Default 0.3.
@@ -375,6 +391,7 @@ pub struct FoundationConfig {
 impl Default for FoundationConfig {
     fn default() -> Self {
         Self {
+            derive: FoundationDerivation::Fit,
             soil_young: 120e6,
             soil_poisson: 0.3,
             soil_density: 1600.0,
@@ -390,6 +407,36 @@ impl Default for FoundationConfig {
 }
 
 impl FoundationConfig {
+    /// True when every foundation value is given, so nothing is derived.
+    pub fn all_given(&self) -> bool {
+        self.mass.is_some()
+            && self.stiffness.is_some()
+            && self.damping.is_some()
+            && self.coupling_stiffness.is_some()
+            && self.coupling_damping.is_some()
+    }
+
+    /// The same soil and footprint with every foundation value left out (to be derived).
+    pub fn without_values(&self) -> Self {
+        Self {
+            mass: None,
+            stiffness: None,
+            damping: None,
+            coupling_stiffness: None,
+            coupling_damping: None,
+            ..self.clone()
+        }
+    }
+
+    /// Fills the values left out with `f`'s.
+    pub fn fill_from(&mut self, f: &super::track::Foundation) {
+        self.mass.get_or_insert(f.mass);
+        self.stiffness.get_or_insert(f.stiffness);
+        self.damping.get_or_insert(f.damping);
+        self.coupling_stiffness.get_or_insert(f.coupling_stiffness);
+        self.coupling_damping.get_or_insert(f.coupling_damping);
+    }
+
     fn validate(&self) -> Result<(), TrackError> {
         positive("track.foundation.soil_young", self.soil_young)?;
         if !(self.soil_poisson > -1.0 && self.soil_poisson < 0.5) {

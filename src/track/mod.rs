@@ -10,6 +10,7 @@
 pub mod config;
 pub mod contact;
 pub mod defects;
+pub mod foundation_fit;
 mod integrator;
 pub mod loads;
 #[allow(clippy::module_inception)]
@@ -19,7 +20,8 @@ pub mod vehicle;
 use std::time::Instant;
 
 pub use config::{
-    CarConfig, ContactConfig, DefectConfig, DefectSpec, FoundationConfig, MAX_DEFECT_CHORD,
+    CarConfig, ContactConfig, DefectConfig, DefectSpec, FoundationConfig, FoundationDerivation,
+    MAX_DEFECT_CHORD,
     MAX_DEFECT_HEIGHT, TrackConfig, TrainConfig, TrainPreset,
 };
 pub use loads::SleeperLoads;
@@ -451,6 +453,21 @@ pub fn run(
     let history = setup.passage(steps, stride, !quiet).run()?;
     let wall = start.elapsed().as_secs_f64();
     Ok(output(&setup, history, steps, wall))
+}
+
+/// Positions (m) of the sleepers whose loads the stage exports, in the order of its
+/// [`SleeperLoads`], without running it.
+pub fn exported_sleepers(
+    train: &TrainConfig,
+    track: &TrackConfig,
+    defects: &DefectConfig,
+) -> Result<Vec<f64>, TrackError> {
+    let setup = Setup::new(train, track, defects)?;
+    Ok(setup
+        .sleepers
+        .iter()
+        .map(|&k| setup.track.sleeper_x(k))
+        .collect())
 }
 
 /// Static equilibrium of the train at its starting position (no time stepping).

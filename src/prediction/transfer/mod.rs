@@ -8,11 +8,13 @@
 //!
 //! [`plan`] lists the points the impulse run records; [`impulse`] runs it and keys the
 //! result by content; [`store`] saves, caches and reloads it; [`convolution`] turns it and
-//! the sleeper loads into receiver traces and surface fields.
+//! the sleeper loads into receiver traces and surface fields; [`receptance`] gives the
+//! ground's receptance at the sleeper footprints, which the foundation is fitted to.
 
 pub mod convolution;
 pub mod impulse;
 pub mod plan;
+pub mod receptance;
 pub mod store;
 
 use serde::{Deserialize, Serialize};

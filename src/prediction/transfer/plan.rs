@@ -79,7 +79,17 @@ pub struct TransferPlan {
     /// Per scenario receiver, one tap per sleeper.
     pub receivers: Vec<Vec<Tap>>,
     pub map: MapGrid,
+    /// Per footprint n = 0..=[`RECEPTANCE_NEIGHBOURS`] sleeper spacings from the impulse's,
+    /// the recorded points and weights whose sum is the footprint's mean response (the
+    /// receptance the foundation is fitted to).
+    pub footprints: Vec<Vec<(u32, f64)>>,
 }
+
+/// Neighbouring footprints whose response to the impulse's is recorded.
+pub const RECEPTANCE_NEIGHBOURS: usize = 6;
+/// Points along and across (per half) each footprint for its mean response: trapezoid
+/// weights, exact for the bilinear surface field on a mesh whose nodes they include.
+const FOOTPRINT_SAMPLES: [usize; 2] = [5, 9];
 
 impl TransferPlan {
     /// A build error about a recorded point turned into one about the scenario receiver
@@ -177,10 +187,12 @@ pub fn invariant_mesh<'a>(
 impl TransferPlan {
     /// The plan for scenario `s` (resolved: region-of-interest sizes filled) on mesh `m`,
     /// with the surface-field grid centred on `x_section` along the track.
+    /// `footprint` is the sleeper footprint's length and full width (m).
     pub fn new(
         s: &Scenario,
         m: &MeshSpec,
         sleepers: &[f64],
+        footprint: [f64; 2],
         cfg: &TransferConfig,
         x_section: f64,
         with_map: bool,
@@ -196,13 +208,42 @@ impl TransferPlan {
         } else {
             MapGrid::default()
         };
+        let spacing = match sleepers {
+            [a, b, ..] => b - a,
+            _ => footprint[0],
+        };
+        let footprints = (0..=RECEPTANCE_NEIGHBOURS)
+            .map(|n| footprint_samples(n as f64 * spacing, footprint, &mut points))
+            .collect();
         TransferPlan {
             points: points.list,
             sleepers: sleepers.to_vec(),
             receivers,
             map,
+            footprints,
         }
     }
+}
+
+/// The points and weights of the mean over the footprint centred on `x` (its half y >= 0).
+fn footprint_samples(x: f64, [length, width]: [f64; 2], points: &mut Points) -> Vec<(u32, f64)> {
+    let trapezoid = |n: usize| -> Vec<(f64, f64)> {
+        (0..n)
+            .map(|i| {
+                let w = if i == 0 || i == n - 1 { 0.5 } else { 1.0 };
+                (i as f64 / (n - 1) as f64, w / (n - 1) as f64)
+            })
+            .collect()
+    };
+    let [nx, ny] = FOOTPRINT_SAMPLES;
+    let mut out = Vec::with_capacity(nx * ny);
+    for (u, wu) in trapezoid(nx) {
+        for (v, wv) in trapezoid(ny) {
+            let tap = points.tap(x + (u - 0.5) * length, v * width / 2.0);
+            out.push((tap.point, wu * wv));
+        }
+    }
+    out
 }
 
 /// The surface-field grid: at the sleeper spacing, through the sleepers, over
