@@ -11,6 +11,7 @@ pub mod metrics;
 pub mod prediction;
 pub mod report;
 pub mod scenario;
+pub mod sensitivity;
 pub mod soil;
 pub mod solver;
 pub mod sweep;

@@ -40,12 +40,24 @@ fn the_fit_recovers_known_foundation_values_from_their_receptance() {
         ("mass", got.mass, truth.mass),
         ("stiffness", got.stiffness, truth.stiffness),
         ("damping", got.damping, truth.damping),
-        ("coupling_stiffness", got.coupling_stiffness, truth.coupling_stiffness),
-        ("coupling_damping", got.coupling_damping, truth.coupling_damping),
+        (
+            "coupling_stiffness",
+            got.coupling_stiffness,
+            truth.coupling_stiffness,
+        ),
+        (
+            "coupling_damping",
+            got.coupling_damping,
+            truth.coupling_damping,
+        ),
     ] {
         assert!((a - b).abs() < 1e-4 * b, "{name}: fitted {a}, true {b}");
     }
-    assert!(fit.relative_error.iter().all(|e| *e < 1e-5), "{:?}", fit.relative_error);
+    assert!(
+        fit.relative_error.iter().all(|e| *e < 1e-5),
+        "{:?}",
+        fit.relative_error
+    );
     assert_eq!(fit.band_hz, [2.0, 80.0]);
 }
 

@@ -74,16 +74,24 @@ pub fn run(args: &FoundationArgs) -> anyhow::Result<()> {
         let Some(fit) = &choice.fit else {
             bail!("no foundation fit for this scenario: {}", choice.reason);
         };
-        let mut table = String::from(
-            "per rail and sleeper     fitted         Lysmer's analog\n",
-        );
+        let mut table = String::from("per rail and sleeper     fitted         Lysmer's analog\n");
         let (f, l) = (&choice.used, &choice.lysmer);
         for (name, a, b, unit) in [
             ("stiffness", f.stiffness, l.stiffness, "N/m"),
             ("damping", f.damping, l.damping, "N s/m"),
             ("mass", f.mass, l.mass, "kg"),
-            ("coupling_stiffness", f.coupling_stiffness, l.coupling_stiffness, "N/m"),
-            ("coupling_damping", f.coupling_damping, l.coupling_damping, "N s/m"),
+            (
+                "coupling_stiffness",
+                f.coupling_stiffness,
+                l.coupling_stiffness,
+                "N/m",
+            ),
+            (
+                "coupling_damping",
+                f.coupling_damping,
+                l.coupling_damping,
+                "N s/m",
+            ),
         ] {
             table += &format!("{name:<22} {a:>12.4e}   {b:>12.4e}  {unit}\n");
         }
@@ -102,7 +110,11 @@ pub fn run(args: &FoundationArgs) -> anyhow::Result<()> {
         choice.write(&mut folder)?;
         folder.write_file(
             "foundation.toml",
-            toml_table(&choice.used, &format!("railvib foundation: {}", choice.reason)).as_bytes(),
+            toml_table(
+                &choice.used,
+                &format!("railvib foundation: {}", choice.reason),
+            )
+            .as_bytes(),
         )?;
         folder.write_file("summary.txt", table.as_bytes())?;
         Ok(())

@@ -6,6 +6,7 @@ pub mod bench;
 pub mod foundation;
 pub mod init;
 pub mod run;
+pub mod sensitivity;
 pub mod soil_method;
 pub mod sweep;
 
@@ -37,6 +38,8 @@ pub enum Command {
     Sweep(sweep::SweepCommand),
     /// Fit the track's coupled lumped-mass foundation to the soil model's receptance.
     Foundation(foundation::FoundationArgs),
+    /// Change one scenario field at a time and compare the indicators with the base's.
+    Sensitivity(sensitivity::SensitivityArgs),
 }
 
 /// Runs the parsed command line.
@@ -52,5 +55,6 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
         Command::Init(args) => init::run(&args),
         Command::Sweep(args) => sweep::run(&args),
         Command::Foundation(args) => foundation::run(&args),
+        Command::Sensitivity(args) => sensitivity::run(&args),
     }
 }

@@ -45,7 +45,11 @@ pub fn weighted_acceleration(velocity: &[f64], dt: f64, method: AccelerationMeth
 }
 
 /// The unweighted acceleration from a velocity record, band-limited as Wm is.
-pub fn band_limited_acceleration(velocity: &[f64], dt: f64, method: AccelerationMethod) -> Vec<f64> {
+pub fn band_limited_acceleration(
+    velocity: &[f64],
+    dt: f64,
+    method: AccelerationMethod,
+) -> Vec<f64> {
     match method {
         AccelerationMethod::InFilter => Weighting::band_limit_from_velocity().apply(velocity, dt),
         AccelerationMethod::CentralDifference => {

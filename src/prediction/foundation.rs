@@ -61,7 +61,13 @@ impl FoundationChoice {
         let f = &self.used;
         let mut s = format!(
             "{} ({}): k = {:.4e} N/m, c = {:.4e} N s/m, m = {:.1} kg, k_c = {:.4e} N/m, c_c = {:.4e} N s/m per rail and sleeper",
-            self.source, self.reason, f.stiffness, f.damping, f.mass, f.coupling_stiffness, f.coupling_damping
+            self.source,
+            self.reason,
+            f.stiffness,
+            f.damping,
+            f.mass,
+            f.coupling_stiffness,
+            f.coupling_damping
         );
         if let Some(fit) = &self.fit {
             let errors: Vec<String> = fit
@@ -120,7 +126,11 @@ impl FoundationChoice {
         for (n, hn) in data.h.iter().enumerate() {
             let f = data.freq_hz.clone();
             let curve = |label: String, g: &dyn Fn(usize, f64) -> f64| {
-                Series::new(label, f.clone(), f.iter().enumerate().map(|(j, &x)| g(j, x)).collect())
+                Series::new(
+                    label,
+                    f.clone(),
+                    f.iter().enumerate().map(|(j, &x)| g(j, x)).collect(),
+                )
             };
             lines.push(Line::new(
                 curve(format!("soil model, n = {n}"), &|j, _| hn[j].norm()),
@@ -206,8 +216,11 @@ pub fn choose_foundation(
 
 /// Fits the foundation to the first [`FIT_NEIGHBOURS`] + 1 receptances of `data`, from
 /// Lysmer's analog of `cfg`'s soil.
-pub fn fit_to(cfg: &FoundationConfig, mut data: FootprintReceptance) -> Result<FoundationChoice, FitError> {
-    debug_assert!(FIT_NEIGHBOURS <= RECEPTANCE_NEIGHBOURS);
+pub fn fit_to(
+    cfg: &FoundationConfig,
+    mut data: FootprintReceptance,
+) -> Result<FoundationChoice, FitError> {
+    const { assert!(FIT_NEIGHBOURS <= RECEPTANCE_NEIGHBOURS) };
     data.h.truncate(FIT_NEIGHBOURS + 1);
     let mut choice = FoundationChoice::without_fit(cfg, "fitted", String::new());
     let fit = fit_foundation(&data, &choice.lysmer)?;

@@ -58,7 +58,8 @@ pub fn write(p: &Prediction, folder: &mut RunFolder) -> anyhow::Result<String> {
         if f.receptance.is_some() {
             files.push((
                 "foundation_receptance.csv".to_string(),
-                "per rail receptance between sleepers n apart: soil model, fit, Lysmer's analog".to_string(),
+                "per rail receptance between sleepers n apart: soil model, fit, Lysmer's analog"
+                    .to_string(),
             ));
             files.push((
                 "plots/foundation_receptance.png".to_string(),

@@ -33,7 +33,11 @@ pub fn chain_receptance(f: &Foundation, omega: f64, n: usize) -> Complex64 {
     let b = f.coupling_stiffness + i * omega * f.coupling_damping;
     if b.norm() <= 1e-12 * a.norm() {
         // Uncoupled masses: only the driving point responds.
-        return if n == 0 { 1.0 / a } else { Complex64::new(0.0, 0.0) };
+        return if n == 0 {
+            1.0 / a
+        } else {
+            Complex64::new(0.0, 0.0)
+        };
     }
     let alpha = 1.0 + a / (2.0 * b);
     let root = (alpha * alpha - 1.0).sqrt();
@@ -170,7 +174,10 @@ fn check(data: &FootprintReceptance) -> Result<(), FitError> {
         });
     }
     for (n, hn) in data.h.iter().enumerate() {
-        if let Some(j) = hn.iter().position(|h| !(h.re.is_finite() && h.im.is_finite())) {
+        if let Some(j) = hn
+            .iter()
+            .position(|h| !(h.re.is_finite() && h.im.is_finite()))
+        {
             return Err(FitError::NonFinite {
                 n,
                 freq_hz: data.freq_hz[j],
@@ -257,7 +264,10 @@ mod tests {
         // (1/2 pi) int exp(i n t) / D(t) dt by the midpoint rule (spectrally accurate for a
         // smooth periodic integrand) against the closed form, at a few frequencies.
         let f = lysmer_like();
-        for omega in [2.0 * std::f64::consts::PI * 5.0, 2.0 * std::f64::consts::PI * 60.0] {
+        for omega in [
+            2.0 * std::f64::consts::PI * 5.0,
+            2.0 * std::f64::consts::PI * 60.0,
+        ] {
             let i = Complex64::i();
             let a = f.stiffness + i * omega * f.damping - omega * omega * f.mass;
             let b = f.coupling_stiffness + i * omega * f.coupling_damping;
@@ -271,7 +281,10 @@ mod tests {
                     .sum::<Complex64>()
                     / m as f64;
                 let closed = chain_receptance(&f, omega, n);
-                assert!((sum - closed).norm() < 1e-9 * closed.norm().max(1e-12), "{n}");
+                assert!(
+                    (sum - closed).norm() < 1e-9 * closed.norm().max(1e-12),
+                    "{n}"
+                );
             }
         }
     }

@@ -1,0 +1,153 @@
+//! `railvib sensitivity study.toml`: one field of the scenario changed at a time (see
+//! [`crate::sensitivity`]); every variant is a full run in `<out>/variants/<id>/`, then
+//! the tables and plots. A study stopped part way resumes: complete variants of the same
+//! scenario are read back, incomplete ones rerun.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, bail};
+use clap::Args;
+
+use super::run::{scenario_of, set_threads};
+use super::soil_method::SoilMethodArgs;
+use crate::prediction::{self, LoadsSource, PredictOptions};
+use crate::report::run_folder::{
+    RunFolder, RunStatus, mark_if_stale, read_manifest, scenario_hash, write_atomic,
+};
+use crate::sensitivity::{RESULT_FILE, SensitivitySpec, Variant, VariantResult, report};
+use crate::solver::backend::{Backend, BackendSelection};
+
+/// Arguments of `railvib sensitivity`.
+#[derive(Debug, Args)]
+pub struct SensitivityArgs {
+    /// The sensitivity file: the fields to change and their values.
+    pub spec: PathBuf,
+    /// Base scenario file; default: the built-in preset (see --preset).
+    #[arg(long)]
+    pub scenario: Option<PathBuf>,
+    /// Built-in base scenario when no file is given.
+    #[arg(long, conflicts_with = "scenario")]
+    pub preset: Option<String>,
+    /// Study folder (created, or resumed when it holds this very study).
+    #[arg(long, short)]
+    pub output: PathBuf,
+    /// No progress bars (warnings still go to stderr).
+    #[arg(long, short)]
+    pub quiet: bool,
+    /// Worker threads of the CPU work (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    #[command(flatten)]
+    pub backend: BackendSelection,
+    #[command(flatten)]
+    pub soil: SoilMethodArgs,
+}
+
+/// The result in a complete variant folder of the same scenario; None when there is none
+/// to reuse (absent, incomplete or stale).
+fn reusable(dir: &Path, hash: &str) -> anyhow::Result<Option<VariantResult>> {
+    let Some(m) = read_manifest(dir)? else {
+        return Ok(None);
+    };
+    if m.status != RunStatus::Complete {
+        mark_if_stale(dir)?;
+        return Ok(None);
+    }
+    if m.scenario_hash != hash {
+        bail!(
+            "{} holds a complete run of another scenario: use a new --output folder for a changed study",
+            dir.display()
+        );
+    }
+    let file = dir.join(RESULT_FILE);
+    let text = std::fs::read_to_string(&file).with_context(|| file.display().to_string())?;
+    Ok(Some(
+        serde_json::from_str(&text).with_context(|| file.display().to_string())?,
+    ))
+}
+
+fn run_variant(
+    v: &Variant,
+    dir: &Path,
+    backend: &Backend,
+    opts: &PredictOptions,
+) -> anyhow::Result<VariantResult> {
+    let hash = scenario_hash(&v.scenario.to_toml());
+    if let Some(r) = reusable(dir, &hash)? {
+        return Ok(r);
+    }
+    let mut folder = if dir.exists() {
+        RunFolder::restart_incomplete(dir, &hash)?
+    } else {
+        RunFolder::create(dir, &hash)?
+    };
+    let run = (|| -> anyhow::Result<VariantResult> {
+        let p = prediction::predict(&v.scenario, LoadsSource::VehicleTrack, backend, opts)?;
+        prediction::report::write(&p, &mut folder)?;
+        let r = VariantResult::of(&p);
+        folder.write_file(RESULT_FILE, serde_json::to_string_pretty(&r)?.as_bytes())?;
+        Ok(r)
+    })();
+    match run {
+        Ok(r) => {
+            folder.complete()?;
+            Ok(r)
+        }
+        Err(e) => {
+            folder.fail(&format!("{e:#}"))?;
+            Err(e.context(format!("variant {} (folder {})", v.id, dir.display())))
+        }
+    }
+}
+
+/// Executes `railvib sensitivity`.
+pub fn run(args: &SensitivityArgs) -> anyhow::Result<()> {
+    set_threads(args.threads)?;
+    let (base, _) = scenario_of(args.scenario.as_deref(), args.preset.as_deref())?;
+    if base.train.is_none() {
+        bail!("the sensitivity study runs train predictions: the base scenario needs a [train]");
+    }
+    let text = std::fs::read_to_string(&args.spec)
+        .with_context(|| format!("reading {}", args.spec.display()))?;
+    let spec = SensitivitySpec::from_toml(&text, &base)
+        .with_context(|| args.spec.display().to_string())?;
+    let variants: Vec<Variant> = spec.variants(&base).collect::<Result<_, _>>()?;
+    let out = &args.output;
+    let spec_copy = out.join("sensitivity.toml");
+    let base_copy = out.join("base.toml");
+    if let Ok(old) = std::fs::read_to_string(&spec_copy)
+        && (old != text || std::fs::read_to_string(&base_copy).ok() != Some(base.to_toml()))
+    {
+        bail!(
+            "{} holds another study (its sensitivity.toml or base.toml differ): use a new --output folder",
+            out.display()
+        );
+    }
+    std::fs::create_dir_all(out.join("variants"))?;
+    write_atomic(&spec_copy, text.as_bytes())?;
+    write_atomic(&base_copy, base.to_toml().as_bytes())?;
+    let backend = args.backend.resolve()?;
+    let opts = args.soil.options(true);
+    let bar = prediction::stage_bar(args.quiet, variants.len() as u64, "sensitivity");
+    let mut results = Vec::new();
+    for v in &variants {
+        bar.set_message(v.id.clone());
+        results.push(run_variant(
+            v,
+            &out.join("variants").join(&v.id),
+            &backend,
+            &opts,
+        )?);
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    report::write_study(out, &spec, &variants, &results)?;
+    if !args.quiet {
+        println!(
+            "{} variants; study in {}",
+            variants.len(),
+            out.join("sensitivity.md").display()
+        );
+    }
+    Ok(())
+}
