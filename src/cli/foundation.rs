@@ -9,11 +9,10 @@ use anyhow::bail;
 use clap::Args;
 
 use super::run::{open_folder, scenario_of, set_threads};
-use super::soil_method::SoilMethodArgs;
+use super::soil_method::PredictionArgs;
 use crate::prediction::coupling::CouplingConfig;
 use crate::prediction::foundation::choose_foundation;
 use crate::report::run_folder::scenario_hash;
-use crate::solver::backend::BackendSelection;
 use crate::track::{Foundation, FoundationDerivation};
 
 /// Arguments of `railvib foundation`.
@@ -27,16 +26,8 @@ pub struct FoundationArgs {
     /// Output folder; must be new or empty. Default: a new folder runs/<scenario>-foundation-NNN.
     #[arg(long, short)]
     pub output: Option<PathBuf>,
-    /// No progress bars (warnings still go to stderr).
-    #[arg(long, short)]
-    pub quiet: bool,
-    /// Worker threads of the CPU work (default: all cores).
-    #[arg(long)]
-    pub threads: Option<usize>,
     #[command(flatten)]
-    pub backend: BackendSelection,
-    #[command(flatten)]
-    pub soil: SoilMethodArgs,
+    pub run: PredictionArgs,
 }
 
 /// The values as a `[track.foundation]` table.
@@ -49,7 +40,7 @@ fn toml_table(f: &Foundation, what: &str) -> String {
 
 /// Executes `railvib foundation`.
 pub fn run(args: &FoundationArgs) -> anyhow::Result<()> {
-    set_threads(args.threads)?;
+    set_threads(args.run.threads)?;
     let (mut scenario, stem) = scenario_of(args.scenario.as_deref(), args.preset.as_deref())?;
     if scenario.train.is_none() {
         bail!("the foundation is the vehicle/track stage's: the scenario needs a [train] table");
@@ -62,13 +53,13 @@ pub fn run(args: &FoundationArgs) -> anyhow::Result<()> {
     }
     let coupling: CouplingConfig = scenario.coupling.clone().unwrap_or_default();
     coupling.validate().map_err(anyhow::Error::msg)?;
-    let backend = args.backend.resolve()?;
+    let backend = args.run.backend.resolve()?;
     let mut folder = open_folder(
         args.output.as_deref(),
         &format!("{stem}-foundation"),
         &scenario_hash(&scenario.to_toml()),
     )?;
-    let opts = args.soil.options(args.quiet);
+    let opts = args.run.soil.options(args.run.quiet);
     let result = (|| {
         let (choice, _) = choose_foundation(&mut scenario, &coupling, &backend, &opts)?;
         let Some(fit) = &choice.fit else {

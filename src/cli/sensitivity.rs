@@ -9,13 +9,13 @@ use anyhow::{Context, bail};
 use clap::Args;
 
 use super::run::{scenario_of, set_threads};
-use super::soil_method::SoilMethodArgs;
+use super::soil_method::PredictionArgs;
 use crate::prediction::{self, LoadsSource, PredictOptions};
 use crate::report::run_folder::{
     RunFolder, RunStatus, mark_if_stale, read_manifest, scenario_hash, write_atomic,
 };
 use crate::sensitivity::{RESULT_FILE, SensitivitySpec, Variant, VariantResult, report};
-use crate::solver::backend::{Backend, BackendSelection};
+use crate::solver::backend::Backend;
 
 /// Arguments of `railvib sensitivity`.
 #[derive(Debug, Args)]
@@ -31,16 +31,8 @@ pub struct SensitivityArgs {
     /// Study folder (created, or resumed when it holds this very study).
     #[arg(long, short)]
     pub output: PathBuf,
-    /// No progress bars (warnings still go to stderr).
-    #[arg(long, short)]
-    pub quiet: bool,
-    /// Worker threads of the CPU work (default: all cores).
-    #[arg(long)]
-    pub threads: Option<usize>,
     #[command(flatten)]
-    pub backend: BackendSelection,
-    #[command(flatten)]
-    pub soil: SoilMethodArgs,
+    pub run: PredictionArgs,
 }
 
 /// The result in a complete variant folder of the same scenario; None when there is none
@@ -102,7 +94,7 @@ fn run_variant(
 
 /// Executes `railvib sensitivity`.
 pub fn run(args: &SensitivityArgs) -> anyhow::Result<()> {
-    set_threads(args.threads)?;
+    set_threads(args.run.threads)?;
     let (base, _) = scenario_of(args.scenario.as_deref(), args.preset.as_deref())?;
     if base.train.is_none() {
         bail!("the sensitivity study runs train predictions: the base scenario needs a [train]");
@@ -126,9 +118,9 @@ pub fn run(args: &SensitivityArgs) -> anyhow::Result<()> {
     std::fs::create_dir_all(out.join("variants"))?;
     write_atomic(&spec_copy, text.as_bytes())?;
     write_atomic(&base_copy, base.to_toml().as_bytes())?;
-    let backend = args.backend.resolve()?;
-    let opts = args.soil.options(true);
-    let bar = prediction::stage_bar(args.quiet, variants.len() as u64, "sensitivity");
+    let backend = args.run.backend.resolve()?;
+    let opts = args.run.soil.options(true);
+    let bar = prediction::stage_bar(args.run.quiet, variants.len() as u64, "sensitivity");
     let mut results = Vec::new();
     for v in &variants {
         bar.set_message(v.id.clone());
@@ -142,7 +134,7 @@ pub fn run(args: &SensitivityArgs) -> anyhow::Result<()> {
     }
     bar.finish_and_clear();
     report::write_study(out, &spec, &variants, &results)?;
-    if !args.quiet {
+    if !args.run.quiet {
         println!(
             "{} variants; study in {}",
             variants.len(),

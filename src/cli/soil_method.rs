@@ -1,5 +1,6 @@
 //! The soil-stage options `railvib run` and `railvib sweep` share: the method, given
-//! transfer functions, and the transfer-function cache.
+//! transfer functions, and the transfer-function cache; and the whole set of prediction
+//! options of the commands that run predictions of their own (`foundation`, `sensitivity`).
 
 use std::path::PathBuf;
 
@@ -8,6 +9,22 @@ use clap::Args;
 use crate::prediction::PredictOptions;
 use crate::prediction::transfer::SoilMethod;
 use crate::prediction::transfer::store::default_cache;
+use crate::solver::backend::BackendSelection;
+
+/// Progress, threads, backend and soil-stage options of a command that runs predictions.
+#[derive(Debug, Args)]
+pub struct PredictionArgs {
+    /// No progress bars (warnings still go to stderr).
+    #[arg(long, short)]
+    pub quiet: bool,
+    /// Worker threads of the CPU work (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    #[command(flatten)]
+    pub backend: BackendSelection,
+    #[command(flatten)]
+    pub soil: SoilMethodArgs,
+}
 
 /// `--method`, `--transfer`, `--cache`, `--no-cache`.
 #[derive(Debug, Clone, Default, PartialEq, Eq, Args)]
