@@ -63,9 +63,9 @@ fn bench(c: &mut Criterion) {
         let mut s = CpuSolver::new(&m, &loads, &receivers, steps).unwrap();
         let ne = m.connectivity.len();
         println!(
-            "{ne} elements, {} nodes, {} kinds, {:.0} bytes/element",
+            "{ne} elements, {} nodes, {} stiffness matrices, {:.0} bytes/element",
             m.n_nodes,
-            m.kinds.len(),
+            m.stiffnesses.len(),
             s.bytes_per_element()
         );
         g.throughput(Throughput::Elements(ne as u64));

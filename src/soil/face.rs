@@ -1,6 +1,7 @@
 //! Bilinear quadrilateral faces of hex8 elements: quadrature with shape weights, area and
 //! normal, and the mapping from face coordinates back to the element's reference cube.
 
+use crate::soil::element::Coords;
 use crate::soil::mesh::{HEX8_FACES, HEX8_REFERENCE};
 
 /// One quadrature point on a face.
@@ -96,6 +97,6 @@ pub fn face_to_reference(face: usize, s: f64, t: f64) -> [f64; 3] {
 }
 
 /// Physical corner coordinates of local face `face` of an element with nodes `x`.
-pub fn face_coords(x: &[[f64; 3]; 8], face: usize) -> [[f64; 3]; 4] {
+pub fn face_coords(x: &Coords, face: usize) -> [[f64; 3]; 4] {
     HEX8_FACES[face].map(|a| x[a])
 }

@@ -1,5 +1,5 @@
 //! External loads: point forces, uniform tractions over rectangular surface footprints and
-//! over named mesh surfaces (Gmsh physical surfaces), each with a time function, turned into the contract's load entries (dof, load, weight) and
+//! over named mesh surfaces (Gmsh physical surfaces), each with a time function, turned into load entries (dof, load, weight) and
 //! histories resampled at the model's time step.
 
 use crate::soil::element::{inverse_map, shape};
@@ -114,8 +114,8 @@ impl LoadSet {
         let n = shape(p);
         let nodes = model.connectivity[e];
         let load = self.functions.len() as u32;
-        for a in 0..8 {
-            self.push(model, nodes[a], load, n[a], direction);
+        for (&node, &w) in nodes.iter().zip(&n) {
+            self.push(model, node, load, w, direction);
         }
         self.functions.push(f);
         Ok(load as usize)

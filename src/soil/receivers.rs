@@ -1,7 +1,7 @@
 //! Receivers on the top surface: located inside their element (not snapped to a node) and
-//! interpolated with the 8 trilinear shape weights.
+//! interpolated with the shape weights of its element's nodes.
 
-use crate::soil::element::shape;
+use crate::soil::element::{NODES, shape};
 use crate::soil::face::{face_coords, face_point, face_to_reference};
 use crate::soil::model::SoilModel;
 
@@ -13,8 +13,8 @@ pub struct Receiver {
     pub position: [f64; 3],
     /// Model element containing it.
     pub element: u32,
-    /// Shape-function weights of the element's 8 nodes at the receiver.
-    pub weights: [f32; 8],
+    /// Shape-function weights of the element's nodes at the receiver.
+    pub weights: [f32; NODES],
 }
 
 /// A receiver point that is not above any surface face.

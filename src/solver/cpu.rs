@@ -19,7 +19,7 @@ use indicatif::ProgressBar;
 use rayon::prelude::*;
 
 use crate::soil::loads::LoadSet;
-use crate::soil::model::{ElementKind, SoilModel};
+use crate::soil::model::{ElementStiffness, SoilModel};
 use crate::soil::receivers::Receiver;
 use crate::solver::{PpvMap, RunOutput, SolverError, Traces};
 
@@ -48,7 +48,7 @@ struct Batch {
 /// Pointers shared by the element-kernel tasks of one colour.
 #[derive(Clone, Copy)]
 struct Ctx<'a> {
-    kinds: &'a [ElementKind],
+    kinds: &'a [ElementStiffness],
     conn: &'a [[u32; 8]],
     u: *const f32,
     u_prev: *const f32,
@@ -169,7 +169,7 @@ impl<'a> CpuSolver<'a> {
 
     fn element_pass(&self, u: *const f32, u_prev: *const f32, f: *mut f32, inv_dt: f32) {
         let ctx = Ctx {
-            kinds: &self.model.kinds,
+            kinds: &self.model.stiffnesses,
             conn: &self.conn,
             u,
             u_prev,
@@ -258,9 +258,9 @@ impl<'a> CpuSolver<'a> {
         let v = |bytes: usize| bytes as f64;
         let model = v(m.coords.len() * 24
             + m.connectivity.len() * 32
-            + m.element_kind.len() * 4
+            + m.element_stiffness.len() * 4
             + m.mesh_element.len() * 4)
-            + v(m.kinds.len() * std::mem::size_of::<ElementKind>())
+            + v(m.stiffnesses.len() * std::mem::size_of::<ElementStiffness>())
             + v((m.mass.len()
                 + m.damping.len()
                 + m.update_a.len()
@@ -397,7 +397,7 @@ fn schedule(model: &SoilModel) -> Schedule {
         let c = cell_of(e);
         let colour = (c[0] % 2) + 2 * (c[1] % 2) + 4 * (c[2] % 2);
         let cell = (c[2] * cells_along[1] + c[1]) * cells_along[0] + c[0];
-        (colour, cell, model.element_kind[e], e)
+        (colour, cell, model.element_stiffness[e], e)
     };
     let mut order: Vec<(usize, usize, u32, usize)> = (0..ne).map(key).collect();
     order.sort_unstable();
@@ -478,7 +478,7 @@ unsafe fn chunk_body<const FMA: bool>(ctx: &Ctx, batches: &[Batch]) {
     let mut out = [[0.0f32; LANES]; 24];
     for b in batches {
         let kind = unsafe { ctx.kinds.get_unchecked(b.kind as usize) };
-        let k = &kind.stiffness;
+        let k = &kind.matrix;
         let r = kind.beta * ctx.inv_dt;
         let len = b.len as usize;
         let conn = unsafe {

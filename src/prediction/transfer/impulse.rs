@@ -174,9 +174,9 @@ fn content_key(b: &Built, loads: &LoadSet) -> String {
     put(&(m.n_nodes as u64).to_le_bytes());
     put(bytemuck::cast_slice(&m.coords));
     put(bytemuck::cast_slice(&m.connectivity));
-    put(bytemuck::cast_slice(&m.element_kind));
-    for k in &m.kinds {
-        put(bytemuck::cast_slice(&k.stiffness));
+    put(bytemuck::cast_slice(&m.element_stiffness));
+    for k in &m.stiffnesses {
+        put(bytemuck::cast_slice(&k.matrix));
         put(&k.beta.to_le_bytes());
     }
     for a in [&m.mass, &m.damping, &m.update_a, &m.update_b, &m.update_c] {

@@ -4,7 +4,9 @@
 //! frequency asked for (S wavelength / elements per wavelength).
 
 use super::gmsh::GmshTags;
-use super::{FaceKind, HEX8_FACES, HEX8_REFERENCE, Mesh};
+use super::{FaceKind, HEX8_FACES, Mesh};
+use crate::soil::element::quadrature::{GAUSS_2X2X2_WEIGHT, gauss_2x2x2};
+use crate::soil::element::{Element, NODES, Soil, det3, jacobian_at};
 use std::collections::HashMap;
 use std::fmt;
 
@@ -136,38 +138,10 @@ impl MeshReport {
     }
 }
 
-/// Gauss points of the 2x2x2 rule and the corners: where the Jacobian is sampled.
-fn sample_points() -> [[f64; 3]; 16] {
-    let g = 1.0 / 3f64.sqrt();
-    std::array::from_fn(|i| {
-        let r = HEX8_REFERENCE[i % 8];
-        if i < 8 { r.map(|c| c * g) } else { r }
-    })
-}
-
-/// The Jacobian matrix dx/dxi (columns: d/dxi, d/deta, d/dzeta) of a hex8 at `p`.
-fn jacobian(x: &[[f64; 3]; 8], p: [f64; 3]) -> [[f64; 3]; 3] {
-    let mut j = [[0.0; 3]; 3];
-    for (a, r) in HEX8_REFERENCE.iter().enumerate() {
-        let f = [1.0 + r[0] * p[0], 1.0 + r[1] * p[1], 1.0 + r[2] * p[2]];
-        let dn = [
-            0.125 * r[0] * f[1] * f[2],
-            0.125 * r[1] * f[0] * f[2],
-            0.125 * r[2] * f[0] * f[1],
-        ];
-        for (row, xa) in j.iter_mut().zip(&x[a]) {
-            for (entry, d) in row.iter_mut().zip(dn) {
-                *entry += xa * d;
-            }
-        }
-    }
-    j
-}
-
-fn det(j: &[[f64; 3]; 3]) -> f64 {
-    j[0][0] * (j[1][1] * j[2][2] - j[1][2] * j[2][1])
-        - j[0][1] * (j[1][0] * j[2][2] - j[1][2] * j[2][0])
-        + j[0][2] * (j[1][0] * j[2][1] - j[1][1] * j[2][0])
+/// Where the Jacobian is sampled: the element's quadrature points, then its nodes.
+fn sample_points() -> impl Iterator<Item = (bool, [f64; 3])> {
+    let gauss = gauss_2x2x2().into_iter().map(|p| (true, p));
+    gauss.chain(Soil::REFERENCE.iter().map(|&r| (false, r)))
 }
 
 /// Shape measures of one hex8.
@@ -190,13 +164,13 @@ pub fn element_shape(mesh: &Mesh, e: usize) -> ElementShape {
     let x = mesh.elements[e].map(|n| mesh.nodes[n as usize]);
     let (mut min_det, mut max_det, mut scaled) = (f64::INFINITY, -f64::INFINITY, f64::INFINITY);
     let mut volume = 0.0;
-    for (i, p) in sample_points().into_iter().enumerate() {
-        let j = jacobian(&x, p);
-        let d = det(&j);
+    for (gauss, p) in sample_points() {
+        let j = jacobian_at(&x, p);
+        let d = det3(&j);
         min_det = min_det.min(d);
         max_det = max_det.max(d);
-        if i < 8 {
-            volume += d;
+        if gauss {
+            volume += d * GAUSS_2X2X2_WEIGHT;
         } else {
             let norm: f64 = (0..3)
                 .map(|c| (0..3).map(|r| j[r][c] * j[r][c]).sum::<f64>().sqrt())
@@ -245,7 +219,7 @@ pub fn check_mesh(mesh: &Mesh, spec: &CheckSpec) -> MeshReport {
         let mut c = [0.0; 3];
         for n in mesh.elements[e] {
             for (ck, xk) in c.iter_mut().zip(mesh.nodes[n as usize]) {
-                *ck += xk / 8.0;
+                *ck += xk / NODES as f64;
             }
         }
         format!("({:.3}, {:.3}, {:.3})", c[0], c[1], c[2])

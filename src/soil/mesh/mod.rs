@@ -2,6 +2,8 @@
 //! reader and the writers. Coordinates: x along the track, y across (away from the track),
 //! z up, z = 0 at the free-field ground surface. SI units.
 
+use crate::soil::element::{Coords, Nodes};
+
 /// Local node order of a hex8, the same as Gmsh and VTK: nodes 0-3 on the bottom face
 /// (zeta = -1) counter-clockwise seen from above, nodes 4-7 above them (zeta = +1).
 pub const HEX8_REFERENCE: [[f64; 3]; 8] = [
@@ -53,7 +55,7 @@ pub struct BoundaryFace {
 pub struct Mesh {
     pub nodes: Vec<[f64; 3]>,
     /// Connectivity in [`HEX8_REFERENCE`] order.
-    pub elements: Vec<[u32; 8]>,
+    pub elements: Vec<Nodes>,
     /// Region index (into `regions`) of each element.
     pub element_region: Vec<u16>,
     /// Region names: material names in the scenario.
@@ -75,6 +77,11 @@ pub struct MeshExtent {
 }
 
 impl Mesh {
+    /// Node coordinates of element `e`.
+    pub fn element_coords(&self, e: usize) -> Coords {
+        self.elements[e].map(|n| self.nodes[n as usize])
+    }
+
     /// The four nodes of boundary face `face`, counter-clockwise seen from outside.
     pub fn face_nodes(&self, face: &BoundaryFace) -> [u32; 4] {
         let element = &self.elements[face.element as usize];

@@ -93,7 +93,7 @@ pub(crate) fn plan(
     )?;
     fit(
         "the element kind matrices (2304 bytes per kind)",
-        2304 * model.kinds.len() as u64,
+        2304 * model.stiffnesses.len() as u64,
     )?;
     fit("the load entries (4 bytes per entry)", 4 * n_entries as u64)?;
     fit(
@@ -234,7 +234,7 @@ mod tests {
         // connectivity (32 bytes per element) outgrows a binding sized for the node arrays.
         let everything = 0..model.connectivity.len() as u32;
         model.colour_ranges = std::iter::once(everything).collect();
-        let bytes = (4 * model.n_nodes as u64).max(2304 * model.kinds.len() as u64);
+        let bytes = (4 * model.n_nodes as u64).max(2304 * model.stiffnesses.len() as u64);
         let per = (bytes / CONNECTIVITY_BYTES) as usize;
         let layout = plan(&model, 1, 10, 2, 1000, None, &limits(bytes), "small").unwrap();
         assert!(layout.batches.len() > 1);

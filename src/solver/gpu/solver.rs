@@ -218,20 +218,20 @@ impl<'a> GpuSolver<'a> {
         ];
 
         // Kinds: 6x6 blocks of column-major mat4x4, block (I, J) column c row r = K[4I+r][4J+c].
-        let mut blocks = Vec::with_capacity(model.kinds.len() * 576);
-        for kind in &model.kinds {
+        let mut blocks = Vec::with_capacity(model.stiffnesses.len() * 576);
+        for kind in &model.stiffnesses {
             for bi in 0..6 {
                 for bj in 0..6 {
                     for c in 0..4 {
                         for r in 0..4 {
-                            blocks.push(kind.stiffness[(4 * bi + r) * 24 + 4 * bj + c]);
+                            blocks.push(kind.matrix[(4 * bi + r) * 24 + 4 * bj + c]);
                         }
                     }
                 }
             }
         }
         let inv_dt = (1.0 / model.dt) as f32;
-        let beta_dt: Vec<f32> = model.kinds.iter().map(|k| k.beta * inv_dt).collect();
+        let beta_dt: Vec<f32> = model.stiffnesses.iter().map(|k| k.beta * inv_dt).collect();
         let kind_blocks = init("kind blocks", bytemuck::cast_slice(&blocks), storage);
         let kind_beta_dt = init("kind beta/dt", bytemuck::cast_slice(&beta_dt), storage);
 
@@ -335,7 +335,7 @@ impl<'a> GpuSolver<'a> {
                 );
                 let kind = init(
                     "element kind",
-                    bytemuck::cast_slice(&model.element_kind[range]),
+                    bytemuck::cast_slice(&model.element_stiffness[range]),
                     storage,
                 );
                 let params = init(

@@ -1,0 +1,78 @@
+//! Assembly step 5: element colours (no two elements of one colour share a node) and the
+//! model's element order (colour, stiffness, mesh index).
+
+use std::ops::Range;
+
+use crate::soil::element::Nodes;
+use crate::soil::mesh::Mesh;
+
+/// The model's element order.
+pub(super) struct Order {
+    /// Mesh index of each model element.
+    pub elements: Vec<u32>,
+    /// Model element range of each colour.
+    pub colour_ranges: Vec<Range<u32>>,
+    /// Model index of each mesh element.
+    pub new_index: Vec<u32>,
+}
+
+/// Colours the mesh, then orders its elements by (colour, stiffness, mesh index).
+pub(super) fn order(mesh: &Mesh, stiffness_of: &[u32]) -> Order {
+    let n_el = mesh.elements.len();
+    let colour = greedy_colouring(&mesh.elements, mesh.nodes.len());
+    let mut elements: Vec<u32> = (0..n_el as u32).collect();
+    elements.sort_by_key(|&e| (colour[e as usize], stiffness_of[e as usize], e));
+    let n_colours = colour.iter().copied().max().unwrap_or(0) as usize + 1;
+    let mut colour_ranges = vec![0u32..0u32; n_colours];
+    let mut new_index = vec![0u32; n_el];
+    for (i, &e) in elements.iter().enumerate() {
+        new_index[e as usize] = i as u32;
+        let r = &mut colour_ranges[colour[e as usize] as usize];
+        if r.start == r.end {
+            *r = i as u32..i as u32 + 1;
+        } else {
+            r.end = i as u32 + 1;
+        }
+    }
+    Order {
+        elements,
+        colour_ranges,
+        new_index,
+    }
+}
+
+/// Greedy colouring: each element takes the lowest colour not used by an earlier element
+/// sharing a node (8 colours on structured grids).
+fn greedy_colouring(elements: &[Nodes], n_nodes: usize) -> Vec<u32> {
+    let mut start = vec![0u32; n_nodes + 1];
+    for el in elements {
+        for &n in el {
+            start[n as usize + 1] += 1;
+        }
+    }
+    for i in 0..n_nodes {
+        start[i + 1] += start[i];
+    }
+    let mut fill = start.clone();
+    let mut adj = vec![0u32; start[n_nodes] as usize];
+    for (e, el) in elements.iter().enumerate() {
+        for &n in el {
+            adj[fill[n as usize] as usize] = e as u32;
+            fill[n as usize] += 1;
+        }
+    }
+    let mut colour = vec![u32::MAX; elements.len()];
+    let mut used: Vec<u32> = Vec::new();
+    for (e, el) in elements.iter().enumerate() {
+        used.clear();
+        for &n in el {
+            for &o in &adj[start[n as usize] as usize..start[n as usize + 1] as usize] {
+                if colour[o as usize] != u32::MAX {
+                    used.push(colour[o as usize]);
+                }
+            }
+        }
+        colour[e] = (0..).find(|c| !used.contains(c)).unwrap();
+    }
+    colour
+}

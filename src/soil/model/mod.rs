@@ -1,0 +1,383 @@
+//! The assembled, backend-neutral soil model, and its assembly in steps: deduplicated
+//! element stiffnesses ([`stiffness`]), the stable time step ([`time_step`]), lumped mass and
+//! diagonal damping ([`mass`]), boundary dashpots and symmetry constraints ([`boundaries`]),
+//! and the element colouring and order ([`colouring`]).
+//!
+//! Layout shared by both backends: elements ordered by colour (no two elements of one colour
+//! share a node) and, within a colour, by stiffness; stiffnesses hold K = lambda K_lambda +
+//! mu K_mu in f32; node state is component-major (`c * n_nodes + node`); per-dof
+//! central-difference coefficients `update_a/b/c` fold in the diagonal damping
+//! D = alpha M + C_dashpot. `mass` (for energy checks), `damping` (so the step can be
+//! changed), `mesh_element` (the mesh index of each model element), `surface_faces` and
+//! `surface_nodes` (receivers, footprint loads, the PPV map) and `stats` come with it.
+//! The stable step uses each stiffness's exact highest element frequency (power iteration
+//! on M_e^-1 K_e) in place of design.md's estimate omega_max ~ 2 c_p / h; with
+//! xi = beta omega_max / 2 it is the same formula, dt = (2/omega_max)(sqrt(1+xi^2) - xi),
+//! and by Irons' theorem it bounds the assembled mesh.
+
+mod boundaries;
+mod colouring;
+mod mass;
+mod stiffness;
+mod time_step;
+
+pub use time_step::box_step;
+
+use std::ops::Range;
+
+use crate::soil::element::{self, Coords, DegenerateElement, MATRIX_LEN, Nodes};
+use crate::soil::material::Material;
+use crate::soil::mesh::Mesh;
+
+/// The stiffness matrix of one element geometry x material, shared by every element of the
+/// model with that geometry (up to translation) and material.
+#[derive(Debug, Clone)]
+pub struct ElementStiffness {
+    /// lambda K_lambda + mu K_mu, DOFS x DOFS row-major, dof order node-major.
+    pub matrix: [f32; MATRIX_LEN],
+    /// Stiffness-proportional damping coefficient (s).
+    pub beta: f32,
+    /// Index into the model's materials.
+    pub material: u16,
+    /// Highest natural angular frequency of the free element (rad/s).
+    pub omega_max: f64,
+}
+
+/// Absorbing layers (Caughey absorbing layer method): mass-proportional damping growing as
+/// alpha_max * (d / thickness)^2 with the depth d into the layer from its inner edge.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AbsorbingLayers {
+    /// Layer thickness measured inward from each absorbing outer face (m).
+    pub thickness: f64,
+    /// Mass-proportional damping at the outer face (1/s).
+    pub alpha_max: f64,
+}
+
+/// How to assemble the model.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModelOptions {
+    /// Lysmer-Kuhlemeyer dashpots on faces tagged `Absorbing`.
+    pub dashpots: bool,
+    /// Absorbing layers next to the faces tagged `Absorbing`.
+    pub absorbing: Option<AbsorbingLayers>,
+    /// User time step (s); refused when above the stability limit. None: safety * limit.
+    pub dt: Option<f64>,
+    /// Fraction of the stability limit used when `dt` is None.
+    pub safety: f64,
+}
+
+impl Default for ModelOptions {
+    fn default() -> Self {
+        ModelOptions {
+            dashpots: true,
+            absorbing: None,
+            dt: None,
+            safety: 0.9,
+        }
+    }
+}
+
+/// A face on the traction-free (or loaded) top surface: model element and local face.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SurfaceFace {
+    pub element: u32,
+    pub face: u8,
+}
+
+/// Mesh statistics printed before a run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModelStats {
+    pub elements: usize,
+    pub nodes: usize,
+    /// Distinct element stiffness matrices.
+    pub stiffnesses: usize,
+    pub colours: usize,
+    /// Shortest element edge (m).
+    pub min_edge: f64,
+    /// Longest element edge outside the absorbing layers (m).
+    pub max_edge: f64,
+    /// min over elements outside the absorbing layers of c_s / (N h_max,e) (Hz), N =
+    /// `elements_per_wavelength`.
+    pub max_frequency: f64,
+    pub elements_per_wavelength: f64,
+}
+
+impl std::fmt::Display for ModelStats {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "mesh: {} elements, {} nodes, {} element stiffness matrices, {} colours; edges {:.3} m .. {:.3} m; \
+             resolves up to {:.1} Hz at {} elements per S wavelength",
+            self.elements,
+            self.nodes,
+            self.stiffnesses,
+            self.colours,
+            self.min_edge,
+            self.max_edge,
+            self.max_frequency,
+            self.elements_per_wavelength
+        )
+    }
+}
+
+/// Why a model cannot be assembled.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ModelError {
+    #[error("mesh region '{0}' has no material of that name")]
+    UnknownMaterial(String),
+    #[error("mesh element {element}: {source}")]
+    Degenerate {
+        element: usize,
+        source: DegenerateElement,
+    },
+    #[error(
+        "solver.dt = {dt:e} s is above the stability limit {limit:e} s (use at most the limit; the automatic choice is safety * limit)"
+    )]
+    StepAboveLimit { dt: f64, limit: f64 },
+    #[error("solver.safety = {0}: must be in (0, 1]")]
+    Safety(f64),
+    #[error("the mesh has no elements")]
+    Empty,
+}
+
+/// The assembled soil model.
+#[derive(Debug, Clone)]
+pub struct SoilModel {
+    pub n_nodes: usize,
+    pub coords: Vec<[f64; 3]>,
+    pub connectivity: Vec<Nodes>,
+    /// Index into `stiffnesses` of each element.
+    pub element_stiffness: Vec<u32>,
+    pub colour_ranges: Vec<Range<u32>>,
+    /// Mesh index of each model element.
+    pub mesh_element: Vec<u32>,
+    pub stiffnesses: Vec<ElementStiffness>,
+    pub materials: Vec<Material>,
+    /// Lumped nodal mass (kg).
+    pub mass: Vec<f32>,
+    /// Diagonal damping per dof (N s/m): alpha M + absorbing layers + dashpots; NaN marks a
+    /// constrained (symmetry) dof.
+    pub damping: Vec<f32>,
+    pub update_a: Vec<f32>,
+    pub update_b: Vec<f32>,
+    pub update_c: Vec<f32>,
+    /// Time step (s).
+    pub dt: f64,
+    /// Stability limit of the step (s).
+    pub dt_limit: f64,
+    pub surface_faces: Vec<SurfaceFace>,
+    /// Sorted, deduplicated nodes of the surface faces (the PPV map's nodes).
+    pub surface_nodes: Vec<u32>,
+    pub stats: ModelStats,
+}
+
+impl SoilModel {
+    /// Assembles `mesh` with `materials` (matched to mesh regions by name).
+    pub fn assemble(
+        mesh: &Mesh,
+        materials: &[Material],
+        opts: &ModelOptions,
+    ) -> Result<Self, ModelError> {
+        if mesh.elements.is_empty() {
+            return Err(ModelError::Empty);
+        }
+        if !(opts.safety > 0.0 && opts.safety <= 1.0) {
+            return Err(ModelError::Safety(opts.safety));
+        }
+        let region_material: Vec<u16> = mesh
+            .regions
+            .iter()
+            .map(|r| {
+                materials
+                    .iter()
+                    .position(|m| &m.name == r)
+                    .map(|i| i as u16)
+                    .ok_or_else(|| ModelError::UnknownMaterial(r.clone()))
+            })
+            .collect::<Result<_, _>>()?;
+        let element_material: Vec<u16> = mesh
+            .element_region
+            .iter()
+            .map(|&r| region_material[r as usize])
+            .collect();
+        let n_nodes = mesh.nodes.len();
+        let n_el = mesh.elements.len();
+        let bounds = bounding_box(&mesh.nodes);
+
+        let stiffness = stiffness::deduplicate(mesh, materials, &element_material, bounds)?;
+        let (dt, dt_limit) = time_step::choose(&stiffness.matrices, opts)?;
+        let layers = mass::LayerProfile::new(mesh, opts.absorbing, bounds);
+        let (mass, mut damp) =
+            mass::lumped(mesh, materials, &element_material, &stiffness, &layers);
+        boundaries::add_dashpots_and_symmetry(mesh, materials, &element_material, opts, &mut damp);
+        let order = colouring::order(mesh, &stiffness.of_element);
+        let (surface_faces, surface_nodes) = boundaries::surface(mesh, &order);
+
+        let per_wavelength = 10.0;
+        let (min_edge, max_edge, max_frequency) =
+            edge_statistics(mesh, materials, &element_material, &layers, per_wavelength);
+        let stats = ModelStats {
+            elements: n_el,
+            nodes: n_nodes,
+            stiffnesses: stiffness.matrices.len(),
+            colours: order.colour_ranges.len(),
+            min_edge,
+            max_edge,
+            max_frequency,
+            elements_per_wavelength: per_wavelength,
+        };
+        let mut model = SoilModel {
+            n_nodes,
+            coords: mesh.nodes.clone(),
+            connectivity: order
+                .elements
+                .iter()
+                .map(|&e| mesh.elements[e as usize])
+                .collect(),
+            element_stiffness: order
+                .elements
+                .iter()
+                .map(|&e| stiffness.of_element[e as usize])
+                .collect(),
+            colour_ranges: order.colour_ranges,
+            mesh_element: order.elements,
+            stiffnesses: stiffness.matrices,
+            materials: materials.to_vec(),
+            mass: mass.iter().map(|&m| m as f32).collect(),
+            damping: damp.iter().map(|&d| d as f32).collect(),
+            update_a: vec![0.0; 3 * n_nodes],
+            update_b: vec![0.0; 3 * n_nodes],
+            update_c: vec![0.0; 3 * n_nodes],
+            dt,
+            dt_limit,
+            surface_faces,
+            surface_nodes,
+            stats,
+        };
+        model.set_coefficients(dt);
+        Ok(model)
+    }
+
+    /// Changes the time step (refused above the stability limit).
+    pub fn set_time_step(&mut self, dt: f64) -> Result<(), ModelError> {
+        if !(dt > 0.0 && dt <= self.dt_limit) {
+            return Err(ModelError::StepAboveLimit {
+                dt,
+                limit: self.dt_limit,
+            });
+        }
+        self.set_coefficients(dt);
+        Ok(())
+    }
+
+    /// Sets dt and the update coefficients without the stability check (for experiments on
+    /// the stability limit itself).
+    pub fn set_time_step_unchecked(&mut self, dt: f64) {
+        self.set_coefficients(dt);
+    }
+
+    fn set_coefficients(&mut self, dt: f64) {
+        self.dt = dt;
+        for i in 0..3 * self.n_nodes {
+            let (m, d) = (self.mass[i % self.n_nodes] as f64, self.damping[i] as f64);
+            let (a, b, c) = if d.is_nan() || m == 0.0 {
+                (0.0, 0.0, 0.0)
+            } else {
+                let den = m + 0.5 * d * dt;
+                (2.0 * m / den, (m - 0.5 * d * dt) / den, dt * dt / den)
+            };
+            self.update_a[i] = a as f32;
+            self.update_b[i] = b as f32;
+            self.update_c[i] = c as f32;
+        }
+    }
+
+    /// Node coordinates of model element `e`.
+    pub fn element_coords(&self, e: usize) -> Coords {
+        self.connectivity[e].map(|n| self.coords[n as usize])
+    }
+
+    /// Highest frequency (Hz) resolved with `n` elements per S wavelength (outside the layers).
+    pub fn resolved_frequency(&self, n: f64) -> f64 {
+        self.stats.max_frequency * self.stats.elements_per_wavelength / n
+    }
+
+    /// Highest frequency (Hz) resolved with `n` elements per S wavelength by the elements
+    /// whose centroid satisfies `inside` (e.g. the region of interest); infinite if none.
+    pub fn resolved_frequency_in(&self, n: f64, inside: impl Fn([f64; 3]) -> bool) -> f64 {
+        (0..self.connectivity.len())
+            .filter_map(|e| {
+                let x = self.element_coords(e);
+                let c = element::map_point(&x, [0.0; 3]);
+                inside(c).then(|| {
+                    let s = &self.stiffnesses[self.element_stiffness[e] as usize];
+                    let cs = self.materials[s.material as usize].cs();
+                    cs / (n * edge_range(&x).1)
+                })
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+}
+
+fn bounding_box(nodes: &[[f64; 3]]) -> ([f64; 3], [f64; 3]) {
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for p in nodes {
+        for i in 0..3 {
+            lo[i] = lo[i].min(p[i]);
+            hi[i] = hi[i].max(p[i]);
+        }
+    }
+    (lo, hi)
+}
+
+/// Shortest element edge, and outside the absorbing layers the longest edge and the highest
+/// frequency resolved at `per_wavelength` elements per S wavelength.
+fn edge_statistics(
+    mesh: &Mesh,
+    materials: &[Material],
+    element_material: &[u16],
+    layers: &mass::LayerProfile,
+    per_wavelength: f64,
+) -> (f64, f64, f64) {
+    let mut min_edge = f64::INFINITY;
+    let mut max_edge: f64 = 0.0;
+    let mut max_frequency = f64::INFINITY;
+    for (e, &m) in element_material.iter().enumerate() {
+        let x = mesh.element_coords(e);
+        let (emin, emax) = edge_range(&x);
+        min_edge = min_edge.min(emin);
+        if layers.alpha(element::map_point(&x, [0.0; 3])) == 0.0 {
+            max_edge = max_edge.max(emax);
+            max_frequency = max_frequency.min(materials[m as usize].cs() / (per_wavelength * emax));
+        }
+    }
+    (min_edge, max_edge, max_frequency)
+}
+
+/// Shortest and longest of the 12 edges.
+fn edge_range(x: &Coords) -> (f64, f64) {
+    const EDGES: [[usize; 2]; 12] = [
+        [0, 1],
+        [1, 2],
+        [2, 3],
+        [3, 0],
+        [4, 5],
+        [5, 6],
+        [6, 7],
+        [7, 4],
+        [0, 4],
+        [1, 5],
+        [2, 6],
+        [3, 7],
+    ];
+    let mut r = (f64::INFINITY, 0.0f64);
+    for [a, b] in EDGES {
+        let l = ((x[a][0] - x[b][0]).powi(2)
+            + (x[a][1] - x[b][1]).powi(2)
+            + (x[a][2] - x[b][2]).powi(2))
+        .sqrt();
+        r = (r.0.min(l), r.1.max(l));
+    }
+    r
+}

@@ -1,0 +1,76 @@
+//! Assembly step 1: one stiffness matrix per distinct element geometry x material.
+
+use std::collections::HashMap;
+
+use super::{ElementStiffness, ModelError};
+use crate::soil::element::{self, DOFS, MATRIX_LEN, NODES};
+use crate::soil::material::Material;
+use crate::soil::mesh::Mesh;
+
+/// The distinct stiffnesses of a mesh and which one each element uses.
+pub(super) struct Stiffnesses {
+    pub matrices: Vec<ElementStiffness>,
+    /// Integral of N_a over the element per stiffness (the lumped mass per unit density).
+    pub volume_shares: Vec<[f64; NODES]>,
+    /// Index into `matrices` per mesh element.
+    pub of_element: Vec<u32>,
+}
+
+/// Integrates each element geometry (relative to its node 0, quantised to 1e-7 of the
+/// mesh's extent) x material once: a structured mesh has a handful of them.
+pub(super) fn deduplicate(
+    mesh: &Mesh,
+    materials: &[Material],
+    element_material: &[u16],
+    (lo, hi): ([f64; 3], [f64; 3]),
+) -> Result<Stiffnesses, ModelError> {
+    const KEY: usize = 3 * (NODES - 1);
+    let mut index_of: HashMap<([i64; KEY], u16), u32> = HashMap::new();
+    let mut out = Stiffnesses {
+        matrices: Vec::new(),
+        volume_shares: Vec::new(),
+        of_element: vec![0; mesh.elements.len()],
+    };
+    let quantum = 1e-7 * (0..3).map(|i| hi[i] - lo[i]).fold(0.0, f64::max);
+    for (e, &mat) in element_material.iter().enumerate() {
+        let x = mesh.element_coords(e);
+        let mut key = [0i64; KEY];
+        for a in 1..NODES {
+            for i in 0..3 {
+                key[3 * (a - 1) + i] = ((x[a][i] - x[0][i]) / quantum).round() as i64;
+            }
+        }
+        let next = out.matrices.len() as u32;
+        let k = *index_of.entry((key, mat)).or_insert(next);
+        if k == next {
+            let ints = element::integrate(&x)
+                .map_err(|source| ModelError::Degenerate { element: e, source })?;
+            let m = &materials[mat as usize];
+            let k64 = combine(m, &ints.k_lambda, &ints.k_mu);
+            let masses = ints.volume_share.map(|v| v * m.density);
+            out.matrices.push(ElementStiffness {
+                matrix: k64.map(|v| v as f32),
+                beta: m.beta as f32,
+                material: mat,
+                omega_max: element::max_frequency(&k64, &masses),
+            });
+            out.volume_shares.push(ints.volume_share);
+        }
+        out.of_element[e] = k;
+    }
+    Ok(out)
+}
+
+/// K = lambda K_lambda + mu K_mu of `material`.
+pub(super) fn combine(
+    material: &Material,
+    k_lambda: &[f64; MATRIX_LEN],
+    k_mu: &[f64; MATRIX_LEN],
+) -> [f64; MATRIX_LEN] {
+    let (lam, mu) = (material.lambda(), material.mu());
+    let mut k = [0.0f64; DOFS * DOFS];
+    for ((k, kl), km) in k.iter_mut().zip(k_lambda).zip(k_mu) {
+        *k = lam * kl + mu * km;
+    }
+    k
+}
