@@ -1,8 +1,8 @@
-// Pass `internal_forces`: f_int += K_kind * w_e for every element of one batch. A batch
+// Pass `internal_forces`: f_int += K_e * w_e for every element of one batch. A batch
 // holds elements of a single colour (no two share a node), so the read-modify-write of
 // f_int below never races, and nodes receive contributions in colour order whatever the
 // scheduling. w = u_n + (beta/dt)(u_n - u_{n-1}) is the lagged-velocity damping input.
-// The 24x24 kind matrix is stored as 6x6 blocks of mat4x4 (column-major blocks), so the
+// The 24x24 element stiffness matrix is stored as 6x6 blocks of mat4x4 (column-major blocks), so the
 // product is 36 mat4*vec4 with every index static: w and f stay in registers.
 
 const WORKGROUP_SIZE: u32 = 64u;
@@ -17,11 +17,11 @@ struct Batch {
 @group(0) @binding(0) var<uniform> batch: Batch;
 // Two vec4 per element: local nodes 0-3 and 4-7.
 @group(0) @binding(1) var<storage, read> connectivity: array<vec4<u32>>;
-@group(0) @binding(2) var<storage, read> element_kind: array<u32>;
-// 36 blocks per kind; block (I, J) holds K[4I + r][4J + c] at column c, row r.
-@group(0) @binding(3) var<storage, read> kind_blocks: array<mat4x4<f32>>;
-// beta / dt per kind.
-@group(0) @binding(4) var<storage, read> kind_beta_dt: array<f32>;
+@group(0) @binding(2) var<storage, read> element_stiffness: array<u32>;
+// 36 blocks per stiffness matrix; block (I, J) holds K[4I + r][4J + c] at column c, row r.
+@group(0) @binding(3) var<storage, read> stiffness_blocks: array<mat4x4<f32>>;
+// beta / dt per stiffness matrix.
+@group(0) @binding(4) var<storage, read> stiffness_beta_dt: array<f32>;
 
 @group(1) @binding(0) var<storage, read> u_cur_x: array<f32>;
 @group(1) @binding(1) var<storage, read> u_cur_y: array<f32>;
@@ -48,8 +48,8 @@ fn add_force(node: u32, f: vec3<f32>) {
 // One block row of K times w: rows 4I..4I+3 of the element force.
 fn block_row(b: u32, w0: vec4<f32>, w1: vec4<f32>, w2: vec4<f32>, w3: vec4<f32>,
              w4: vec4<f32>, w5: vec4<f32>) -> vec4<f32> {
-    return kind_blocks[b] * w0 + kind_blocks[b + 1u] * w1 + kind_blocks[b + 2u] * w2
-        + kind_blocks[b + 3u] * w3 + kind_blocks[b + 4u] * w4 + kind_blocks[b + 5u] * w5;
+    return stiffness_blocks[b] * w0 + stiffness_blocks[b + 1u] * w1 + stiffness_blocks[b + 2u] * w2
+        + stiffness_blocks[b + 3u] * w3 + stiffness_blocks[b + 4u] * w4 + stiffness_blocks[b + 5u] * w5;
 }
 
 @compute @workgroup_size(WORKGROUP_SIZE)
@@ -61,8 +61,8 @@ fn internal_forces(@builtin(global_invocation_id) gid: vec3<u32>,
     }
     let lo = connectivity[2u * e];
     let hi = connectivity[2u * e + 1u];
-    let kind = element_kind[e];
-    let bdt = kind_beta_dt[kind];
+    let stiffness = element_stiffness[e];
+    let bdt = stiffness_beta_dt[stiffness];
 
     let p0 = damped_input(lo.x, bdt);
     let p1 = damped_input(lo.y, bdt);
@@ -80,7 +80,7 @@ fn internal_forces(@builtin(global_invocation_id) gid: vec3<u32>,
     let w4 = vec4<f32>(p5.yz, p6.xy);
     let w5 = vec4<f32>(p6.z, p7);
 
-    let b = kind * 36u;
+    let b = stiffness * 36u;
     let f0 = block_row(b, w0, w1, w2, w3, w4, w5);
     let f1 = block_row(b + 6u, w0, w1, w2, w3, w4, w5);
     let f2 = block_row(b + 12u, w0, w1, w2, w3, w4, w5);

@@ -1,7 +1,8 @@
 //! GPU vs CPU on the software adapter: a layered half model with an inclined interface, an
 //! embankment, dashpots, absorbing layers, stiffness-proportional damping and three sleeper
-//! footprint loads with tabulated histories; 500 steps. Also: the GPU result does not depend
-//! on how the colours are split into dispatches or the steps into chunks.
+//! footprint loads with tabulated histories; 500 steps. Also: each pass against its CPU twin
+//! from one state, so a disagreement names its pass; the GPU result does not depend on how
+//! the colours are split into dispatches or the steps into chunks.
 
 mod gpu_support;
 
@@ -10,9 +11,10 @@ use railvib::soil::material::Material;
 use railvib::soil::mesh::structured::{Embankment, Layer, MeshSpec, generate};
 use railvib::soil::model::{AbsorbingLayers, ModelOptions, SoilModel};
 use railvib::soil::receivers::Receiver;
-use railvib::solver::RunOutput;
+use railvib::solver::backend::Backend;
 use railvib::solver::cpu;
 use railvib::solver::gpu::{self, GpuOptions};
+use railvib::solver::{PassOutputs, RunOutput};
 
 const STEPS: usize = 500;
 
@@ -184,6 +186,87 @@ fn gpu_matches_cpu_on_layered_embankment_model() {
     );
     assert!(peak > 0.0);
     assert!(err <= 1e-4 * peak, "PPV map: {err:e} > 1e-4 x {peak:e}");
+}
+
+/// max |a - b| and max |a| over two outputs of one pass.
+fn pass_error(a: &[f32], b: &[f32]) -> (f32, f32) {
+    assert_eq!(a.len(), b.len());
+    a.iter()
+        .zip(b)
+        .fold((0.0f32, 0.0f32), |(err, peak), (x, y)| {
+            (err.max((x - y).abs()), peak.max(x.abs()))
+        })
+}
+
+#[test]
+fn each_pass_matches_its_cpu_twin() {
+    let Some(device) = gpu_support::software_device("each_pass_matches_its_cpu_twin") else {
+        return;
+    };
+    let Case {
+        model,
+        loads,
+        receivers,
+    } = case();
+    // Both backends reach the step where the first sleeper's load peaks, then start from one
+    // state with every dof moving, so each pass sees non-trivial input.
+    let peak_step = (0..STEPS)
+        .max_by(|&a, &b| loads.histories[0][a].total_cmp(&loads.histories[0][b]))
+        .unwrap();
+    let n3 = 3 * model.n_nodes;
+    let u: Vec<f32> = (0..n3)
+        .map(|i| ((i * 37 % 101) as f32 / 50.0 - 1.0) * 1e-4)
+        .collect();
+    let u_prev: Vec<f32> = (0..n3)
+        .map(|i| ((i * 53 % 97) as f32 / 48.0 - 1.0) * 1e-4)
+        .collect();
+    let backends = [Backend::Cpu, Backend::Gpu(Box::new(device))];
+    let outputs: Vec<PassOutputs> = backends
+        .iter()
+        .map(|backend| {
+            let mut s = backend.stepper(&model, &loads, &receivers, STEPS).unwrap();
+            s.advance(peak_step, None).unwrap();
+            s.set_state(&u, &u_prev).unwrap();
+            s.step_by_pass().unwrap()
+        })
+        .collect();
+    let (cpu, gpu) = (&outputs[0], &outputs[1]);
+    let flat = |v: &[[f32; 3]]| v.iter().flatten().copied().collect::<Vec<f32>>();
+    // f32 with different summation orders: 1e-5 of each output's largest value (a wrong
+    // binding or index is off by O(1)).
+    for (pass, a, b) in [
+        (
+            "internal_forces",
+            cpu.internal_forces.clone(),
+            gpu.internal_forces.clone(),
+        ),
+        (
+            "apply_loads",
+            cpu.apply_loads.clone(),
+            gpu.apply_loads.clone(),
+        ),
+        ("update", cpu.update.clone(), gpu.update.clone()),
+        (
+            "record_receivers",
+            flat(&cpu.record_receivers),
+            flat(&gpu.record_receivers),
+        ),
+        (
+            "accumulate_ppv",
+            cpu.accumulate_ppv.clone(),
+            gpu.accumulate_ppv.clone(),
+        ),
+    ] {
+        let (err, peak) = pass_error(&a, &b);
+        eprintln!("{pass}: peak {peak:.3e}, max |gpu - cpu| {err:.3e}");
+        assert!(
+            peak > 0.0,
+            "{pass}: no output, the comparison would be vacuous"
+        );
+        assert!(err <= 1e-5 * peak, "{pass}: {err:e} > 1e-5 x {peak:e}");
+    }
+    let (err, _) = pass_error(&cpu.apply_loads, &cpu.internal_forces);
+    assert!(err > 0.0, "apply_loads added no load at step {peak_step}");
 }
 
 #[test]

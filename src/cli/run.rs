@@ -277,13 +277,9 @@ fn run_soil_only(
     )?;
     let pb = stage_bar(quiet, built.n_steps as u64, "soil");
     let start = Instant::now();
-    let out = backend.run(
-        model,
-        &built.loads,
-        &built.receivers,
-        built.n_steps,
-        Some(&pb),
-    )?;
+    let out = backend
+        .stepper(model, &built.loads, &built.receivers, built.n_steps)?
+        .finish(Some(&pb))?;
     pb.finish_and_clear();
     let wall = start.elapsed().as_secs_f64();
     folder.write_file("receivers.csv", out.traces.to_csv().as_bytes())?;

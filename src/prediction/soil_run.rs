@@ -10,8 +10,6 @@ use crate::soil::model::SoilModel;
 use crate::soil::receivers::Receiver;
 use crate::solver::RunOutput;
 use crate::solver::backend::{Backend, BackendError};
-use crate::solver::cpu::CpuSolver;
-use crate::solver::gpu::{GpuOptions, GpuSolver};
 
 /// The velocity field at one step n: (u_n - u_{n-1}) / dt.
 #[derive(Debug, Clone, PartialEq)]
@@ -31,37 +29,6 @@ pub struct FramedRun {
     pub frames: Vec<FieldFrame>,
 }
 
-enum Stepper<'a> {
-    Cpu(Box<CpuSolver<'a>>),
-    Gpu(Box<GpuSolver<'a>>),
-}
-
-impl Stepper<'_> {
-    fn advance(&mut self, steps: usize, pb: Option<&ProgressBar>) -> Result<(), BackendError> {
-        match self {
-            Stepper::Cpu(s) => Ok(s.advance(steps, pb)?),
-            Stepper::Gpu(s) => Ok(s.advance(steps, pb)?),
-        }
-    }
-
-    fn displacement(&self) -> Result<Vec<f32>, BackendError> {
-        match self {
-            Stepper::Cpu(s) => Ok(s.displacement().to_vec()),
-            Stepper::Gpu(s) => Ok(s.displacement()?),
-        }
-    }
-
-    fn finish(self) -> Result<RunOutput, BackendError> {
-        match self {
-            Stepper::Cpu(s) => Ok(s.finish()),
-            Stepper::Gpu(mut s) => {
-                s.run(None)?;
-                Ok(s.finish())
-            }
-        }
-    }
-}
-
 /// Runs `n_steps` steps of `model` from rest on `backend`, reading the velocity
 /// (u_n - u_{n-1}) / dt at every step n of `plan`: on the surface, and over the whole volume
 /// at its volume steps.
@@ -74,17 +41,7 @@ pub fn run_with_frames(
     plan: &FramePlan,
     pb: Option<&ProgressBar>,
 ) -> Result<FramedRun, BackendError> {
-    let mut stepper = match backend {
-        Backend::Cpu => Stepper::Cpu(Box::new(CpuSolver::new(model, loads, receivers, n_steps)?)),
-        Backend::Gpu(device) => Stepper::Gpu(Box::new(GpuSolver::new(
-            device,
-            model,
-            loads,
-            receivers,
-            n_steps,
-            &GpuOptions::default(),
-        )?)),
-    };
+    let mut stepper = backend.stepper(model, loads, receivers, n_steps)?;
     let mut done = 0;
     let mut frames = Vec::with_capacity(plan.steps.len());
     for &n in plan.steps.iter().filter(|&&n| n >= 1 && n <= n_steps) {
@@ -111,9 +68,8 @@ pub fn run_with_frames(
                 .then(|| (0..nn).map(velocity).collect()),
         });
     }
-    stepper.advance(n_steps - done, pb)?;
     Ok(FramedRun {
-        output: stepper.finish()?,
+        output: stepper.finish(pb)?,
         frames,
     })
 }

@@ -6,10 +6,11 @@ use serde::{Deserialize, Serialize};
 use crate::soil::loads::LoadSet;
 use crate::soil::model::SoilModel;
 use crate::soil::receivers::Receiver;
+use crate::solver::cpu::CpuSolver;
 use crate::solver::gpu::{
-    self, AdapterDescription, AdapterRequest, GpuDevice, GpuError, GpuOptions,
+    AdapterDescription, AdapterRequest, GpuDevice, GpuError, GpuOptions, GpuSolver,
 };
-use crate::solver::{RunOutput, SolverError, cpu};
+use crate::solver::{PassOutputs, RunOutput, SolverError};
 
 /// `--backend`: which implementation runs the soil time loop.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
@@ -122,26 +123,47 @@ pub enum BackendError {
     Gpu(#[from] GpuError),
 }
 
+/// A soil run in progress on one backend, from rest: advanced in segments, its state
+/// readable between them. Both backends implement it; [`Backend::stepper`] starts one.
+pub trait Stepper {
+    /// Runs `steps` more steps (fewer if the run ends first).
+    fn advance(&mut self, steps: usize, progress: Option<&ProgressBar>)
+    -> Result<(), BackendError>;
+    /// Steps done so far.
+    fn steps_done(&self) -> usize;
+    /// u_n, component-major (`c * n_nodes + node`).
+    fn displacement(&self) -> Result<Vec<f32>, BackendError>;
+    /// Sets u_n and u_{n-1} (component-major) before the next step.
+    fn set_state(&mut self, u: &[f32], u_prev: &[f32]) -> Result<(), BackendError>;
+    /// Runs one step pass by pass, reading what each pass leaves behind (for comparing the
+    /// backends pass by pass; slow on the GPU).
+    fn step_by_pass(&mut self) -> Result<PassOutputs, BackendError>;
+    /// Runs the remaining steps, checks the final state for a blow-up, and returns the
+    /// receiver traces and the PPV map (the same on either backend up to f32 round-off).
+    fn finish(self: Box<Self>, progress: Option<&ProgressBar>) -> Result<RunOutput, BackendError>;
+}
+
 impl Backend {
-    /// Runs `n_steps` steps of `model` from rest with `loads` (resampled at `model.dt`) and
-    /// returns the receiver traces and the PPV map; the same results on either backend.
-    pub fn run(
-        &self,
-        model: &SoilModel,
-        loads: &LoadSet,
-        receivers: &[Receiver],
+    /// Starts a run of `n_steps` steps of `model` from rest with `loads` (resampled at
+    /// `model.dt`), recording `receivers`.
+    pub fn stepper<'a>(
+        &'a self,
+        model: &'a SoilModel,
+        loads: &'a LoadSet,
+        receivers: &'a [Receiver],
         n_steps: usize,
-        progress: Option<&ProgressBar>,
-    ) -> Result<RunOutput, BackendError> {
-        match self {
-            Backend::Cpu => Ok(cpu::run(model, loads, receivers, n_steps, progress)?),
-            Backend::Gpu(device) => {
-                let options = GpuOptions::default();
-                Ok(gpu::run(
-                    device, model, loads, receivers, n_steps, &options, progress,
-                )?)
-            }
-        }
+    ) -> Result<Box<dyn Stepper + 'a>, BackendError> {
+        Ok(match self {
+            Backend::Cpu => Box::new(CpuSolver::new(model, loads, receivers, n_steps)?),
+            Backend::Gpu(device) => Box::new(GpuSolver::new(
+                device,
+                model,
+                loads,
+                receivers,
+                n_steps,
+                &GpuOptions::default(),
+            )?),
+        })
     }
 
     /// What ran, for the run folder and the console.

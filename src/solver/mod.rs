@@ -13,15 +13,50 @@
 //!
 //! Loads are applied at t_n = n dt (history sample `step`) to advance from u_n to u_{n+1}.
 //!
-//! Deviation from the contract's loop structure, on the CPU only: `internal_forces` walks
-//! cache cells coloured by index parity (see `cpu`) instead of the model's fine
-//! `colour_ranges`, which are kept for the GPU (one thread per element needs the fine
-//! colours; a CPU core needs locality). Both orders are fixed, so each backend is
-//! deterministic; they differ from each other only by f32 summation order.
+//! Each pass is one file per backend (`cpu/<pass>.rs`, `gpu/passes/<pass>.rs` with its
+//! bindings, `shaders/<pass>.wgsl`); both backends run behind one stepping interface,
+//! [`backend::Stepper`], and share what a run checks and returns (below).
+//!
+//! One difference in loop structure, on the CPU only: `internal_forces` walks cache cells
+//! coloured by index parity (see `cpu`) instead of the model's fine `colour_ranges`, which
+//! are kept for the GPU (one thread per element needs the fine colours; a CPU core needs
+//! locality). Both orders are fixed, so each backend is deterministic; they differ from each
+//! other only by f32 summation order.
 
 pub mod backend;
 pub mod cpu;
 pub mod gpu;
+
+use rayon::prelude::*;
+
+use crate::soil::loads::LoadSet;
+use crate::soil::model::SoilModel;
+use crate::soil::receivers::Receiver;
+
+/// Displacement magnitude (m) taken as a blow-up.
+const BLOW_UP: f32 = 1.0e3;
+
+/// Whether a displacement field is non-finite or has exploded.
+fn blown_up(u: &[f32]) -> bool {
+    u.par_iter().any(|x| !x.is_finite() || x.abs() > BLOW_UP)
+}
+
+/// Refuses load histories that end before the run does.
+fn check_histories(loads: &LoadSet, n_steps: usize) -> Result<(), SolverError> {
+    if let Some(h) = loads.histories.iter().find(|h| h.len() < n_steps) {
+        return Err(SolverError::Histories {
+            have: h.len(),
+            need: n_steps,
+        });
+    }
+    if loads.histories.len() < loads.len() {
+        return Err(SolverError::Histories {
+            have: 0,
+            need: n_steps,
+        });
+    }
+    Ok(())
+}
 
 /// Receiver velocities of a run.
 #[derive(Debug, Clone, PartialEq)]
@@ -79,6 +114,49 @@ pub struct RunOutput {
     pub steps: usize,
 }
 
+impl RunOutput {
+    /// The output of `steps` steps of `model`: receiver velocities `data` (step-major) on the
+    /// time axis (n + 1/2) dt, and the PPV map at the surface nodes.
+    fn new(
+        model: &SoilModel,
+        receivers: &[Receiver],
+        steps: usize,
+        data: Vec<[f32; 3]>,
+        ppv: Vec<f32>,
+    ) -> Self {
+        let dt = model.dt;
+        RunOutput {
+            traces: Traces {
+                names: receivers.iter().map(|r| r.name.clone()).collect(),
+                time: (0..steps).map(|s| (s as f64 + 0.5) * dt).collect(),
+                data,
+            },
+            ppv: PpvMap {
+                nodes: model.surface_nodes.clone(),
+                ppv,
+            },
+            dt,
+            steps,
+        }
+    }
+}
+
+/// What each pass of one step leaves behind, read right after that pass: the backends are
+/// compared pass by pass (`tests/gpu_vs_cpu.rs`), so a disagreement names its pass.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PassOutputs {
+    /// `internal_forces`: f_int, component-major.
+    pub internal_forces: Vec<f32>,
+    /// `apply_loads`: the net force f_int - f_ext the update takes.
+    pub apply_loads: Vec<f32>,
+    /// `update`: u_{n+1}.
+    pub update: Vec<f32>,
+    /// `record_receivers`: this step's velocity of each receiver.
+    pub record_receivers: Vec<[f32; 3]>,
+    /// `accumulate_ppv`: the PPV map so far.
+    pub accumulate_ppv: Vec<f32>,
+}
+
 /// A run that had to stop.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SolverError {
@@ -90,4 +168,14 @@ pub enum SolverError {
         "load histories hold {have} samples but the run needs {need}: call LoadSet::resample(dt, steps)"
     )]
     Histories { have: usize, need: usize },
+}
+
+impl SolverError {
+    /// The run blew up at `step` of a run with step `dt`.
+    fn unstable(step: usize, dt: f64) -> Self {
+        SolverError::Unstable {
+            step,
+            time: step as f64 * dt,
+        }
+    }
 }

@@ -53,11 +53,11 @@ impl LayerProfile {
     pub fn alpha(&self, c: [f64; 3]) -> f64 {
         let Some(l) = self.layers else { return 0.0 };
         let mut d: f64 = 0.0;
-        for i in 0..3 {
-            if self.absorbing_side[i][0] {
+        for (i, [low, high]) in self.absorbing_side.into_iter().enumerate() {
+            if low {
                 d = d.max(l.thickness - (c[i] - self.lo[i]));
             }
-            if self.absorbing_side[i][1] {
+            if high {
                 d = d.max(l.thickness - (self.hi[i] - c[i]));
             }
         }

@@ -4,13 +4,16 @@
 use std::ops::Range;
 
 use super::GpuError;
+use crate::soil::element::{MATRIX_LEN, NODES};
 use crate::soil::model::SoilModel;
 
-/// Storage buffers bound by the widest pass (`internal_forces`: connectivity, kinds, kind
-/// matrices, damping, two states and f_int, three components each).
+/// Storage buffers bound by the widest pass (`internal_forces`: connectivity, stiffness
+/// index, stiffness matrices, beta/dt, two states and f_int, three components each).
 pub(crate) const STORAGE_BINDINGS_NEEDED: u32 = 13;
-/// Bytes of one element's connectivity (8 x u32): the largest per-element array.
-const CONNECTIVITY_BYTES: u64 = 32;
+/// Bytes of one element's connectivity: the largest per-element array.
+const CONNECTIVITY_BYTES: u64 = 4 * NODES as u64;
+/// Bytes of one element stiffness matrix in f32.
+const MATRIX_BYTES: u64 = 4 * MATRIX_LEN as u64;
 
 /// The adapter limits the layout depends on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -92,8 +95,8 @@ pub(crate) fn plan(
         4 * model.n_nodes as u64,
     )?;
     fit(
-        "the element kind matrices (2304 bytes per kind)",
-        2304 * model.stiffnesses.len() as u64,
+        &format!("the element stiffness matrices ({MATRIX_BYTES} bytes each)"),
+        MATRIX_BYTES * model.stiffnesses.len() as u64,
     )?;
     fit("the load entries (4 bytes per entry)", 4 * n_entries as u64)?;
     fit(
@@ -234,7 +237,7 @@ mod tests {
         // connectivity (32 bytes per element) outgrows a binding sized for the node arrays.
         let everything = 0..model.connectivity.len() as u32;
         model.colour_ranges = std::iter::once(everything).collect();
-        let bytes = (4 * model.n_nodes as u64).max(2304 * model.stiffnesses.len() as u64);
+        let bytes = (4 * model.n_nodes as u64).max(MATRIX_BYTES * model.stiffnesses.len() as u64);
         let per = (bytes / CONNECTIVITY_BYTES) as usize;
         let layout = plan(&model, 1, 10, 2, 1000, None, &limits(bytes), "small").unwrap();
         assert!(layout.batches.len() > 1);

@@ -7,18 +7,20 @@
 //! table (8 entries per node) and would recompute or store each element's 24 forces,
 //! doubling the work or the memory traffic; the colour sweep does each K*w exactly once.
 //!
-//! Kind matrices are read from a read-only storage buffer rather than workgroup or uniform
-//! memory: a mesh has any number of kinds (the layered test mesh has 120, 276 KB), more
-//! than 16 KB of workgroup memory or 64 KB of uniforms hold; elements are sorted by kind
-//! within a colour, so neighbouring threads read the same blocks and the cache broadcasts.
+//! Element stiffness matrices are read from a read-only storage buffer rather than workgroup
+//! or uniform memory: a mesh has any number of them (the layered test mesh has 120,
+//! 276 KB), more than 16 KB of workgroup memory or 64 KB of uniforms hold; elements are
+//! sorted by stiffness within a colour, so neighbouring threads read the same blocks and the
+//! cache broadcasts.
 //!
 //! Use: `GpuDevice::request(&AdapterRequest::...)` (or `BackendSelection::resolve`), then
-//! [`run`] (or [`GpuSolver::new`] + [`GpuSolver::advance`] / [`GpuSolver::run`] +
-//! [`GpuSolver::finish`]); the output is the CPU backend's `RunOutput`.
+//! [`run`] or [`GpuSolver::new`] behind the [`Stepper`](crate::solver::backend::Stepper)
+//! interface; the output is the CPU backend's `RunOutput`.
 
 mod adapter;
 mod error;
 mod layout;
+mod passes;
 pub mod shaders;
 mod solver;
 

@@ -1,0 +1,242 @@
+//! Pass `internal_forces` (twin of `shaders/internal_forces.wgsl`): f_int = sum_e K_e w_e,
+//! w = u_n + (beta/dt)(u_n - u_{n-1}), cell colour by cell colour (see `schedule`).
+//!
+//! Hot loop: the elements of one cell and one stiffness are taken `LANES` at a time (a
+//! [`Block`]); their inputs are gathered into a [DOFS][LANES] array so the element matrix is
+//! applied with the inner loop over lanes (auto-vectorised; an AVX2+FMA or AVX-512 copy is
+//! chosen at run time where present).
+
+use rayon::prelude::*;
+
+use super::CpuSolver;
+use super::schedule::Block;
+use crate::soil::element::{DOFS, Nodes};
+use crate::soil::model::ElementStiffness;
+
+/// Elements processed together by the element kernel.
+pub const LANES: usize = 16;
+
+/// Pointers shared by the element-kernel tasks of one colour.
+#[derive(Clone, Copy)]
+pub(super) struct Ctx<'a> {
+    stiffnesses: &'a [ElementStiffness],
+    conn: &'a [Nodes],
+    u: *const f32,
+    u_prev: *const f32,
+    f: *mut f32,
+    n_nodes: usize,
+    /// 1/dt for the stiffness-proportional damping term; 0 for a plain K x product.
+    inv_dt: f32,
+}
+// SAFETY: tasks of one colour write disjoint f entries (no shared nodes) and only read u.
+unsafe impl Send for Ctx<'_> {}
+unsafe impl Sync for Ctx<'_> {}
+
+/// The element kernel over a run of blocks, one variant per instruction set.
+pub(super) type BlockKernel = unsafe fn(&Ctx, &[Block]);
+
+impl CpuSolver<'_> {
+    /// Pass 1: f_int = sum over colours of K_e w_e.
+    pub fn internal_forces(&mut self) {
+        self.f_int.fill(0.0);
+        let f = self.f_int.as_mut_ptr();
+        self.element_pass(
+            self.u.as_ptr(),
+            self.u_prev.as_ptr(),
+            f,
+            (1.0 / self.model.dt) as f32,
+        );
+    }
+
+    /// out = K x with the assembled stiffness (no damping term); same kernel as the time loop.
+    pub fn apply_stiffness(&self, x: &[f32], out: &mut [f32]) {
+        out.fill(0.0);
+        self.element_pass(x.as_ptr(), x.as_ptr(), out.as_mut_ptr(), 0.0);
+    }
+
+    fn element_pass(&self, u: *const f32, u_prev: *const f32, f: *mut f32, inv_dt: f32) {
+        let ctx = Ctx {
+            stiffnesses: &self.model.stiffnesses,
+            conn: &self.schedule.conn,
+            u,
+            u_prev,
+            f,
+            n_nodes: self.model.n_nodes,
+            inv_dt,
+        };
+        let kernel = self.kernel;
+        for cells in &self.schedule.colour_cells {
+            cells.par_iter().for_each(|r| {
+                // SAFETY: cells of one colour touch disjoint nodes and each cell runs on one
+                // thread; indices come from the model's connectivity, all < n_nodes; the
+                // kernel matches the CPU features.
+                unsafe { kernel(&ctx, &self.schedule.blocks[r.clone()]) }
+            });
+        }
+    }
+}
+
+/// The fastest kernel variant this CPU runs.
+pub(super) fn select_kernel() -> BlockKernel {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::is_x86_feature_detected!("avx512f") {
+            return blocks_avx512;
+        }
+        if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+            return blocks_avx2;
+        }
+    }
+    blocks_portable
+}
+
+/// # Safety
+/// See [`blocks_body`].
+unsafe fn blocks_portable(ctx: &Ctx, blocks: &[Block]) {
+    unsafe { blocks_body::<false>(ctx, blocks) }
+}
+
+/// # Safety
+/// See [`blocks_body`]; the CPU must support AVX2 and FMA.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn blocks_avx2(ctx: &Ctx, blocks: &[Block]) {
+    unsafe { blocks_body::<true>(ctx, blocks) }
+}
+
+/// # Safety
+/// See [`blocks_body`]; the CPU must support AVX-512F.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx2,fma")]
+unsafe fn blocks_avx512(ctx: &Ctx, blocks: &[Block]) {
+    unsafe { blocks_body::<true>(ctx, blocks) }
+}
+
+/// Gather w = u + r (u - u_prev) (r = beta/dt), f = K w, scatter-add, for each block.
+///
+/// # Safety
+/// Every node index in the blocks' connectivity is < n_nodes, the pointers cover
+/// 3 n_nodes values, and no other task writes the nodes of these blocks concurrently.
+#[inline(always)]
+unsafe fn blocks_body<const FMA: bool>(ctx: &Ctx, blocks: &[Block]) {
+    let n = ctx.n_nodes;
+    let mut w = [[0.0f32; LANES]; DOFS];
+    let mut out = [[0.0f32; LANES]; DOFS];
+    for b in blocks {
+        let stiffness = unsafe { ctx.stiffnesses.get_unchecked(b.stiffness as usize) };
+        let k = &stiffness.matrix;
+        let r = stiffness.beta * ctx.inv_dt;
+        let len = b.len as usize;
+        let conn = unsafe {
+            ctx.conn
+                .get_unchecked(b.start as usize..b.start as usize + len)
+        };
+        for (l, nodes) in conn.iter().enumerate() {
+            for (a, &node) in nodes.iter().enumerate() {
+                for c in 0..3 {
+                    let i = c * n + node as usize;
+                    let (un, up) = unsafe { (*ctx.u.add(i), *ctx.u_prev.add(i)) };
+                    w[3 * a + c][l] = un + r * (un - up);
+                }
+            }
+        }
+        for row in w.iter_mut() {
+            row[len..].fill(0.0);
+        }
+        // f = K w, four rows at a time so each loaded w[j] feeds four FMAs.
+        for ib in (0..DOFS).step_by(4) {
+            let mut acc = [[0.0f32; LANES]; 4];
+            for (j, wj) in w.iter().enumerate() {
+                for (rr, accr) in acc.iter_mut().enumerate() {
+                    let kij = k[(ib + rr) * DOFS + j];
+                    for l in 0..LANES {
+                        accr[l] = if FMA {
+                            kij.mul_add(wj[l], accr[l])
+                        } else {
+                            accr[l] + kij * wj[l]
+                        };
+                    }
+                }
+            }
+            out[ib..ib + 4].copy_from_slice(&acc);
+        }
+        for (l, nodes) in conn.iter().enumerate() {
+            for (a, &node) in nodes.iter().enumerate() {
+                for c in 0..3 {
+                    unsafe { *ctx.f.add(c * n + node as usize) += out[3 * a + c][l] };
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::soil::loads::LoadSet;
+    use crate::soil::material::Material;
+    use crate::soil::mesh::structured::{Layer, MeshSpec, generate};
+    use crate::soil::model::{ModelOptions, SoilModel};
+
+    /// Every kernel variant available on this CPU gives the portable kernel's forces (FMA
+    /// rounding differs: 1e-5 relative to the largest force).
+    #[test]
+    fn kernel_variants_agree() {
+        let spec = MeshSpec {
+            half_model: false,
+            x_symmetry: false,
+            length: 3.0,
+            width: 1.5,
+            depth: 2.0,
+            element_size: 0.5,
+            max_element_size: Some(0.8),
+            grading: 1.3,
+            roi_length: Some(2.0),
+            roi_width: None,
+            roi_depth: Some(1.0),
+            elements_per_wavelength: 10.0,
+            frequency_max: None,
+        };
+        let mesh = generate(&spec, &[Layer::homogeneous("s")], None).unwrap();
+        let mat = Material {
+            beta: 1e-3,
+            ..Material::from_wave_speed("s", 100.0, 0.3, 1800.0)
+        };
+        let model = SoilModel::assemble(&mesh, &[mat], &ModelOptions::default()).unwrap();
+        let loads = LoadSet::default();
+        let mut s = CpuSolver::new(&model, &loads, &[], 1).unwrap();
+        let n3 = 3 * model.n_nodes;
+        let u: Vec<f32> = (0..n3)
+            .map(|i| ((i * 37 % 101) as f32 / 50.0 - 1.0) * 1e-3)
+            .collect();
+        let up: Vec<f32> = (0..n3)
+            .map(|i| ((i * 53 % 97) as f32 / 48.0 - 1.0) * 1e-3)
+            .collect();
+        s.set_state(&u, &up);
+        let mut kernels: Vec<BlockKernel> = vec![blocks_portable];
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+                kernels.push(blocks_avx2);
+            }
+            if std::is_x86_feature_detected!("avx512f") {
+                kernels.push(blocks_avx512);
+            }
+        }
+        let results: Vec<Vec<f32>> = kernels
+            .iter()
+            .map(|&k| {
+                s.kernel = k;
+                s.internal_forces();
+                s.f_int.clone()
+            })
+            .collect();
+        let scale = results[0].iter().fold(0.0f32, |m, v| m.max(v.abs()));
+        assert!(scale > 0.0);
+        for r in &results[1..] {
+            for (a, b) in r.iter().zip(&results[0]) {
+                assert!((a - b).abs() <= 1e-5 * scale, "{a} {b}");
+            }
+        }
+    }
+}

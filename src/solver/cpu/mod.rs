@@ -1,0 +1,240 @@
+//! The native CPU backend (rayon): one file per pass, the twin of the WGSL pass of the same
+//! name. Deterministic: within a cell colour no two elements share a node (see
+//! [`schedule`]), so the scatter of each colour has no conflicts and every node sums its
+//! element contributions in the same order whatever the thread count. Nothing is allocated
+//! inside the time loop.
+
+mod accumulate_ppv;
+mod apply_loads;
+mod internal_forces;
+mod record_receivers;
+mod schedule;
+mod update;
+
+use indicatif::ProgressBar;
+
+pub use internal_forces::LANES;
+use internal_forces::{BlockKernel, select_kernel};
+use schedule::{Block, Schedule};
+
+use crate::soil::loads::LoadSet;
+use crate::soil::model::{ElementStiffness, SoilModel};
+use crate::soil::receivers::Receiver;
+use crate::solver::backend::{BackendError, Stepper};
+use crate::solver::{PassOutputs, RunOutput, SolverError, blown_up, check_histories};
+
+/// Steps between checks for a non-finite or exploding solution.
+const CHECK_EVERY: usize = 64;
+
+/// The state and passes of a CPU run.
+pub struct CpuSolver<'a> {
+    model: &'a SoilModel,
+    loads: &'a LoadSet,
+    receivers: &'a [Receiver],
+    schedule: Schedule,
+    kernel: BlockKernel,
+    /// u_n, component-major.
+    u: Vec<f32>,
+    /// u_{n-1}.
+    u_prev: Vec<f32>,
+    /// f_int - f_ext: the loads are subtracted in place (no dense f_ext array).
+    f_int: Vec<f32>,
+    step: usize,
+    n_steps: usize,
+    traces: Vec<[f32; 3]>,
+    ppv: Vec<f32>,
+}
+
+impl<'a> CpuSolver<'a> {
+    /// Prepares a run of `n_steps` steps from rest; `loads` must be resampled at `model.dt`.
+    pub fn new(
+        model: &'a SoilModel,
+        loads: &'a LoadSet,
+        receivers: &'a [Receiver],
+        n_steps: usize,
+    ) -> Result<Self, SolverError> {
+        check_histories(loads, n_steps)?;
+        let n3 = 3 * model.n_nodes;
+        Ok(CpuSolver {
+            model,
+            loads,
+            receivers,
+            schedule: Schedule::of(model),
+            kernel: select_kernel(),
+            u: vec![0.0; n3],
+            u_prev: vec![0.0; n3],
+            f_int: vec![0.0; n3],
+            step: 0,
+            n_steps,
+            traces: vec![[0.0; 3]; n_steps * receivers.len()],
+            ppv: vec![0.0; model.surface_nodes.len()],
+        })
+    }
+
+    /// Sets u_n and u_{n-1} (component-major), e.g. for free-vibration checks.
+    pub fn set_state(&mut self, u: &[f32], u_prev: &[f32]) {
+        self.u.copy_from_slice(u);
+        self.u_prev.copy_from_slice(u_prev);
+    }
+
+    /// u_n (component-major).
+    pub fn displacement(&self) -> &[f32] {
+        &self.u
+    }
+
+    /// u_{n-1} (component-major).
+    pub fn previous_displacement(&self) -> &[f32] {
+        &self.u_prev
+    }
+
+    /// Steps done so far.
+    pub fn steps_done(&self) -> usize {
+        self.step
+    }
+
+    /// Velocity (u_{n+1} - u_n)/dt of `node` after the update (the shared piece of the two
+    /// recording passes, as `shaders/node_velocity.wgsl` is on the GPU).
+    fn node_velocity(&self, node: usize, inv_dt: f32) -> [f32; 3] {
+        let n = self.model.n_nodes;
+        [0, 1, 2].map(|c| (self.u[c * n + node] - self.u_prev[c * n + node]) * inv_dt)
+    }
+
+    /// Bytes per element held by the model and this solver together (all arrays).
+    pub fn bytes_per_element(&self) -> f64 {
+        let m = self.model;
+        let model = std::mem::size_of_val(m.coords.as_slice())
+            + std::mem::size_of_val(m.connectivity.as_slice())
+            + std::mem::size_of_val(m.element_stiffness.as_slice())
+            + std::mem::size_of_val(m.mesh_element.as_slice())
+            + m.stiffnesses.len() * std::mem::size_of::<ElementStiffness>()
+            + (m.mass.len()
+                + m.damping.len()
+                + m.update_a.len()
+                + m.update_b.len()
+                + m.update_c.len())
+                * 4
+            + m.surface_nodes.len() * 4
+            + m.surface_faces.len() * 8;
+        let solver = std::mem::size_of_val(self.schedule.conn.as_slice())
+            + self.schedule.blocks.len() * std::mem::size_of::<Block>()
+            + (self.u.len() + self.u_prev.len() + self.f_int.len() + self.ppv.len()) * 4
+            + self.traces.len() * 12;
+        (model + solver) as f64 / m.connectivity.len() as f64
+    }
+
+    /// One time step: the five passes.
+    pub fn step(&mut self) {
+        self.internal_forces();
+        self.apply_loads();
+        self.update();
+        self.record_receivers();
+        self.accumulate_ppv();
+        self.step += 1;
+    }
+
+    /// Runs `steps` more steps (fewer if the run ends first), checking for blow-up every few
+    /// steps and at the end.
+    pub fn advance(
+        &mut self,
+        steps: usize,
+        progress: Option<&ProgressBar>,
+    ) -> Result<(), SolverError> {
+        let end = (self.step + steps).min(self.n_steps);
+        let every = (self.n_steps / 200).max(1);
+        while self.step < end {
+            self.step();
+            if self.step.is_multiple_of(CHECK_EVERY) {
+                self.check()?;
+            }
+            if let Some(pb) = progress
+                && (self.step.is_multiple_of(every) || self.step == self.n_steps)
+            {
+                pb.set_position(self.step as u64);
+            }
+        }
+        self.check()
+    }
+
+    /// Runs the remaining steps (see [`CpuSolver::advance`]).
+    pub fn run(&mut self, progress: Option<&ProgressBar>) -> Result<(), SolverError> {
+        self.advance(self.n_steps - self.step, progress)
+    }
+
+    fn check(&self) -> Result<(), SolverError> {
+        if blown_up(&self.u) || self.ppv.iter().any(|x| !x.is_finite()) {
+            return Err(SolverError::unstable(self.step, self.model.dt));
+        }
+        Ok(())
+    }
+
+    /// The recorded traces and PPV map.
+    pub fn finish(mut self) -> RunOutput {
+        self.traces.truncate(self.step * self.receivers.len());
+        RunOutput::new(self.model, self.receivers, self.step, self.traces, self.ppv)
+    }
+}
+
+impl Stepper for CpuSolver<'_> {
+    fn advance(
+        &mut self,
+        steps: usize,
+        progress: Option<&ProgressBar>,
+    ) -> Result<(), BackendError> {
+        Ok(CpuSolver::advance(self, steps, progress)?)
+    }
+
+    fn steps_done(&self) -> usize {
+        self.step
+    }
+
+    fn displacement(&self) -> Result<Vec<f32>, BackendError> {
+        Ok(self.u.clone())
+    }
+
+    fn set_state(&mut self, u: &[f32], u_prev: &[f32]) -> Result<(), BackendError> {
+        CpuSolver::set_state(self, u, u_prev);
+        Ok(())
+    }
+
+    fn step_by_pass(&mut self) -> Result<PassOutputs, BackendError> {
+        self.internal_forces();
+        let internal_forces = self.f_int.clone();
+        self.apply_loads();
+        let apply_loads = self.f_int.clone();
+        self.update();
+        let update = self.u.clone();
+        self.record_receivers();
+        let nr = self.receivers.len();
+        let record_receivers = self.traces[self.step * nr..(self.step + 1) * nr].to_vec();
+        self.accumulate_ppv();
+        self.step += 1;
+        Ok(PassOutputs {
+            internal_forces,
+            apply_loads,
+            update,
+            record_receivers,
+            accumulate_ppv: self.ppv.clone(),
+        })
+    }
+
+    fn finish(
+        mut self: Box<Self>,
+        progress: Option<&ProgressBar>,
+    ) -> Result<RunOutput, BackendError> {
+        self.run(progress)?;
+        Ok(CpuSolver::finish(*self))
+    }
+}
+
+/// Runs `n_steps` steps from rest on the CPU and returns traces and PPV map.
+pub fn run(
+    model: &SoilModel,
+    loads: &LoadSet,
+    receivers: &[Receiver],
+    n_steps: usize,
+    progress: Option<&ProgressBar>,
+) -> Result<RunOutput, SolverError> {
+    let mut s = CpuSolver::new(model, loads, receivers, n_steps)?;
+    s.run(progress)?;
+    Ok(s.finish())
+}
