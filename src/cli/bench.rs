@@ -1,15 +1,12 @@
 //! `railvib bench`: element-steps per second of every available backend (the CPU and each
-//! adapter wgpu finds) on homogeneous half-space meshes of a few sizes.
+//! adapter wgpu finds) on the benchmark case ([`BenchCase`]) at a few sizes.
 
 use std::time::Instant;
 
 use serde::Serialize;
 
-use crate::soil::loads::{LoadSet, TimeFunction};
-use crate::soil::material::Material;
-use crate::soil::mesh::structured::{Layer, MeshSpec, generate};
-use crate::soil::model::{ModelOptions, SoilModel};
-use crate::soil::receivers::Receiver;
+use crate::soil::model::SoilModel;
+use crate::solver::benchmark::BenchCase;
 use crate::solver::cpu::CpuSolver;
 use crate::solver::gpu::{AdapterRequest, GpuDevice, GpuOptions, GpuSolver, list_adapters};
 
@@ -50,40 +47,6 @@ pub struct BenchRow {
     pub element_steps_per_second: f64,
 }
 
-/// A homogeneous half model of about `elements` unit hexes (2k x k x k), a vertical Ricker
-/// point load at the surface and one receiver.
-pub fn bench_model(
-    elements: usize,
-    steps: usize,
-) -> anyhow::Result<(SoilModel, LoadSet, Vec<Receiver>)> {
-    let k = ((elements as f64 / 2.0).cbrt().round() as usize).max(2) as f64;
-    // Every other mesh option at its documented default.
-    let spec: MeshSpec = toml::from_str(&format!(
-        "length = {}\nwidth = {k}\ndepth = {k}\nelement_size = 1.0",
-        2.0 * k
-    ))?;
-    let layer = Layer::homogeneous("soil");
-    let mesh = generate(&spec, &[layer], None)?;
-    let material = Material::from_wave_speed("soil", 200.0, 0.3, 1900.0);
-    let model = SoilModel::assemble(&mesh, &[material], &ModelOptions::default())?;
-    let mut loads = LoadSet::default();
-    let ricker = TimeFunction::Ricker {
-        f0: 20.0,
-        t0: 0.06,
-        amplitude: 1.0e4,
-    };
-    loads.add_point(
-        &model,
-        [0.0, 0.0, 0.0],
-        [0.0, 0.0, -1.0],
-        ricker,
-        "bench.load",
-    )?;
-    loads.resample(model.dt, steps + WARM_UP_STEPS);
-    let receivers = vec![Receiver::on_surface(&model, "r", k / 2.0, k / 2.0)?];
-    Ok((model, loads, receivers))
-}
-
 fn row(
     backend: &'static str,
     device: String,
@@ -122,7 +85,11 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     let mut rows = Vec::new();
     let steps = args.steps.max(1);
     for &size in &args.sizes {
-        let (model, loads, receivers) = bench_model(size, steps)?;
+        let BenchCase {
+            model,
+            loads,
+            receivers,
+        } = BenchCase::new(size, steps + WARM_UP_STEPS).map_err(|e| anyhow::anyhow!(e))?;
         let mut cpu = CpuSolver::new(&model, &loads, &receivers, steps + WARM_UP_STEPS)?;
         for _ in 0..WARM_UP_STEPS {
             cpu.step();

@@ -24,6 +24,7 @@
 //! other only by f32 summation order.
 
 pub mod backend;
+pub mod benchmark;
 pub mod cpu;
 pub mod gpu;
 

@@ -187,15 +187,11 @@ mod tests {
         assert_eq!(flat, (0..30).collect::<Vec<_>>());
     }
 
+    /// 8 x 4 x 4 unit hexes.
     fn small_model() -> SoilModel {
-        use crate::soil::material::Material;
-        use crate::soil::mesh::structured::{Layer, MeshSpec, generate};
-        let spec: MeshSpec =
-            toml::from_str("length = 8.0\nwidth = 4.0\ndepth = 4.0\nelement_size = 1.0").unwrap();
-        let layer = Layer::homogeneous("soil");
-        let mesh = generate(&spec, &[layer], None).unwrap();
-        let soil = Material::from_wave_speed("soil", 200.0, 0.3, 1900.0);
-        SoilModel::assemble(&mesh, &[soil], &Default::default()).unwrap()
+        crate::solver::benchmark::BenchCase::new(128, 1)
+            .unwrap()
+            .model
     }
 
     fn limits(max_binding: u64) -> DeviceLimits {
