@@ -12,6 +12,8 @@ use super::internal_forces::LANES;
 use crate::soil::element::{NODES, Nodes};
 use crate::soil::model::SoilModel;
 
+/// Cell colours: the parities of the three cell indices.
+const PARITY_COLOURS: usize = 8;
 /// Target number of elements per cache cell.
 const CELL_ELEMENTS: f64 = 2048.0;
 
@@ -75,7 +77,7 @@ impl Schedule {
         order.sort_unstable();
         let conn: Vec<Nodes> = order.iter().map(|o| model.connectivity[o.3]).collect();
         let mut blocks = Vec::new();
-        let mut colour_cells: Vec<Vec<Range<usize>>> = vec![Vec::new(); 8];
+        let mut colour_cells: Vec<Vec<Range<usize>>> = vec![Vec::new(); PARITY_COLOURS];
         let mut i = 0;
         while i < ne {
             let (colour, cell) = (order[i].0, order[i].1);
