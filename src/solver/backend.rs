@@ -129,8 +129,6 @@ pub trait Stepper {
     /// Runs `steps` more steps (fewer if the run ends first).
     fn advance(&mut self, steps: usize, progress: Option<&ProgressBar>)
     -> Result<(), BackendError>;
-    /// Steps done so far.
-    fn steps_done(&self) -> usize;
     /// u_n, component-major (`c * n_nodes + node`).
     fn displacement(&self) -> Result<Vec<f32>, BackendError>;
     /// Sets u_n and u_{n-1} (component-major) before the next step.

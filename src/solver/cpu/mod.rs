@@ -183,10 +183,6 @@ impl Stepper for CpuSolver<'_> {
         Ok(CpuSolver::advance(self, steps, progress)?)
     }
 
-    fn steps_done(&self) -> usize {
-        self.step
-    }
-
     fn displacement(&self) -> Result<Vec<f32>, BackendError> {
         Ok(self.u.clone())
     }

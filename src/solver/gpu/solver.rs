@@ -450,10 +450,6 @@ impl Stepper for GpuSolver<'_> {
         Ok(GpuSolver::advance(self, steps, progress)?)
     }
 
-    fn steps_done(&self) -> usize {
-        self.step
-    }
-
     fn displacement(&self) -> Result<Vec<f32>, BackendError> {
         Ok(GpuSolver::displacement(self)?)
     }
