@@ -1,7 +1,7 @@
 //! The assembled, backend-neutral soil model, and its assembly in steps: deduplicated
-//! element stiffnesses ([`stiffness`]), the stable time step ([`time_step`]), lumped mass and
-//! diagonal damping ([`mass`]), boundary dashpots and symmetry constraints ([`boundaries`]),
-//! and the element colouring and order ([`colouring`]).
+//! element stiffnesses (`stiffness`), the stable time step (`time_step`), lumped mass and
+//! diagonal damping (`mass`), boundary dashpots and symmetry constraints (`boundaries`),
+//! and the element colouring and order (`colouring`).
 //!
 //! Layout shared by both backends: elements ordered by colour (no two elements of one colour
 //! share a node) and, within a colour, by stiffness; stiffnesses hold K = lambda K_lambda +

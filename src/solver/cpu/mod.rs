@@ -1,6 +1,6 @@
 //! The native CPU backend (rayon): one file per pass, the twin of the WGSL pass of the same
 //! name. Deterministic: within a cell colour no two elements share a node (see
-//! [`schedule`]), so the scatter of each colour has no conflicts and every node sums its
+//! `schedule`), so the scatter of each colour has no conflicts and every node sums its
 //! element contributions in the same order whatever the thread count. Nothing is allocated
 //! inside the time loop.
 

@@ -284,22 +284,24 @@ impl<'a> GpuSolver<'a> {
         }
         let [record_staging, ppv_staging] = &self.staging[chunk.pair];
         let start = self.traces.len();
-        if chunk.record_bytes > 0 {
-            let view = record_staging
-                .get_mapped_range(..chunk.record_bytes)
-                .map_err(|e| failed(e.to_string()))?;
-            self.traces.extend_from_slice(bytemuck::cast_slice(&view));
-            drop(view);
-            record_staging.unmap();
-        }
-        if chunk.ppv_bytes > 0 {
-            let view = ppv_staging
-                .get_mapped_range(..chunk.ppv_bytes)
-                .map_err(|e| failed(e.to_string()))?;
-            self.ppv_values.copy_from_slice(bytemuck::cast_slice(&view));
-            drop(view);
-            ppv_staging.unmap();
-        }
+        // Reads the first `bytes` of a mapped staging buffer, then unmaps it.
+        let take = |staging: &wgpu::Buffer, bytes: u64, into: &mut dyn FnMut(&[u8])| {
+            if bytes > 0 {
+                let view = staging
+                    .get_mapped_range(..bytes)
+                    .map_err(|e| failed(e.to_string()))?;
+                into(&view);
+                drop(view);
+                staging.unmap();
+            }
+            Ok::<_, GpuError>(())
+        };
+        take(record_staging, chunk.record_bytes, &mut |b| {
+            self.traces.extend_from_slice(bytemuck::cast_slice(b))
+        })?;
+        take(ppv_staging, chunk.ppv_bytes, &mut |b| {
+            self.ppv_values.copy_from_slice(bytemuck::cast_slice(b))
+        })?;
         self.step = chunk.first + chunk.len;
         let record = &self.traces[start..];
         let bad_trace = record.iter().position(|v| v.iter().any(|x| !x.is_finite()));
