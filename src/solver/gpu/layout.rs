@@ -4,13 +4,16 @@
 use std::ops::Range;
 
 use super::GpuError;
+use crate::soil::element::{MATRIX_LEN, NODES};
 use crate::soil::model::SoilModel;
 
-/// Storage buffers bound by the widest pass (`internal_forces`: connectivity, kinds, kind
-/// matrices, damping, two states and f_int, three components each).
+/// Storage buffers bound by the widest pass (`internal_forces`: connectivity, stiffness
+/// index, stiffness matrices, beta/dt, two states and f_int, three components each).
 pub(crate) const STORAGE_BINDINGS_NEEDED: u32 = 13;
-/// Bytes of one element's connectivity (8 x u32): the largest per-element array.
-const CONNECTIVITY_BYTES: u64 = 32;
+/// Bytes of one element's connectivity: the largest per-element array.
+const CONNECTIVITY_BYTES: u64 = 4 * NODES as u64;
+/// Bytes of one element stiffness matrix in f32.
+const MATRIX_BYTES: u64 = 4 * MATRIX_LEN as u64;
 
 /// The adapter limits the layout depends on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -92,8 +95,8 @@ pub(crate) fn plan(
         4 * model.n_nodes as u64,
     )?;
     fit(
-        "the element kind matrices (2304 bytes per kind)",
-        2304 * model.kinds.len() as u64,
+        &format!("the element stiffness matrices ({MATRIX_BYTES} bytes each)"),
+        MATRIX_BYTES * model.stiffnesses.len() as u64,
     )?;
     fit("the load entries (4 bytes per entry)", 4 * n_entries as u64)?;
     fit(
@@ -184,15 +187,11 @@ mod tests {
         assert_eq!(flat, (0..30).collect::<Vec<_>>());
     }
 
+    /// 8 x 4 x 4 unit hexes.
     fn small_model() -> SoilModel {
-        use crate::soil::material::Material;
-        use crate::soil::mesh::structured::{Layer, MeshSpec, generate};
-        let spec: MeshSpec =
-            toml::from_str("length = 8.0\nwidth = 4.0\ndepth = 4.0\nelement_size = 1.0").unwrap();
-        let layer = Layer::homogeneous("soil");
-        let mesh = generate(&spec, &[layer], None).unwrap();
-        let soil = Material::from_wave_speed("soil", 200.0, 0.3, 1900.0);
-        SoilModel::assemble(&mesh, &[soil], &Default::default()).unwrap()
+        crate::solver::benchmark::BenchCase::new(128, 1)
+            .unwrap()
+            .model
     }
 
     fn limits(max_binding: u64) -> DeviceLimits {
@@ -234,7 +233,7 @@ mod tests {
         // connectivity (32 bytes per element) outgrows a binding sized for the node arrays.
         let everything = 0..model.connectivity.len() as u32;
         model.colour_ranges = std::iter::once(everything).collect();
-        let bytes = (4 * model.n_nodes as u64).max(2304 * model.kinds.len() as u64);
+        let bytes = (4 * model.n_nodes as u64).max(MATRIX_BYTES * model.stiffnesses.len() as u64);
         let per = (bytes / CONNECTIVITY_BYTES) as usize;
         let layout = plan(&model, 1, 10, 2, 1000, None, &limits(bytes), "small").unwrap();
         assert!(layout.batches.len() > 1);
