@@ -198,3 +198,33 @@ fn sleeper_loads_csv_round_trip_and_validation() {
     assert_eq!(from_sheet.x, back.x);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn a_long_sleeper_load_record_reads_back_and_a_bad_time_is_named_by_line() {
+    // A whole passage as the stage writes it: 12 000 rows at a step of 10 x 5.0204e-5 s,
+    // each time printed with 10 significant digits. Read back, and one time off by half a
+    // step refused naming its line.
+    let dir = std::env::temp_dir().join(format!("railvib-track-long-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let dt = 10.0 * 5.020_432_697_022_107e-5;
+    let n = 12_000;
+    let loads = SleeperLoads {
+        times: (0..n).map(|k| k as f64 * dt).collect(),
+        x: vec![0.3],
+        force: vec![(0..n).map(|k| k as f64).collect()],
+    };
+    let path = dir.join("long.csv");
+    loads.write_csv(&path).unwrap();
+    let back = SleeperLoads::read_csv(&path).unwrap();
+    assert_eq!(back.times.len(), n);
+    assert!((back.time_step() - dt).abs() < 1e-9 * dt);
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+    let row = 5001; // data row 5000, line 5002 of the file
+    let value = lines[row].split(',').nth(1).unwrap().to_string();
+    lines[row] = format!("{:.9e},{value}", (5000.0 + 0.5) * dt);
+    std::fs::write(&path, lines.join("\n") + "\n").unwrap();
+    let e = SleeperLoads::read_csv(&path).unwrap_err().to_string();
+    assert!(e.contains("line 5002") && e.contains("uniformly"), "{e}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

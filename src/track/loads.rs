@@ -91,16 +91,23 @@ impl SleeperLoads {
         if times.len() < 2 {
             return Err(bad(2, "need at least two time samples".into()));
         }
-        let dt = times[1] - times[0];
-        let uniform = dt > 0.0
-            && times
-                .iter()
-                .enumerate()
-                .all(|(n, t)| (t - times[0] - n as f64 * dt).abs() <= 1e-6 * dt);
-        if !uniform {
+        // The step from the whole span: the written times carry 10 significant digits, so
+        // the first difference alone drifts from the later rows of a long record.
+        let n = times.len();
+        let dt = (times[n - 1] - times[0]) / (n - 1) as f64;
+        let off = times
+            .iter()
+            .enumerate()
+            .position(|(k, t)| !(dt > 0.0 && (t - times[0] - k as f64 * dt).abs() <= 1e-4 * dt));
+        if let Some(k) = off {
             return Err(bad(
-                2,
-                "times must be uniformly spaced and increasing".into(),
+                k + 2,
+                format!(
+                    "times must be uniformly spaced and increasing: time_s = {} where the step {dt:e} s from {} puts {}",
+                    times[k],
+                    times[0],
+                    times[0] + k as f64 * dt
+                ),
             ));
         }
         Ok(Self { times, x, force })
