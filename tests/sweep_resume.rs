@@ -206,7 +206,8 @@ fn tables_hold_the_expected_values_and_changes() {
     let md = std::fs::read_to_string(out.join("summary.md")).unwrap();
     assert!(md.contains("(-25.0 %)") && md.contains("(ref.)"), "{md}");
     let (w, h) = png_size(&out.join("plots/indicators_by_size.png")).unwrap();
-    assert_eq!((w, h), (1600, 2 * 560 + 50));
+    // Six indicator panels (the paper's four, a_rms and the largest-component PPV), two a row.
+    assert_eq!((w, h), (1600, 3 * 560 + 50));
     png_size(&out.join("plots/ppv_by_defect_type.png")).unwrap();
     assert!(
         !out.join("plots/ppv_by_speed.png").exists(),
