@@ -4,8 +4,10 @@
 //! depth; any number of layers with plane interfaces inclined across the track
 //! (z = -(depth + y tan(dip)), material assigned by element centroid, so an inclined
 //! interface is resolved as a staircase of element size); an optional trapezoidal embankment
-//! of mapped hexes on top. Outer faces are tagged `Absorbing`, the planes x = 0 (quarter
-//! models) and y = 0 (half models) `Symmetry`, the top `FreeSurface`.
+//! on top, made by lifting the ground's node columns under it ([`EmbankmentMap`]): every
+//! column keeps its plan-view width, so no element is narrowed. Outer faces are tagged
+//! `Absorbing`, the planes x = 0 (quarter models) and y = 0 (half models) `Symmetry`, the top
+//! `FreeSurface`.
 
 // Validation is written `!(x > 0.0)` on purpose: NaN must fail it.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
@@ -190,10 +192,85 @@ struct Axes {
     xs: Vec<f64>,
     ys: Vec<f64>,
     zs: Vec<f64>,
-    /// Half width of the embankment base, if any.
-    half_base: Option<f64>,
-    /// Element layers of the embankment (0 without one).
-    embankment_levels: usize,
+    /// How the node columns are lifted into the embankment, if there is one.
+    lift: Option<EmbankmentMap>,
+}
+
+/// The embankment as a lift of the ground's top node levels: a node column at y rises by
+/// the surface height s(y) (the height on the crest, falling linearly to 0 over the slope)
+/// times a weight w that is 1 at the top level and falls, piecewise linearly in the level
+/// index, to `crest_levels` x dz / height at `crest_levels` below the top (there the crest
+/// columns reach z = 0 exactly: the embankment's base under the crest is a node level) and
+/// to 0 at `levels` below the top (the uniformly meshed depth). On the crest the columns keep
+/// `crest_levels` elements of height / crest_levels above z = 0 and `levels - crest_levels` of
+/// depth / (levels - crest_levels) below it; on the slopes the elements lean with the
+/// surface, their edges at most sqrt(1 + 1/side_slope^2) times longer.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct EmbankmentMap {
+    height: f64,
+    /// Half widths of the crest and of the base (m).
+    half_crest: f64,
+    half_base: f64,
+    /// Levels lifted, counted from the top, and the depth they span before lifting (m).
+    levels: usize,
+    depth: f64,
+    /// Levels above z = 0 on the crest.
+    crest_levels: usize,
+}
+
+impl EmbankmentMap {
+    /// The surface height over the free-field level at distance `y` from the centre line.
+    fn surface(&self, y: f64) -> f64 {
+        let y = y.abs();
+        if y <= self.half_crest {
+            self.height
+        } else if y >= self.half_base {
+            0.0
+        } else {
+            self.height * (self.half_base - y) / (self.half_base - self.half_crest)
+        }
+    }
+
+    /// The weight of the lift at level `i` below the top (0 = the surface).
+    fn weight(&self, i: usize) -> f64 {
+        let (n, m) = (self.levels as f64, self.crest_levels as f64);
+        let wk = m * self.depth / n / self.height;
+        let i = i as f64;
+        if i <= m {
+            1.0 - i * (1.0 - wk) / m
+        } else {
+            (wk * (n - i) / (n - m)).max(0.0)
+        }
+    }
+
+    /// The lift's element heights on the crest: above and below z = 0 (m).
+    fn crest_heights(&self) -> [f64; 2] {
+        let (n, m) = (self.levels as f64, self.crest_levels as f64);
+        [self.height / m, self.depth / (n - m)]
+    }
+
+    /// The lift of `levels` levels spanning `depth` for embankment `e` of base half width `b`:
+    /// the crest's level count that makes its elements closest to equal heights.
+    fn new(e: &Embankment, half_base: f64, levels: usize, depth: f64) -> Self {
+        let mut best: Option<EmbankmentMap> = None;
+        let x = levels as f64 * e.height / (depth + e.height);
+        for m in [x.floor(), x.ceil()] {
+            let m = (m as usize).clamp(1, levels - 1);
+            let map = EmbankmentMap {
+                height: e.height,
+                half_crest: 0.5 * e.crest_width,
+                half_base,
+                levels,
+                depth,
+                crest_levels: m,
+            };
+            let worst = |m: &EmbankmentMap| m.crest_heights().into_iter().fold(0.0, f64::max);
+            if best.is_none_or(|b| worst(&map) < worst(&b)) {
+                best = Some(map);
+            }
+        }
+        best.unwrap()
+    }
 }
 
 /// Element and node counts and the smallest spacings of a structured mesh, known before it
@@ -219,7 +296,7 @@ impl MeshSpec {
     ) -> Result<MeshSize, SpecError> {
         let a = axes(self, layers, embankment)?;
         let (nx, ny, nz) = (a.xs.len() as f64, a.ys.len() as f64, a.zs.len() as f64);
-        let mut min_spacing = [&a.xs, &a.ys, &a.zs].map(|p| {
+        let min_spacing = [&a.xs, &a.ys, &a.zs].map(|p| {
             p.windows(2)
                 .map(|w| w[1] - w[0])
                 .fold(f64::INFINITY, f64::min)
@@ -233,18 +310,19 @@ impl MeshSpec {
             d.dedup();
             d.len() as f64
         };
-        let (mut elements, mut nodes) = ((nx - 1.0) * (ny - 1.0) * (nz - 1.0), nx * ny * nz);
+        let (elements, nodes) = ((nx - 1.0) * (ny - 1.0) * (nz - 1.0), nx * ny * nz);
         let mut shapes = distinct(&a.xs) * distinct(&a.ys) * distinct(&a.zs) * layers.len() as f64;
-        if let (Some(e), Some(b)) = (embankment, a.half_base) {
-            let cols = a.ys.iter().filter(|y| y.abs() <= b + 1e-9).count() as f64;
-            let levels = a.embankment_levels as f64;
-            let emb = levels * (cols - 1.0) * (nx - 1.0);
-            elements += emb;
-            nodes += levels * cols * nx;
-            // The mapped hexes shrink toward the crest and are sheared on the slopes.
-            min_spacing[1] *= (0.5 * e.crest_width / b).min(1.0);
-            min_spacing[2] = min_spacing[2].min(e.height / levels);
-            shapes += levels * (cols - 1.0) * distinct(&a.xs);
+        let mut min_spacing = min_spacing;
+        if let (Some(_), Some(lift)) = (embankment, a.lift) {
+            // The lift only lengthens elements, except an embankment lower than one element.
+            min_spacing[2] = min_spacing[2].min(lift.crest_heights()[0]);
+            // Every lifted column under the base and level has a shape of its own.
+            let cols =
+                a.ys.iter()
+                    .filter(|y| y.abs() <= lift.half_base + 1e-9)
+                    .count() as f64;
+            shapes +=
+                (cols - 1.0) * lift.levels as f64 * distinct(&a.xs) * (layers.len() + 1) as f64;
         }
         Ok(MeshSize {
             elements,
@@ -439,28 +517,26 @@ fn axes(
     .rev()
     .map(|z| -z)
     .collect();
-    let embankment_levels = match embankment {
-        Some(e) => {
-            // Levels thin enough that the slope's slant per level is at most h too: the
-            // embankment's columns lean by (height x side_slope) / levels, and the longest
-            // edge sets what the slope elements resolve.
-            let levels = (e.height * e.side_slope.max(1.0) / h - 1e-9)
-                .ceil()
-                .max(1.0);
-            if levels > MAX_AXIS_NODES as f64 {
-                return Err(too_many("embankment.height", e.height, "z"));
+    let lift = match (embankment, half_base) {
+        (Some(e), Some(b)) => {
+            // Lift the uniformly meshed depth (at least two levels: one above z = 0 on the
+            // crest, one below).
+            let nz = zs.len();
+            let roi_depth = spec.roi_depth.unwrap_or(spec.depth);
+            let uniform = zs.iter().filter(|&&z| z >= -roi_depth - 1e-9).count() - 1;
+            if nz < 3 {
+                return Err(err(
+                    "mesh.depth",
+                    spec.depth,
+                    "an embankment needs at least two element levels under it: use a smaller mesh.element_size",
+                ));
             }
-            levels as usize
+            let levels = uniform.clamp(2, nz - 1);
+            Some(EmbankmentMap::new(e, b, levels, -zs[nz - 1 - levels]))
         }
-        None => 0,
+        _ => None,
     };
-    Ok(Axes {
-        xs,
-        ys,
-        zs,
-        half_base,
-        embankment_levels,
-    })
+    Ok(Axes { xs, ys, zs, lift })
 }
 
 /// Generates the mesh. `layers` from the top down, each naming a material.
@@ -469,13 +545,7 @@ pub fn generate(
     layers: &[Layer],
     embankment: Option<&Embankment>,
 ) -> Result<Mesh, SpecError> {
-    let Axes {
-        xs,
-        ys,
-        zs,
-        half_base,
-        embankment_levels,
-    } = axes(spec, layers, embankment)?;
+    let Axes { xs, ys, zs, lift } = axes(spec, layers, embankment)?;
     let (nx, ny, nz) = (xs.len(), ys.len(), zs.len());
 
     // Regions: layer materials, then the embankment's.
@@ -492,10 +562,13 @@ pub fn generate(
 
     let mut mesh = Mesh::default();
     let gid = |i: usize, j: usize, k: usize| (k * ny + j) * nx + i;
-    for &z in &zs {
+    for (k, &z) in zs.iter().enumerate() {
+        // Level below the top, for the embankment's lift.
+        let below = nz - 1 - k;
         for &y in &ys {
+            let dz = lift.map_or(0.0, |l| l.surface(y) * l.weight(below));
             for &x in &xs {
-                mesh.nodes.push([x, y, z]);
+                mesh.nodes.push([x, y, z + dz]);
             }
         }
     }
@@ -516,9 +589,6 @@ pub fn generate(
             FaceKind::Absorbing
         }
     };
-    // Embankment footprint in y index range (columns whose both nodes are within the base).
-    let under_emb =
-        |j: usize| half_base.is_some_and(|b| ys[j] >= -b - 1e-9 && ys[j + 1] <= b + 1e-9);
     for k in 0..nz - 1 {
         for j in 0..ny - 1 {
             for i in 0..nx - 1 {
@@ -536,11 +606,9 @@ pub fn generate(
                 ];
                 let el: [u32; 8] =
                     [n0[0], n0[1], n0[2], n0[3], n1[0], n1[1], n1[2], n1[3]].map(|n| n as u32);
-                let c = [
-                    0.5 * (xs[i] + xs[i + 1]),
-                    0.5 * (ys[j] + ys[j + 1]),
-                    0.5 * (zs[k] + zs[k + 1]),
-                ];
+                // The centroid of the (lifted) corners decides the material.
+                let c = [0, 1, 2]
+                    .map(|d| el.iter().map(|&n| mesh.nodes[n as usize][d]).sum::<f64>() / 8.0);
                 let li = layers
                     .iter()
                     .position(|l| {
@@ -548,8 +616,12 @@ pub fn generate(
                             .is_none_or(|d| c[2] > -(d + c[1] * l.dip_deg.to_radians().tan()))
                     })
                     .unwrap_or(layers.len() - 1);
+                let r = match emb_region {
+                    Some(r) if c[2] > 0.0 => r,
+                    _ => layer_region[li],
+                };
                 mesh.elements.push(el);
-                mesh.element_region.push(layer_region[li]);
+                mesh.element_region.push(r);
                 if i == 0 {
                     tag(&mut mesh, 0, side(sym_x));
                 }
@@ -565,73 +637,8 @@ pub fn generate(
                 if k == 0 {
                     tag(&mut mesh, 4, FaceKind::Absorbing);
                 }
-                if k == nz - 2 && !under_emb(j) {
+                if k == nz - 2 {
                     tag(&mut mesh, 5, FaceKind::FreeSurface);
-                }
-            }
-        }
-    }
-    if let (Some(e), Some(b)) = (embankment, half_base) {
-        let nk = embankment_levels;
-        let cols: Vec<usize> = (0..ny).filter(|&j| ys[j].abs() <= b + 1e-9).collect();
-        let (j0, j1) = (cols[0], *cols.last().unwrap());
-        // Node ids of embankment level kk >= 1 (level 0 is the ground surface).
-        let base = mesh.nodes.len();
-        let eid = |i: usize, j: usize, kk: usize| {
-            if kk == 0 {
-                gid(i, j, nz - 1)
-            } else {
-                base + ((kk - 1) * (j1 - j0 + 1) + (j - j0)) * nx + i
-            }
-        };
-        for kk in 1..=nk {
-            let z = e.height * kk as f64 / nk as f64;
-            let bk = 0.5 * e.crest_width + (e.height - z) * e.side_slope;
-            for &y in &ys[j0..=j1] {
-                for &x in &xs {
-                    mesh.nodes.push([x, y * bk / b, z]);
-                }
-            }
-        }
-        for kk in 0..nk {
-            for j in j0..j1 {
-                for i in 0..nx - 1 {
-                    let el = [
-                        eid(i, j, kk),
-                        eid(i + 1, j, kk),
-                        eid(i + 1, j + 1, kk),
-                        eid(i, j + 1, kk),
-                        eid(i, j, kk + 1),
-                        eid(i + 1, j, kk + 1),
-                        eid(i + 1, j + 1, kk + 1),
-                        eid(i, j + 1, kk + 1),
-                    ]
-                    .map(|n| n as u32);
-                    mesh.elements.push(el);
-                    mesh.element_region.push(emb_region.unwrap());
-                    if i == 0 {
-                        tag(&mut mesh, 0, side(sym_x));
-                    }
-                    if i == nx - 2 {
-                        tag(&mut mesh, 1, FaceKind::Absorbing);
-                    }
-                    if j == j0 {
-                        tag(
-                            &mut mesh,
-                            2,
-                            if sym_y {
-                                FaceKind::Symmetry
-                            } else {
-                                FaceKind::FreeSurface
-                            },
-                        );
-                    }
-                    if j == j1 - 1 {
-                        tag(&mut mesh, 3, FaceKind::FreeSurface);
-                    }
-                    if kk == nk - 1 {
-                        tag(&mut mesh, 5, FaceKind::FreeSurface);
-                    }
                 }
             }
         }
