@@ -405,10 +405,8 @@ fn low_pass(coupling: &CouplingConfig, built: &Built) -> f64 {
 
 fn print_model(built: &Built, what: &str) {
     let model = &built.model;
-    eprintln!(
-        "{what}: {}; region of interest resolves {:.1} Hz",
-        model.stats, built.roi_frequency
-    );
+    eprintln!("{what}: {}", model.stats);
+    eprintln!("{what}: resolves {}", built.describe_resolution());
     eprintln!(
         "{what}: time step {:.4e} s (stability limit {:.4e} s), {} steps, {:.2} s simulated",
         model.dt,

@@ -559,8 +559,11 @@ fn summary(
         (
             "highest frequency resolved".to_string(),
             format!(
-                "{:.1} Hz in the region of interest ({:.1} Hz over the whole mesh) at {} elements per S wavelength",
-                p.built.roi_frequency, stats.max_frequency, stats.elements_per_wavelength
+                "{} ({:.1} Hz over the whole mesh, its graded margins included)",
+                p.built.describe_resolution(),
+                p.built
+                    .model
+                    .resolved_frequency(p.built.resolved.mesh.elements_per_wavelength())
             ),
         ),
         (

@@ -5,7 +5,7 @@ use crate::soil::loads::{Footprint, LoadError, LoadSet, TimeFunction};
 use crate::soil::mesh::MeshExtent;
 use crate::soil::mesh::check::MeshCheckError;
 use crate::soil::mesh::structured::SpecError;
-use crate::soil::model::{AbsorbingLayers, ModelError, ModelOptions, SoilModel};
+use crate::soil::model::{AbsorbingLayers, ModelError, ModelOptions, Resolution, SoilModel};
 use crate::soil::receivers::{Receiver, ReceiverOutside};
 
 /// Everything the soil stage needs, plus the scenario with all defaults resolved.
@@ -24,6 +24,32 @@ pub struct Built {
     /// Highest frequency (Hz) resolved in the region of interest at
     /// `mesh.elements_per_wavelength` elements per S wavelength.
     pub roi_frequency: f64,
+    /// The region of interest's element that sets `roi_frequency`.
+    pub roi_limit: Option<Resolution>,
+}
+
+impl Built {
+    /// The band the region of interest resolves and the element that sets it, in words.
+    pub fn describe_resolution(&self) -> String {
+        let n = self.resolved.mesh.elements_per_wavelength();
+        let mut s = format!(
+            "{:.1} Hz at {n} elements per S wavelength in the region of interest",
+            self.roi_frequency
+        );
+        if let Some(r) = &self.roi_limit {
+            let m = &self.model.materials[r.material];
+            s += &format!(
+                " (set by its longest element edge against the S wavelength: {:.3} m in '{}', c_s = {:.0} m/s, at x = {:.2}, y = {:.2}, z = {:.2} m)",
+                r.edge,
+                m.name,
+                m.cs(),
+                r.centroid[0],
+                r.centroid[1],
+                r.centroid[2]
+            );
+        }
+        s
+    }
 }
 
 /// Why the soil stage cannot be built.
@@ -89,12 +115,11 @@ impl Scenario {
         let mut warnings = built_mesh.warnings;
         let n = r.mesh.elements_per_wavelength();
         // A file mesh's region of interest is all of it (the mesh check judges each element).
-        let roi_frequency = match &r.mesh {
-            MeshConfig::Structured(m) => {
-                model.resolved_frequency_in(n, |c| m.in_region_of_interest(c))
-            }
-            MeshConfig::File(_) => model.resolved_frequency_in(n, |_| true),
+        let roi_limit = match &r.mesh {
+            MeshConfig::Structured(m) => model.resolution_in(n, |c| m.in_region_of_interest(c)),
+            MeshConfig::File(_) => model.resolution_in(n, |_| true),
         };
+        let roi_frequency = roi_limit.map_or(f64::INFINITY, |l| l.frequency);
         if let MeshConfig::Structured(m) = &r.mesh
             && let Some(f) = m.frequency_max
             && roi_frequency < f
@@ -173,6 +198,7 @@ impl Scenario {
             extent: mesh.extent(),
             warnings,
             roi_frequency,
+            roi_limit,
         })
     }
 }

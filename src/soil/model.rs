@@ -97,7 +97,7 @@ impl std::fmt::Display for ModelStats {
         write!(
             f,
             "mesh: {} elements, {} nodes, {} element kinds, {} colours; edges {:.3} m .. {:.3} m; \
-             resolves up to {:.1} Hz at {} elements per S wavelength",
+             the whole mesh (graded margins included) resolves up to {:.1} Hz at {} elements per S wavelength",
             self.elements,
             self.nodes,
             self.kinds,
@@ -458,19 +458,43 @@ impl SoilModel {
     /// Highest frequency (Hz) resolved with `n` elements per S wavelength by the elements
     /// whose centroid satisfies `inside` (e.g. the region of interest); infinite if none.
     pub fn resolved_frequency_in(&self, n: f64, inside: impl Fn([f64; 3]) -> bool) -> f64 {
+        self.resolution_in(n, inside)
+            .map_or(f64::INFINITY, |r| r.frequency)
+    }
+
+    /// The element that limits [`Self::resolved_frequency_in`]: the one whose longest edge
+    /// is the largest against its material's S wavelength; `None` if no element is inside.
+    pub fn resolution_in(&self, n: f64, inside: impl Fn([f64; 3]) -> bool) -> Option<Resolution> {
         (0..self.connectivity.len())
             .filter_map(|e| {
                 let x = self.element_coords(e);
                 let c = crate::soil::element::map_point(&x, [0.0; 3]);
                 inside(c).then(|| {
-                    let cs = self.materials
-                        [self.kinds[self.element_kind[e] as usize].material as usize]
-                        .cs();
-                    cs / (n * edge_range(&x).1)
+                    let material = self.kinds[self.element_kind[e] as usize].material as usize;
+                    let edge = edge_range(&x).1;
+                    Resolution {
+                        frequency: self.materials[material].cs() / (n * edge),
+                        edge,
+                        material,
+                        centroid: c,
+                    }
                 })
             })
-            .fold(f64::INFINITY, f64::min)
+            .min_by(|a, b| a.frequency.total_cmp(&b.frequency))
     }
+}
+
+/// What limits the band a part of the mesh resolves: its element with the longest edge
+/// against the S wavelength.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Resolution {
+    /// c_s / (n h) of that element (Hz).
+    pub frequency: f64,
+    /// Its longest edge (m).
+    pub edge: f64,
+    /// Its material (index into the model's materials).
+    pub material: usize,
+    pub centroid: [f64; 3],
 }
 
 fn bounding_box(nodes: &[[f64; 3]]) -> ([f64; 3], [f64; 3]) {
