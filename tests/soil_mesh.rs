@@ -178,3 +178,56 @@ fn crest_footprint_and_slope_receiver() {
         r.position
     );
 }
+
+/// The lifted embankment narrows no element: in the region of interest every edge is at
+/// least the element size (0.5 m), none longer than the crest's stretched levels (2 m over 3
+/// levels above z = 0, 4 m over 5 below: 0.8 m) or a slope element's leaning edge
+/// (0.5 sqrt(1 + 1/1.5^2) = 0.60 m); under the crest no element straddles z = 0, so the
+/// embankment's base there is a node level.
+#[test]
+fn lifted_embankment_keeps_elements_near_the_element_size() {
+    let m = mesh(true);
+    let spec = spec(true);
+    let (mut shortest, mut longest) = (f64::INFINITY, 0.0f64);
+    for el in &m.elements {
+        let x = el.map(|n| m.nodes[n as usize]);
+        let c = [0, 1, 2].map(|i| x.iter().map(|p| p[i]).sum::<f64>() / 8.0);
+        if !spec.in_region_of_interest(c) {
+            continue;
+        }
+        for (a, b) in [
+            (0, 1),
+            (1, 2),
+            (2, 3),
+            (3, 0),
+            (4, 5),
+            (5, 6),
+            (6, 7),
+            (7, 4),
+            (0, 4),
+            (1, 5),
+            (2, 6),
+            (3, 7),
+        ] {
+            let l = (0..3)
+                .map(|i| (x[a][i] - x[b][i]).powi(2))
+                .sum::<f64>()
+                .sqrt();
+            shortest = shortest.min(l);
+            longest = longest.max(l);
+        }
+        if x.iter().all(|p| p[1].abs() <= 0.5 * EMB.crest_width + 1e-9) {
+            let (lo, hi) = x
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                    (lo.min(p[2]), hi.max(p[2]))
+                });
+            assert!(
+                lo >= -1e-9 || hi <= 1e-9,
+                "crest element straddles z = 0: {x:?}"
+            );
+        }
+    }
+    assert!(shortest >= 0.5 - 1e-9, "shortest edge {shortest}");
+    assert!(longest <= 0.8 + 1e-9, "longest edge {longest}");
+}

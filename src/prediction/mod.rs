@@ -521,11 +521,14 @@ fn transfer_stage(
     if !quiet {
         print_model(&impulse.built, "impulse model (quarter)");
     }
-    let mut times = vec![("impulse model".to_string(), start.elapsed().as_secs_f64())];
+    let mut times = vec![(
+        "soil: impulse model".to_string(),
+        start.elapsed().as_secs_f64(),
+    )];
     let start = Instant::now();
     let (functions, origin) = transfer_functions(&impulse, backend, opts)?;
     times.push((
-        "transfer functions".to_string(),
+        "soil: transfer functions".to_string(),
         start.elapsed().as_secs_f64(),
     ));
 
@@ -556,7 +559,10 @@ fn transfer_stage(
         &frame_steps,
         &names,
     );
-    times.push(("convolution".to_string(), start.elapsed().as_secs_f64()));
+    times.push((
+        "soil: convolution".to_string(),
+        start.elapsed().as_secs_f64(),
+    ));
 
     // The map grid's points on the ground: the height of the recorded point it uses.
     let z_of = |taps: &[transfer::plan::Tap]| {

@@ -229,7 +229,8 @@ pub struct Summary {
     pub scenario: Vec<(String, String)>,
     /// Mesh statistics, e.g. ("elements", "182 400").
     pub mesh: Vec<(String, String)>,
-    /// Wall time per stage [s], in stage order.
+    /// Wall time per stage [s], in stage order. A row named `stage: part` is a part of the
+    /// stage `stage` (its own row), and is not added to the total.
     pub stage_times_s: Vec<(String, f64)>,
     pub columns: Vec<Column>,
     pub receivers: Vec<IndicatorRow>,
@@ -282,7 +283,12 @@ impl Summary {
         list(&mut s, "Scenario", &self.scenario);
         list(&mut s, "Mesh", &self.mesh);
         if !self.stage_times_s.is_empty() {
-            let total: f64 = self.stage_times_s.iter().map(|(_, t)| t).sum();
+            let total: f64 = self
+                .stage_times_s
+                .iter()
+                .filter(|(n, _)| !n.contains(": "))
+                .map(|(_, t)| t)
+                .sum();
             let mut rows: Vec<Vec<Cell>> = self
                 .stage_times_s
                 .iter()
