@@ -231,3 +231,15 @@ fn lifted_embankment_keeps_elements_near_the_element_size() {
     assert!(shortest >= 0.5 - 1e-9, "shortest edge {shortest}");
     assert!(longest <= 0.8 + 1e-9, "longest edge {longest}");
 }
+
+/// A slope steeper than the lift can lean its elements to is refused, naming the field.
+#[test]
+fn too_steep_a_side_slope_is_refused() {
+    let steep = Embankment {
+        side_slope: 0.3,
+        ..embankment()
+    };
+    let e = generate(&spec(true), &layers(), Some(&steep)).unwrap_err();
+    assert_eq!(e.field, "embankment.side_slope");
+    assert!(e.to_string().contains("at least 0.5"), "{e}");
+}

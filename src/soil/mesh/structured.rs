@@ -120,7 +120,7 @@ pub struct Embankment {
     pub height: f64,
     /// Crest width (m, full width centred on the track).
     pub crest_width: f64,
-    /// Side slope, horizontal per vertical (default 1.5).
+    /// Side slope, horizontal per vertical (default 1.5; at least [`MIN_SIDE_SLOPE`]).
     #[serde(default = "default_slope")]
     pub side_slope: f64,
 }
@@ -141,6 +141,9 @@ fn err(field: &str, value: impl ToString, what: &str) -> SpecError {
         what: what.into(),
     }
 }
+
+/// Steepest embankment slope the generator makes (horizontal per vertical).
+pub const MIN_SIDE_SLOPE: f64 = 0.5;
 
 /// Most nodes along one axis: far beyond any run (a mesh with that many elements in a row
 /// does not fit a machine), small enough that an absurd one is refused after 8 MB of work.
@@ -313,9 +316,12 @@ impl MeshSpec {
         let (elements, nodes) = ((nx - 1.0) * (ny - 1.0) * (nz - 1.0), nx * ny * nz);
         let mut shapes = distinct(&a.xs) * distinct(&a.ys) * distinct(&a.zs) * layers.len() as f64;
         let mut min_spacing = min_spacing;
-        if let (Some(_), Some(lift)) = (embankment, a.lift) {
-            // The lift only lengthens elements, except an embankment lower than one element.
-            min_spacing[2] = min_spacing[2].min(lift.crest_heights()[0]);
+        if let (Some(e), Some(lift)) = (embankment, a.lift) {
+            // The lift only lengthens elements, except an embankment lower than one element;
+            // on the slopes the elements lean by up to 1 / side_slope, which brings their
+            // tilted faces closer: by cos(lean) across them.
+            let lean = (1.0 + 1.0 / e.side_slope.powi(2)).sqrt();
+            min_spacing[2] = min_spacing[2].min(lift.crest_heights()[0]) / lean;
             // Every lifted column under the base and level has a shape of its own.
             let cols =
                 a.ys.iter()
@@ -455,11 +461,16 @@ fn axes(
                     return Err(err(f, v, "must be a positive length (m)"));
                 }
             }
-            if !(e.side_slope >= 0.0) {
+            if !(e.side_slope >= MIN_SIDE_SLOPE) {
                 return Err(err(
                     "embankment.side_slope",
                     e.side_slope,
-                    "must be >= 0 (horizontal per vertical)",
+                    &format!(
+                        "must be at least {MIN_SIDE_SLOPE} (horizontal per vertical): the \
+                         generator lifts the ground's node columns into the embankment, and a \
+                         steeper slope would lean its elements by more than {}:1",
+                        1.0 / MIN_SIDE_SLOPE
+                    ),
                 ));
             }
             let b = 0.5 * e.crest_width + e.height * e.side_slope;
