@@ -93,7 +93,7 @@ fn a_single_loaded_sleeper_gives_the_direct_run_by_translation_and_symmetry() {
     assert_eq!(d.method.method, SoilMethod::Direct);
     // Before waves can come back from the ends along the track (the pulse has passed the
     // receivers by 0.15 s; a return from 9 m of graded margin takes longer), the two are
-    // the same computation re-ordered: measured 7.5e-4 of the peak (f32 summation order,
+    // the same computation re-ordered: measured 7.4e-4 of the peak (f32 summation order,
     // and the loads' band edge where the sum stops).
     let early = worst_difference(&t, &d, 0.15);
     assert!(
