@@ -219,17 +219,15 @@ pub fn predict(
         if !quiet {
             eprintln!("foundation: {}", choice.describe());
         }
-        // The impulse run is timed once, here, whether or not the soil stage reuses it.
-        let impulse = p.as_mut().map_or(0.0, |p| {
-            let t = std::mem::take(&mut p.times);
-            let total = t.iter().map(|x| x.1).sum::<f64>();
-            stage_times.extend(t);
-            total
-        });
-        stage_times.push((
-            "foundation fit".to_string(),
-            start.elapsed().as_secs_f64() - impulse,
-        ));
+        // The impulse run is timed once, here, as a part of this stage, whether or not the
+        // soil stage reuses it.
+        if let Some(p) = p.as_mut() {
+            let parts = std::mem::take(&mut p.times);
+            stage_times.extend(parts.into_iter().map(|(n, t)| {
+                (n.replacen("soil: ", "foundation: ", 1), t)
+            }));
+        }
+        stage_times.push(("foundation".to_string(), start.elapsed().as_secs_f64()));
         prepared = p;
         found = Some(choice);
     }
@@ -445,10 +443,8 @@ fn low_pass(coupling: &CouplingConfig, built: &Built) -> f64 {
 
 fn print_model(built: &Built, what: &str) {
     let model = &built.model;
-    eprintln!(
-        "{what}: {}; region of interest resolves {:.1} Hz",
-        model.stats, built.roi_frequency
-    );
+    eprintln!("{what}: {}", model.stats);
+    eprintln!("{what}: resolves {}", built.describe_resolution());
     eprintln!(
         "{what}: time step {:.4e} s (stability limit {:.4e} s), {} steps, {:.2} s simulated",
         model.dt,
@@ -572,11 +568,14 @@ pub fn prepare_transfer(
     if !opts.quiet {
         print_model(&impulse.built, "impulse model (quarter)");
     }
-    let mut times = vec![("impulse model".to_string(), start.elapsed().as_secs_f64())];
+    let mut times = vec![(
+        "soil: impulse model".to_string(),
+        start.elapsed().as_secs_f64(),
+    )];
     let start = Instant::now();
     let (functions, origin) = transfer_functions(&impulse, backend, opts)?;
     times.push((
-        "transfer functions".to_string(),
+        "soil: transfer functions".to_string(),
         start.elapsed().as_secs_f64(),
     ));
     Ok(PreparedTransfer {
@@ -645,7 +644,10 @@ fn transfer_stage(
         &frame_steps,
         &names,
     );
-    times.push(("convolution".to_string(), start.elapsed().as_secs_f64()));
+    times.push((
+        "soil: convolution".to_string(),
+        start.elapsed().as_secs_f64(),
+    ));
 
     // The map grid's points on the ground: the height of the recorded point it uses.
     let z_of = |taps: &[transfer::plan::Tap]| {
