@@ -223,9 +223,11 @@ pub fn predict(
         // soil stage reuses it.
         if let Some(p) = p.as_mut() {
             let parts = std::mem::take(&mut p.times);
-            stage_times.extend(parts.into_iter().map(|(n, t)| {
-                (n.replacen("soil: ", "foundation: ", 1), t)
-            }));
+            stage_times.extend(
+                parts
+                    .into_iter()
+                    .map(|(n, t)| (n.replacen("soil: ", "foundation: ", 1), t)),
+            );
         }
         stage_times.push(("foundation".to_string(), start.elapsed().as_secs_f64()));
         prepared = p;

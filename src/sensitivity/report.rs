@@ -46,11 +46,11 @@ fn passage_table(
         spec.focus_distance_m,
     )?;
     let base_q = results[0].passage(passage)?.decay_q;
-    let mut headers = vec!["field".to_string(), "value".to_string()];
+    let mut headers = vec!["#".to_string(), "field".to_string(), "value".to_string()];
     headers.extend(INDICATORS.iter().map(|(n, _)| n.to_string()));
     headers.push("decay q (5-25 m)".to_string());
     let mut rows = Vec::new();
-    for (v, r) in variants.iter().zip(results) {
+    for (k, (v, r)) in variants.iter().zip(results).enumerate() {
         let Some(p) = r.passage(passage) else {
             continue;
         };
@@ -59,6 +59,7 @@ fn passage_table(
         };
         let is_base = v.field.is_none();
         let mut row = vec![
+            Cell::from(k.to_string()),
             Cell::from(v.field.clone().unwrap_or_else(|| "(base)".into())),
             Cell::from(v.value.clone()),
         ];
@@ -188,14 +189,16 @@ fn write_plots(
                 values: Vec::new(),
             })
             .collect();
-        for (v, r) in variants.iter().zip(results).skip(1) {
+        // Variants by their number in the tables (`#`): field names are too long for the
+        // axis.
+        for (k, (_, r)) in variants.iter().zip(results).enumerate().skip(1) {
             let Some(rec) = r
                 .passage("defect")
                 .and_then(|p| nearest(&p.receivers, spec.focus_distance_m))
             else {
                 continue;
             };
-            categories.push(v.id.clone());
+            categories.push(k.to_string());
             for (g, (_, f)) in groups.iter_mut().zip(INDICATORS) {
                 g.values.push(change(f(rec), f(base), false).unwrap_or(0.0));
             }
@@ -204,7 +207,7 @@ fn write_plots(
             let path = out.join("plots").join("changes_defect.png");
             BarChart {
                 title: format!(
-                    "defect passage at {} m: change from the base per variant",
+                    "defect passage at {} m: change from the base per variant (# of the tables)",
                     base.distance_m
                 ),
                 y_label: "change [%]".to_string(),
