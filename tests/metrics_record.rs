@@ -293,3 +293,29 @@ fn spreadsheet_csv_files_and_time_units_are_read_as_meant() {
         "{e}"
     );
 }
+
+#[test]
+fn bad_train_options_of_assess_are_refused_as_typed() {
+    // The message names the option the user typed, not the internal SI field it becomes.
+    let dir = std::env::temp_dir().join(format!("railvib_assess_bad_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let input = dir.join("receivers.csv");
+    std::fs::write(&input, receivers_csv(1e-3, 500)).unwrap();
+    let mut a = args(input.clone(), dir.join("out"));
+    a.speed_kmh = Some(-120.0);
+    let e = assess::run(&a).unwrap_err().to_string();
+    assert!(
+        e.contains("--speed-kmh -120") && e.contains("positive"),
+        "{e}"
+    );
+    let mut a = args(input, dir.join("out"));
+    a.axle_spacing = Some(f64::NAN);
+    let e = assess::run(&a).unwrap_err().to_string();
+    assert!(e.contains("--axle-spacing NaN"), "{e}");
+    assert!(
+        !dir.join("out").exists(),
+        "nothing written for refused options"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -90,6 +90,23 @@ pub struct AssessArgs {
 }
 
 impl AssessArgs {
+    /// The train options named as typed: each a positive, finite number.
+    fn check_train(&self) -> anyhow::Result<()> {
+        for (flag, value, unit) in [
+            ("--speed-kmh", self.speed_kmh, "km/h"),
+            ("--carriage-length", self.carriage_length, "m"),
+            ("--bogie-spacing", self.bogie_spacing, "m"),
+            ("--axle-spacing", self.axle_spacing, "m"),
+        ] {
+            if let Some(v) = value
+                && !(v.is_finite() && v > 0.0)
+            {
+                anyhow::bail!("{flag} {v}: give a positive {unit} value");
+            }
+        }
+        Ok(())
+    }
+
     /// The assessment settings these options describe.
     pub fn config(&self) -> AssessmentConfig {
         let train = match (
@@ -138,6 +155,7 @@ impl AssessArgs {
 
 /// Runs `railvib assess`.
 pub fn run(args: &AssessArgs) -> anyhow::Result<()> {
+    args.check_train()?;
     let cfg = args.config();
     cfg.validate()?;
     let out = args.out_dir();
