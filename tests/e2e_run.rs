@@ -332,3 +332,25 @@ fn every_preset_parses_and_init_writes_it_once() {
     assert!(!ok && err.contains("never overwrites"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn a_soil_record_shorter_than_the_loads_is_refused_before_the_soil_stage() {
+    let dir = scratch("short-duration");
+    let scenario = variant(&dir, "[solver]", "[solver]\nduration = 0.1");
+    let out = dir.join("run");
+    let (ok, err) = railvib(&[
+        "run",
+        scenario.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "-q",
+        "--no-cache",
+        "--backend",
+        "cpu",
+    ]);
+    assert!(!ok);
+    assert!(
+        err.contains("solver.duration = 0.1 s") && err.contains("at least"),
+        "{err}"
+    );
+}

@@ -273,6 +273,15 @@ pub fn predict(
         .iter()
         .map(|p| coupling.duration(&p.2))
         .fold(0.0, f64::max);
+    // A record shorter than the loads would drop the end of the passage silently; refuse
+    // it before the soil stage's cost.
+    if let Some(d) = s.solver.duration
+        && d < duration
+    {
+        bail!(
+            "solver.duration = {d} s is shorter than the passage's sleeper loads plus coupling.tail ({duration:.3} s): leave it out (the default covers them) or give at least {duration:.3} s"
+        );
+    }
     s.solver.duration.get_or_insert(duration);
     s.resolve_mesh_sizes();
     let mut cfg = s.transfer.clone().unwrap_or_default();
