@@ -354,3 +354,30 @@ fn a_soil_record_shorter_than_the_loads_is_refused_before_the_soil_stage() {
         "{err}"
     );
 }
+
+#[test]
+fn loads_read_back_with_from_find_the_runs_transfer_functions_in_the_cache() {
+    // The CSV keeps sleeper positions to the millimetre; the impulse model must not depend
+    // on their last digits, or every --from run would repeat the impulse run.
+    let dir = scratch("from-cache");
+    let cache = dir.join("cache");
+    let first = dir.join("first");
+    let fixture = "tests/fixtures/transfer_train.toml";
+    let common = ["--cache", cache.to_str().unwrap(), "--backend", "cpu"];
+    let mut args = vec!["run", fixture, "-o", first.to_str().unwrap()];
+    args.extend(common);
+    run_ok(&args);
+    let second = dir.join("second");
+    let mut args = vec![
+        "run",
+        fixture,
+        "--from",
+        first.to_str().unwrap(),
+        "-o",
+        second.to_str().unwrap(),
+    ];
+    args.extend(common);
+    let (ok, err) = railvib(&args);
+    assert!(ok, "{err}");
+    assert!(err.contains("transfer functions: cache hit"), "{err}");
+}

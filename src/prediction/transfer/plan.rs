@@ -121,7 +121,9 @@ impl TransferPlan {
     }
 }
 
-/// Collects distinct points (to 1 um).
+/// Collects distinct points, on a 1 um grid: the recorded point is the grid point, so sleeper
+/// positions that differ in their last digits (computed, or read back from a CSV with
+/// millimetres) give the same impulse model and content key.
 #[derive(Default)]
 struct Points {
     list: Vec<[f64; 2]>,
@@ -134,7 +136,7 @@ impl Points {
         let key = ((p[0] * 1e6).round() as i64, (p[1] * 1e6).round() as i64);
         let list = &mut self.list;
         let point = *self.index.entry(key).or_insert_with(|| {
-            list.push(p);
+            list.push([key.0 as f64 * 1e-6, key.1 as f64 * 1e-6]);
             (list.len() - 1) as u32
         });
         Tap {
