@@ -8,7 +8,7 @@ use std::path::PathBuf;
 use anyhow::bail;
 use clap::Args;
 
-use super::run::{open_folder, scenario_of, set_threads};
+use super::run::{close_folder, open_folder, scenario_of, set_threads};
 use super::soil_method::PredictionArgs;
 use crate::prediction::coupling::CouplingConfig;
 use crate::prediction::foundation::choose_foundation;
@@ -110,17 +110,8 @@ pub fn run(args: &FoundationArgs) -> anyhow::Result<()> {
         folder.write_file("summary.txt", table.as_bytes())?;
         Ok(())
     })();
-    match result {
-        Ok(()) => {
-            let path = folder.path().to_path_buf();
-            folder.complete()?;
-            println!("results in {}", path.display());
-            Ok(())
-        }
-        Err(e) => {
-            let path = folder.path().to_path_buf();
-            folder.fail(&format!("{e:#}"))?;
-            Err(e.context(format!("folder {} is marked failed", path.display())))
-        }
-    }
+    let path = folder.path().to_path_buf();
+    close_folder(folder, result)?;
+    println!("results in {}", path.display());
+    Ok(())
 }

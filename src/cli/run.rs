@@ -211,14 +211,21 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
         )?;
         result = attempt(&Backend::Cpu, &mut folder);
     }
+    let path = folder.path().to_path_buf();
+    close_folder(folder, result)?;
+    if !args.quiet {
+        println!("results in {}", path.display());
+    }
+    Ok(())
+}
+
+/// Marks `folder` complete when `result` is a success, failed with its message otherwise
+/// (the error then names the folder).
+pub fn close_folder<T>(folder: RunFolder, result: anyhow::Result<T>) -> anyhow::Result<T> {
     match result {
-        Ok(()) => {
-            let path = folder.path().to_path_buf();
+        Ok(v) => {
             folder.complete()?;
-            if !args.quiet {
-                println!("results in {}", path.display());
-            }
-            Ok(())
+            Ok(v)
         }
         Err(e) => {
             let path = folder.path().to_path_buf();

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, bail};
 use clap::Args;
 
-use super::run::{scenario_of, set_threads};
+use super::run::{close_folder, scenario_of, set_threads};
 use super::soil_method::PredictionArgs;
 use crate::prediction::{self, LoadsSource, PredictOptions};
 use crate::report::run_folder::{
@@ -80,16 +80,7 @@ fn run_variant(
         folder.write_file(RESULT_FILE, serde_json::to_string_pretty(&r)?.as_bytes())?;
         Ok(r)
     })();
-    match run {
-        Ok(r) => {
-            folder.complete()?;
-            Ok(r)
-        }
-        Err(e) => {
-            folder.fail(&format!("{e:#}"))?;
-            Err(e.context(format!("variant {} (folder {})", v.id, dir.display())))
-        }
-    }
+    close_folder(folder, run).with_context(|| format!("variant {}", v.id))
 }
 
 /// Executes `railvib sensitivity`.

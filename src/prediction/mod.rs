@@ -226,7 +226,7 @@ pub fn predict(
             stage_times.extend(
                 parts
                     .into_iter()
-                    .map(|(n, t)| (n.replacen("soil: ", "foundation: ", 1), t)),
+                    .map(|(n, t)| (format!("foundation: {n}"), t)),
             );
         }
         stage_times.push(("foundation".to_string(), start.elapsed().as_secs_f64()));
@@ -538,7 +538,8 @@ pub struct PreparedTransfer {
     pub impulse: ImpulseModel,
     pub functions: TransferFunctions,
     pub origin: TransferOrigin,
-    /// Sub-stage wall times (s).
+    /// Wall times of its parts (s), named without a stage: the stage reporting them
+    /// prefixes its own name.
     pub times: Vec<(String, f64)>,
 }
 
@@ -579,14 +580,11 @@ pub fn prepare_transfer(
     if !opts.quiet {
         print_model(&impulse.built, "impulse model (quarter)");
     }
-    let mut times = vec![(
-        "soil: impulse model".to_string(),
-        start.elapsed().as_secs_f64(),
-    )];
+    let mut times = vec![("impulse model".to_string(), start.elapsed().as_secs_f64())];
     let start = Instant::now();
     let (functions, origin) = transfer_functions(&impulse, backend, opts)?;
     times.push((
-        "soil: transfer functions".to_string(),
+        "transfer functions".to_string(),
         start.elapsed().as_secs_f64(),
     ));
     Ok(PreparedTransfer {
@@ -626,8 +624,13 @@ fn transfer_stage(
         impulse,
         functions,
         origin,
-        mut times,
+        times,
     } = prepared;
+    // Parts of the soil stage (the impulse run's, unless the foundation step timed it).
+    let mut times: Vec<(String, f64)> = times
+        .into_iter()
+        .map(|(n, t)| (format!("soil: {n}"), t))
+        .collect();
     let dt = impulse.built.model.dt;
     let n_steps = (s.solver.duration.unwrap_or(0.0) / dt).ceil() as usize;
     s.solver.dt = Some(dt);
