@@ -276,6 +276,12 @@ fn bad_train_scenarios_are_refused_with_the_field_named() {
         ),
         ("export_to = 4.0", "export_to = 9.0", "track.export_from"),
         ("speed_kmh = 120.0", "speed_kmh = 0.0", "train.speed_kmh"),
+        // A speed in m/s typed as km/h would be a plane's.
+        (
+            "speed_kmh = 120.0",
+            "speed_kmh = 900.0",
+            "train.speed_kmh = 900",
+        ),
         (
             "height = 0.005",
             "height = -0.005",
@@ -380,4 +386,64 @@ fn loads_read_back_with_from_find_the_runs_transfer_functions_in_the_cache() {
     let (ok, err) = railvib(&args);
     assert!(ok, "{err}");
     assert!(err.contains("transfer functions: cache hit"), "{err}");
+}
+
+#[test]
+fn from_loads_off_the_scenarios_sleeper_grid_are_refused_before_anything_runs() {
+    // Sleepers 0.65 m apart (another track) under a scenario whose grid is 0.3 + k 0.6 m.
+    let dir = scratch("from-off-grid");
+    let loads = dir.join("sleeper_loads.csv");
+    std::fs::write(
+        &loads,
+        "time_s,sleeper_x=0.300,sleeper_x=0.950\n0,1000,1000\n0.001,1000,1000\n",
+    )
+    .unwrap();
+    let out = dir.join("run");
+    let (ok, err) = railvib(&[
+        "run",
+        TINY,
+        "--from",
+        loads.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "-q",
+        "--backend",
+        "cpu",
+    ]);
+    assert!(!ok, "off-grid loads were accepted");
+    assert!(
+        err.contains("sleeper at x = 0.95 m is off this scenario's sleeper grid")
+            && err.contains("track.sleeper_spacing"),
+        "{err}"
+    );
+    assert!(!out.exists(), "a refused run must leave no folder");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_train_passing_in_less_than_the_filters_need_gets_a_long_enough_record() {
+    // At 500 km/h the tiny train's loads end after about 0.15 s, 0.75 s with its 0.6 s
+    // tail: the soil record is lengthened to the indicators' 1 s instead of failing at the
+    // metrics.
+    let dir = scratch("fast-train");
+    let scenario = variant(&dir, "speed_kmh = 120.0", "speed_kmh = 500.0");
+    let out = dir.join("run");
+    run_ok(&[
+        "run",
+        scenario.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "-q",
+        "--no-cache",
+        "--backend",
+        "cpu",
+    ]);
+    let (_, rows) = read_csv(&out.join("defect/receivers.csv"));
+    let end = rows.last().unwrap()[0];
+    assert!(
+        end >= railvib::metrics::MIN_DURATION_S - 1e-3,
+        "record ends at {end} s"
+    );
+    assert!(out.join("defect/indicators.csv").is_file());
+    std::fs::remove_dir_all(&dir).ok();
 }

@@ -341,3 +341,78 @@ fn gmsh_other_versions_and_garbage_are_refused() {
         assert!(parse_msh(&binary[..end]).is_err(), "truncated at {end}");
     }
 }
+
+/// small_box.msh with one `$Elements` line replaced.
+fn with_elements_line(from: &str, to: &str) -> String {
+    let text = fixture_text("small_box.msh");
+    let start = text.find("$Elements\n").unwrap();
+    let at = start + text[start..].find(&format!("\n{from}\n")).unwrap() + 1;
+    format!("{}{to}{}", &text[..at], &text[at + from.len()..])
+}
+
+#[test]
+fn gmsh_element_counts_that_disagree_with_the_lines_are_named() {
+    // The first block claims one element fewer: its second element is read as a header.
+    let err = parse_msh(with_elements_line("2 5 3 2", "2 5 3 1").as_bytes()).unwrap_err();
+    let e = err.to_string();
+    assert!(
+        e.starts_with("MSH line 191: element block 2 of 12 has dimension")
+            && e.contains("block 1's element count does not match the element lines under it"),
+        "{e}"
+    );
+    // The last block claims one more: the section ends inside it.
+    let err = parse_msh(with_elements_line("3 4 5 2", "3 4 5 3").as_bytes()).unwrap_err();
+    assert!(
+        err.to_string()
+            .ends_with("element block 12 of 12 declares 3 elements, but the $Elements section ends after 2 of them"),
+        "{err}"
+    );
+    // The section header's element total must be the blocks' sum.
+    let err = parse_msh(with_elements_line("12 24 1 24", "12 25 1 24").as_bytes()).unwrap_err();
+    assert!(
+        err.to_string()
+            .ends_with("the $Elements header declares 25 elements, its blocks hold 24"),
+        "{err}"
+    );
+}
+
+#[test]
+fn gmsh_node_findings_name_the_gmsh_tag() {
+    // A non-finite coordinate is reported by the node's tag in the file, not its index.
+    let text = fixture_text("small_box.msh");
+    let nodes = text.find("$Nodes\n").unwrap();
+    let end = text.find("$EndNodes").unwrap();
+    let lines: Vec<&str> = text[nodes..end].lines().collect();
+    // The first entity block: header, tags, then coordinates.
+    let header: Vec<usize> = lines[2]
+        .split_whitespace()
+        .map(|v| v.parse().unwrap())
+        .collect();
+    let n = header[3];
+    assert!(n > 0, "the first node block has nodes");
+    let tag: u64 = lines[3].trim().parse().unwrap();
+    let coords = lines[3 + n];
+    let bad = format!("nan {}", coords.split_once(' ').unwrap().1);
+    let text = text.replacen(&format!("\n{coords}\n"), &format!("\n{bad}\n"), 1);
+    let read = parse_msh(text.as_bytes()).unwrap();
+    let index = read.tags.nodes.iter().position(|&t| t == tag).unwrap();
+    let materials = [
+        RegionMaterial {
+            name: "lower",
+            shear_speed: 200.0,
+        },
+        RegionMaterial {
+            name: "upper",
+            shear_speed: 150.0,
+        },
+    ];
+    let mut spec = CheckSpec::new(&materials);
+    spec.tags = Some(&read.tags);
+    let err = check_mesh(&read.mesh, &spec).into_result().unwrap_err();
+    assert!(
+        err.errors[0]
+            .message
+            .starts_with(&format!("node {tag} has a non-finite coordinate")),
+        "node index {index}: {err}"
+    );
+}

@@ -52,10 +52,18 @@ fn the_budget_counts_the_mesh_the_build_makes() {
 
 #[test]
 fn absurd_values_are_refused_by_the_budget_naming_what_drives_it() {
-    let cases: [(Edits, &[&str]); 6] = [
+    let cases: [(Edits, &[&str]); 7] = [
         (
             &[("young = 120e6", "young = 1e36")],
             &["soil.materials[0] 'top' (c_p = 2.9"],
+        ),
+        (
+            // Past f32's range: the stiffness has no frequency, and the step is none.
+            &[("young = 120e6", "young = 1e300")],
+            &[
+                "soil.materials[0] 'top' (c_p = 2.9006e148 m/s",
+                "steps: unbounded = ",
+            ],
         ),
         (
             &[("density = 1600.0", "density = 1e-10")],
@@ -134,7 +142,12 @@ fn a_50_million_element_mesh_is_refused_within_a_second_and_writes_nothing() {
 
 #[test]
 fn geometry_that_would_silently_change_the_model_is_refused() {
-    let cases: [(Edits, &str); 6] = [
+    let cases: [(Edits, &str); 7] = [
+        (
+            // The toe, not the crest, leaves the mesh: the message blames the height.
+            &[("height = 1.0", "height = 50.0")],
+            "embankment.height = 50: puts the embankment's toe crest_width / 2 + height x side_slope = 52 m from the track centre line, outside mesh.width = 12 m: lower embankment.height or side_slope, narrow embankment.crest_width, or widen the mesh",
+        ),
         (
             &[(
                 "layers = [{ material = \"top\", depth = 3.0, dip_deg = 18.0 }, { material = \"bottom\" }]",

@@ -154,7 +154,18 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
             "--from {}: only a scenario with [train] takes sleeper loads",
             p.display()
         ),
-        Some(p) => loads_from(p)?,
+        Some(p) => {
+            let source = loads_from(p)?;
+            if let LoadsSource::Given { defect, reference } = &source {
+                let track = scenario.track.clone().unwrap_or_default();
+                for loads in std::iter::once(defect).chain(reference) {
+                    loads
+                        .check_grid(&track)
+                        .map_err(|e| anyhow::anyhow!("--from {}: {e}", p.display()))?;
+                }
+            }
+            source
+        }
         None => LoadsSource::VehicleTrack,
     };
     let given = match &source {

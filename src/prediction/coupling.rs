@@ -79,7 +79,13 @@ impl CouplingConfig {
 
     /// Soil time needed to apply `loads` and let the waves travel on.
     pub fn duration(&self, loads: &SleeperLoads) -> f64 {
-        loads.times.last().copied().unwrap_or(0.0) + self.tail
+        self.record_length(loads.times.last().copied().unwrap_or(0.0))
+    }
+
+    /// Soil time for loads that end at `loads_end` (s): the loads plus `tail`, and never
+    /// less than the indicators' shortest record (a fast or short train passes in less).
+    pub fn record_length(&self, loads_end: f64) -> f64 {
+        (loads_end + self.tail).max(crate::metrics::MIN_DURATION_S)
     }
 }
 

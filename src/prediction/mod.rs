@@ -279,7 +279,8 @@ pub fn predict(
         && d < duration
     {
         bail!(
-            "solver.duration = {d} s is shorter than the passage's sleeper loads plus coupling.tail ({duration:.3} s): leave it out (the default covers them) or give at least {duration:.3} s"
+            "solver.duration = {d} s is shorter than the record the passage needs ({duration:.3} s: its sleeper loads plus coupling.tail, and at least {} s for the indicators' filters): leave it out (the default covers them) or give at least {duration:.3} s",
+            crate::metrics::MIN_DURATION_S
         );
     }
     s.solver.duration.get_or_insert(duration);

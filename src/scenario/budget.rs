@@ -240,11 +240,11 @@ impl Scenario {
         }];
         let (duration, duration_field, n_loads, passages) = match (&self.train, given) {
             (Some(_), Some(loads)) => {
-                let tail = self.coupling.clone().unwrap_or_default().tail;
+                let coupling = self.coupling.clone().unwrap_or_default();
                 let d = self
                     .solver
                     .duration
-                    .unwrap_or(loads.times.last().copied().unwrap_or(0.0) + tail);
+                    .unwrap_or_else(|| coupling.duration(loads));
                 (
                     d,
                     "the --from loads' duration + coupling.tail",
@@ -279,7 +279,7 @@ impl Scenario {
                 let d = self
                     .solver
                     .duration
-                    .unwrap_or(plan.duration + coupling.tail);
+                    .unwrap_or_else(|| coupling.record_length(plan.duration));
                 (
                     d,
                     "the passage (train length, track.export_from..export_to, train.speed_kmh) + coupling.tail",

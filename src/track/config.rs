@@ -9,6 +9,9 @@ use super::TrackError;
 /// Standard gravity (m/s^2).
 pub const GRAVITY: f64 = 9.81;
 
+/// Fastest plausible running speed (km/h): above the wheel-on-rail record.
+pub const MAX_SPEED_KMH: f64 = 600.0;
+
 fn positive(field: &str, value: f64) -> Result<(), TrackError> {
     if value.is_finite() && value > 0.0 {
         Ok(())
@@ -213,6 +216,13 @@ impl TrainConfig {
     /// Checks every field; the error names the field and the valid range.
     pub fn validate(&self) -> Result<(), TrackError> {
         positive("train.speed_kmh", self.speed_kmh)?;
+        if self.speed_kmh > MAX_SPEED_KMH {
+            return Err(TrackError::Config(format!(
+                "train.speed_kmh = {}: above {MAX_SPEED_KMH} km/h, faster than any train has run \
+                 on rails (the record is 574.8 km/h); the speed is in km/h, not m/s",
+                self.speed_kmh
+            )));
+        }
         positive("train.wheel_radius", self.wheel_radius)?;
         if self.units == 0 {
             return Err(TrackError::Config(

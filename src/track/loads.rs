@@ -27,6 +27,25 @@ impl SleeperLoads {
         }
     }
 
+    /// Refuses loads whose sleepers are not on `track`'s sleeper grid (origin + k spacing,
+    /// to the 1 mm the file writes): loads from another track would put this scenario's
+    /// footprints where its sleepers are not.
+    pub fn check_grid(&self, track: &super::TrackConfig) -> Result<(), String> {
+        let (o, s) = (track.sleeper_origin, track.sleeper_spacing);
+        match self.x.iter().find(|&&x| {
+            let k = ((x - o) / s).round();
+            (x - (o + k * s)).abs() > 1e-3
+        }) {
+            Some(x) => Err(format!(
+                "a sleeper at x = {x} m is off this scenario's sleeper grid, \
+                 track.sleeper_origin + k x track.sleeper_spacing = {o} + k x {s} m: the loads \
+                 come from another track; set those two fields to the track the loads were \
+                 computed for, or run the vehicle/track stage again (leave out --from)"
+            )),
+            None => Ok(()),
+        }
+    }
+
     /// Writes `time_s,sleeper_x=12.600,...` then one row per sample.
     pub fn write_csv(&self, path: &Path) -> Result<(), TrackError> {
         let headers: Vec<String> = self.x.iter().map(|x| format!("sleeper_x={x:.3}")).collect();

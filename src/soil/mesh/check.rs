@@ -212,7 +212,7 @@ pub fn check_mesh(mesh: &Mesh, spec: &CheckSpec) -> MeshReport {
         Some(t) => format!("node {}", t.nodes[n]),
         None => format!("node #{n}"),
     };
-    if !structure_ok(mesh, &mut report, &element_label) {
+    if !structure_ok(mesh, &mut report, &element_label, &node_label) {
         return report;
     }
     let centroid = |e: usize| {
@@ -352,6 +352,7 @@ fn structure_ok(
     mesh: &Mesh,
     report: &mut MeshReport,
     element_label: &dyn Fn(usize) -> String,
+    node_label: &dyn Fn(usize) -> String,
 ) -> bool {
     let before = report.findings.len();
     if mesh.element_region.len() != mesh.elements.len() {
@@ -392,7 +393,10 @@ fn structure_ok(
     }
     for (n, p) in mesh.nodes.iter().enumerate() {
         if !p.iter().all(|c| c.is_finite()) {
-            report.error(format!("node #{n} has a non-finite coordinate {p:?}"));
+            report.error(format!(
+                "{} has a non-finite coordinate {p:?}",
+                node_label(n)
+            ));
         }
     }
     report.findings.len() == before

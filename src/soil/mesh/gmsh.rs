@@ -53,8 +53,6 @@ pub enum MshError {
         "partitioned MSH files are not supported: mesh without `Mesh.PartitionSplitMeshFiles` or partitioning"
     )]
     Partitioned,
-    #[error("element {tag} has Gmsh element type {kind}, which railvib does not know")]
-    UnknownElementType { tag: u64, kind: i32 },
     #[error(
         "element {tag} is a {} (type {kind}) in {group}: railvib needs 8-node hexahedra (type 5); recombine the mesh in Gmsh (transfinite volumes with `Recombine`, first order)",
         element_name(*kind)
@@ -359,7 +357,15 @@ struct Scanner<'a> {
 
 impl<'a> Scanner<'a> {
     fn error(&self, what: impl Into<String>) -> MshError {
-        let at = if self.binary {
+        MshError::Syntax {
+            at: self.position(),
+            what: what.into(),
+        }
+    }
+
+    /// "line N" (text) or "byte N" (binary) of the scanner's position.
+    fn position(&self) -> String {
+        if self.binary {
             format!("byte {}", self.pos)
         } else {
             let line = 1 + self.data[..self.pos.min(self.data.len())]
@@ -367,10 +373,6 @@ impl<'a> Scanner<'a> {
                 .filter(|&&b| b == b'\n')
                 .count();
             format!("line {line}")
-        };
-        MshError::Syntax {
-            at,
-            what: what.into(),
         }
     }
 
@@ -394,6 +396,15 @@ impl<'a> Scanner<'a> {
         // Past the newline: binary data may start with a byte that looks like white space.
         self.pos += 1;
         Some(line)
+    }
+
+    /// Whether the next token closes a section (text files; binary data cannot be peeked).
+    fn at_section_end(&mut self) -> bool {
+        if self.binary {
+            return false;
+        }
+        self.skip_space();
+        self.data[self.pos.min(self.data.len())..].starts_with(b"$End")
     }
 
     fn token(&mut self) -> Result<&'a str, MshError> {
@@ -610,20 +621,56 @@ pub fn parse_msh(data: &[u8]) -> Result<MshMesh, MshError> {
             }
             "Elements" => {
                 let blocks = sc.count()?;
-                for _ in 0..3 {
+                let declared = sc.size()?;
+                for _ in 0..2 {
                     sc.size()?;
                 }
-                for _ in 0..blocks {
+                // A block whose count disagrees with its lines shifts every later token:
+                // catch it at the next header, or where the section ends early.
+                let miscounted = |b: usize| {
+                    if b == 0 {
+                        String::new()
+                    } else {
+                        format!(
+                            " (block {b}'s element count does not match the element lines under it)"
+                        )
+                    }
+                };
+                let mut read = 0u64;
+                for b in 0..blocks {
+                    if sc.at_section_end() {
+                        return Err(sc.error(format!(
+                            "the $Elements section ends after {b} of its {blocks} blocks{}",
+                            miscounted(b)
+                        )));
+                    }
+                    let at = sc.position();
                     let dim = sc.int()?;
                     let entity = sc.int()?;
                     let kind = sc.int()?;
                     let n = sc.count()?;
+                    let Some((count, _)) = element_type(kind).filter(|_| (0..=3).contains(&dim))
+                    else {
+                        return Err(MshError::Syntax {
+                            at,
+                            what: format!(
+                                "element block {} of {blocks} has dimension {dim} and element \
+                                 type {kind}: not a Gmsh element block railvib knows{}",
+                                b + 1,
+                                miscounted(b)
+                            ),
+                        });
+                    };
                     let mut connectivity = [0u64; 27];
-                    for _ in 0..n {
+                    for i in 0..n {
+                        if sc.at_section_end() {
+                            return Err(sc.error(format!(
+                                "element block {} of {blocks} declares {n} elements, but the \
+                                 $Elements section ends after {i} of them",
+                                b + 1
+                            )));
+                        }
                         let tag = sc.size()?;
-                        let Some((count, _)) = element_type(kind) else {
-                            return Err(MshError::UnknownElementType { tag, kind });
-                        };
                         for slot in &mut connectivity[..count] {
                             *slot = sc.size()?;
                         }
@@ -645,6 +692,12 @@ pub fn parse_msh(data: &[u8]) -> Result<MshMesh, MshError> {
                             _ => {}
                         }
                     }
+                    read += n as u64;
+                }
+                if read != declared {
+                    return Err(sc.error(format!(
+                        "the $Elements header declares {declared} elements, its blocks hold {read}"
+                    )));
                 }
             }
             other => {

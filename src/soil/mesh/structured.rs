@@ -475,10 +475,22 @@ fn axes(
             }
             let b = 0.5 * e.crest_width + e.height * e.side_slope;
             if b >= spec.width {
+                // Blame the term that puts the toe outside: the slopes or the crest.
+                let (field, value) = if e.height * e.side_slope >= 0.5 * e.crest_width {
+                    ("embankment.height", e.height)
+                } else {
+                    ("embankment.crest_width", e.crest_width)
+                };
                 return Err(err(
-                    "embankment.crest_width",
-                    e.crest_width,
-                    "the embankment base must fit inside mesh.width",
+                    field,
+                    value,
+                    &format!(
+                        "puts the embankment's toe crest_width / 2 + height x side_slope = \
+                         {b} m from the track centre line, outside mesh.width = {} m: lower \
+                         embankment.height or side_slope, narrow embankment.crest_width, or \
+                         widen the mesh",
+                        spec.width
+                    ),
                 ));
             }
             Some(b)

@@ -46,5 +46,8 @@ pub fn box_step(material: &Material, size: [f64; 3]) -> f64 {
     };
     let k = combine(material, &ints.k_lambda, &ints.k_mu);
     let masses = ints.volume_share.map(|v| v * material.density);
-    stable_step(element::max_frequency(&k, &masses), material.beta)
+    let dt = stable_step(element::max_frequency(&k, &masses), material.beta);
+    // A stiffness past f32's range has no frequency: its step is none, not unknown (a NaN
+    // would drop out of the callers' minimum and hide the material).
+    if dt > 0.0 { dt } else { 0.0 }
 }
