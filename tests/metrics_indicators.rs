@@ -610,6 +610,43 @@ fn ppv_per_component_with_zero_crossing_frequency_and_vector_form() {
 }
 
 #[test]
+fn measured_ppv_keeps_the_working_range_and_drops_a_sub_1_hz_drift() {
+    // A Hann-windowed 12.5 Hz burst (no start transient) lies in the 1-80 Hz working range
+    // of a DIN 45669-1 meter, whose Butterworth band limit passes it to within 1e-4: the
+    // measured peak is the raw one to 1 %. A smooth drift of 5 x the burst over 4 s (a
+    // block sinking on its dashpots) dominates the raw peak; through the 0.8 Hz
+    // second-order high-pass it leaves about (1 / (2 pi 0.8)^2) v'' = 2 % of the burst's
+    // amplitude where the burst is: measured within 5 %.
+    let (dt, a, f) = (1e-3, 1e-3, 12.5);
+    let n = 4000;
+    let burst: Vec<f64> = (0..n)
+        .map(|i| {
+            let t = i as f64 * dt;
+            let w = if (0.5..2.5).contains(&t) {
+                (PI * (t - 0.5) / 2.0).sin().powi(2)
+            } else {
+                0.0
+            };
+            a * w * (2.0 * PI * f * t).sin()
+        })
+        .collect();
+    let measured = ppv::component_peak(&ppv::measured(&burst, dt), dt).value;
+    assert!(rel(measured, a) < 0.01, "measured {measured:e} vs {a:e}");
+    let drifting: Vec<f64> = burst
+        .iter()
+        .enumerate()
+        .map(|(i, b)| {
+            let s = i as f64 / n as f64;
+            b + 5.0 * a * s * s * (3.0 - 2.0 * s)
+        })
+        .collect();
+    let raw = ppv::component_peak(&drifting, dt).value;
+    let measured = ppv::component_peak(&ppv::measured(&drifting, dt), dt).value;
+    assert!(raw > 4.9 * a, "raw {raw:e}");
+    assert!(rel(measured, a) < 0.05, "measured {measured:e} vs {a:e}");
+}
+
+#[test]
 fn din4150_3_positions_pick_column_and_components() {
     // vx 12 mm/s and vz 18 mm/s at 10 Hz, dwelling: at the foundation vz against 5 mm/s
     // (exceeds); at the top floor vx against 15 mm/s (complies); on the floor slab vz

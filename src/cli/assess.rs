@@ -205,11 +205,12 @@ fn din4150_2_cell(r: &ReceiverIndicators) -> String {
 /// The on-screen summary, one line per receiver.
 pub fn table(results: &[ReceiverIndicators]) -> String {
     let mut s = format!(
-        "{:<14} {:>10} {:>7} {:>10} {:>9} {:>10} {:>10} {:>10} {:>8} {:<36} {:>8} {:>8} {:<6}\n",
+        "{:<14} {:>10} {:>7} {:>10} {:>10} {:>9} {:>10} {:>10} {:>10} {:>8} {:<36} {:>8} {:>8} {:<6}\n",
         "receiver",
         "PPV mm/s",
         "f Hz",
         "PPVvec",
+        "PPVvec1-80",
         "4150-3",
         "a_w mm/s2",
         "a mm/s2",
@@ -228,13 +229,16 @@ pub fn table(results: &[ReceiverIndicators]) -> String {
             .get(1)
             .map_or("", |v| if v.complies { "ok" } else { "exceeds" });
         s += &format!(
-            "{:<14} {:>10.4} {:>7} {:>10} {:>9} {:>10.4} {:>10.4} {:>10.4} {:>8.4} {:<36} {:>8.1} {:>8.1} {:<6}\n",
+            "{:<14} {:>10.4} {:>7} {:>10} {:>10} {:>9} {:>10.4} {:>10.4} {:>10.4} {:>8.4} {:<36} {:>8.1} {:>8.1} {:<6}\n",
             r.receiver,
             p.max_component.value * 1e3,
             p.max_component
                 .frequency_hz
                 .map_or("-".into(), |f| format!("{f:.1}")),
             p.vector
+                .map_or("-".into(), |v| format!("{:.4}", v.value * 1e3)),
+            p.measured
+                .vector
                 .map_or("-".into(), |v| format!("{:.4}", v.value * 1e3)),
             if p.din4150_3.complies {
                 "ok"

@@ -193,6 +193,8 @@ pub struct ComponentIndicators {
     pub axis: Option<Axis>,
     /// Peak |v| (m/s) with time and frequency.
     pub peak: Peak,
+    /// Peak |v| of the velocity through the DIN 45669-1 measuring band (m/s).
+    pub measured_peak: Peak,
     /// ISO 2631-2 <a_w> and MTVV (m/s^2).
     pub weighted_acceleration: WeightedAcceleration,
     /// DIN 4150-2 KB_F,max and KB_FTm.
@@ -215,6 +217,16 @@ pub struct PpvSummary {
     pub vector: Option<Peak>,
     /// DIN 4150-3 check of the largest component compared at the building position.
     pub din4150_3: Din4150_3Check,
+    /// The same peaks as a DIN 45669-1 meter records them (0.8-100 Hz band limit around
+    /// its 1-80 Hz working range): no sub-1 Hz drift.
+    pub measured: MeasuredPpv,
+}
+
+/// PPV of the band-limited velocity: largest component and vector form (m/s).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MeasuredPpv {
+    pub max_component: Peak,
+    pub vector: Option<Peak>,
 }
 
 /// ISO 2631-2 result of the receiver: the component with the largest <a_w>.
@@ -346,6 +358,8 @@ pub fn assess_receiver(
         .filter(|c| c.axis.is_some())
         .map(|c| c.velocity)
         .collect();
+    let measured: Vec<Vec<f64>> = directed.iter().map(|v| ppv::measured(v, dt)).collect();
+    let measured: Vec<&[f64]> = measured.iter().map(Vec::as_slice).collect();
     let ppv = PpvSummary {
         component: by_peak.label.clone(),
         max_component: by_peak.peak,
@@ -356,6 +370,10 @@ pub fn assess_receiver(
             cfg.building,
             position,
         ),
+        measured: MeasuredPpv {
+            max_component: loudest(&components, |c| c.measured_peak.value).measured_peak,
+            vector: (measured.len() >= 2).then(|| ppv::vector_peak(&measured, dt)),
+        },
     };
 
     let by_aw = loudest(&components, |c| c.weighted_acceleration.a_w_rms);
@@ -473,6 +491,7 @@ fn assess_component(c: &Component<'_>, dt: f64, cfg: &AssessmentConfig) -> Compo
         label: c.label.clone(),
         axis: c.axis,
         peak: ppv::component_peak(v, dt),
+        measured_peak: ppv::component_peak(&ppv::measured(v, dt), dt),
         weighted_acceleration: iso2631::summarise(&a_w, &a, dt, cfg.mtvv_tau_s),
         kb: din4150::summarise(&din4150::kb_f(v, dt), dt),
         levels: vdb::velocity_levels(v, dt),
@@ -483,7 +502,7 @@ fn assess_component(c: &Component<'_>, dt: f64, cfg: &AssessmentConfig) -> Compo
 
 /// Header of the one-line-per-receiver CSV; commas in the clause labels are written as `;`.
 pub const CSV_HEADER: &str = "receiver,ppv_component,ppv_m_s,ppv_time_s,ppv_frequency_hz,\
-ppv_vector_m_s,din4150_3_building,din4150_3_position,din4150_3_component,din4150_3_limit_m_s,\
+ppv_vector_m_s,ppv_measured_m_s,ppv_measured_vector_m_s,din4150_3_building,din4150_3_position,din4150_3_component,din4150_3_limit_m_s,\
 din4150_3_complies,din4150_3_clause,a_w_component,a_w_rms_m_s2,a_rms_m_s2,mtvv_m_s2,kb_component,kb_f_max,\
 kb_ftm,kb_occupied_cycles,kb_ftr,din4150_2_area,din4150_2_period,din4150_2_source,a_u,a_o,a_r,\
 din4150_2_verdict,din4150_2_investigate,din4150_2_clause,vdb_component,v_rms_max_1s_m_s,\
@@ -537,6 +556,8 @@ pub fn csv_row(r: &ReceiverIndicators) -> String {
         format!("{}", r.ppv.max_component.time_s),
         opt(r.ppv.max_component.frequency_hz),
         opt(r.ppv.vector.map(|p| p.value)),
+        format!("{:e}", r.ppv.measured.max_component.value),
+        opt(r.ppv.measured.vector.map(|p| p.value)),
         kebab(&r.ppv.din4150_3.building),
         kebab(&r.ppv.din4150_3.position),
         r.ppv.din4150_3.component.clone(),

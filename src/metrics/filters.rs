@@ -201,17 +201,26 @@ impl Weighting {
         w
     }
 
-    /// DIN 4150-2 KB (first-order high-pass at 5.6 Hz) with the DIN 45669-1 band limit.
-    pub fn kb() -> Self {
+    /// The DIN 45669-1 band limit of a vibration meter (2nd-order Butterworth high-pass at
+    /// 0.8 Hz and low-pass at 100 Hz around the 1-80 Hz working range), applied to velocity:
+    /// what an instrument measuring DIN 4150-3's PPV records.
+    pub fn measuring_band() -> Self {
         let (lo, hi) = KB_BAND_LIMIT_HZ;
         Self {
-            name: "KB",
+            name: "DIN 45669-1 band",
             sections: vec![
                 AnalogSection::high_pass(lo, FRAC_1_SQRT_2),
                 AnalogSection::low_pass(hi, FRAC_1_SQRT_2),
-                AnalogSection::high_pass_first_order(KB_F0),
             ],
         }
+    }
+
+    /// DIN 4150-2 KB (first-order high-pass at 5.6 Hz) with the DIN 45669-1 band limit.
+    pub fn kb() -> Self {
+        let mut w = Self::measuring_band();
+        w.name = "KB";
+        w.sections.push(AnalogSection::high_pass_first_order(KB_F0));
+        w
     }
 
     /// Analog magnitude |H(j 2 pi f)|.

@@ -49,6 +49,12 @@ pub fn component_peak(v: &[f64], dt: f64) -> Peak {
     }
 }
 
+/// The velocity `v` as a DIN 45669-1 meter records it (its band limit, causal from rest):
+/// the series a measured PPV is the peak of.
+pub fn measured(v: &[f64], dt: f64) -> Vec<f64> {
+    super::filters::Weighting::measuring_band().apply(v, dt)
+}
+
 /// Peak of the vector magnitude sqrt(sum of squares) over the given components.
 pub fn vector_peak(components: &[&[f64]], dt: f64) -> Peak {
     let n = components.iter().map(|c| c.len()).min().unwrap_or(0);

@@ -767,3 +767,9 @@ pub fn vector_ppv(i: &ReceiverIndicators) -> f64 {
         .as_ref()
         .map_or(i.ppv.max_component.value, |p| p.value)
 }
+
+/// [`vector_ppv`] of the velocity as a DIN 45669-1 meter records it.
+pub fn measured_vector_ppv(i: &ReceiverIndicators) -> f64 {
+    let m = &i.ppv.measured;
+    m.vector.as_ref().map_or(m.max_component.value, |p| p.value)
+}

@@ -16,7 +16,7 @@ use crate::report::plots::{
 use crate::report::run_folder::RunFolder;
 use crate::report::summary::{Cell, Column, DecayFit, IndicatorRow, Summary, Table};
 
-use super::{PassageKind, PassageResult, Prediction, vector_ppv};
+use super::{PassageKind, PassageResult, Prediction, measured_vector_ppv, vector_ppv};
 
 /// Distance of the receiver shown in the time-history and spectrum plots (m).
 const FOCUS_DISTANCE: f64 = 10.0;
@@ -612,13 +612,14 @@ fn summary(
     let columns = [
         "PPV vector",
         "PPV max component",
+        "PPV vector, 1-80 Hz meter",
         "a_w",
         "a rms unweighted",
         "KB_F,max",
         "VdB re 5e-8 m/s",
     ]
     .iter()
-    .zip(["mm/s", "mm/s", "mm/s^2", "mm/s^2", "-", "dB"])
+    .zip(["mm/s", "mm/s", "mm/s", "mm/s^2", "mm/s^2", "-", "dB"])
     .map(|(n, u)| Column {
         name: n.to_string(),
         unit: u.to_string(),
@@ -633,6 +634,7 @@ fn summary(
                 values: vec![
                     vector_ppv(ind) * 1e3,
                     ind.ppv.max_component.value * 1e3,
+                    measured_vector_ppv(ind) * 1e3,
                     ind.iso2631.a_w_rms * 1e3,
                     ind.iso2631.a_rms * 1e3,
                     ind.din4150_2.kb_f_max,

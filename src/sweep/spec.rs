@@ -253,15 +253,13 @@ impl SweepSpec {
             value,
             reason,
         };
+        let max = crate::track::MAX_SPEED_KMH;
+        let speed = format!("a train speed must be in (0, {max}] km/h");
         axis(
             "speeds_kmh",
             &self.speeds_kmh,
             "train speeds in km/h, e.g. [100, 120, 140]",
-            |v| {
-                (v > 0.0 && v <= 400.0)
-                    .then_some(())
-                    .ok_or("a train speed must be in (0, 400] km/h")
-            },
+            |v| (v > 0.0 && v <= max).then_some(()).ok_or(speed.as_str()),
         )?;
         if let Some(r) = self.reference_speed_kmh
             && !self.speeds_kmh.contains(&r)

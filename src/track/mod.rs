@@ -21,7 +21,7 @@ use std::time::Instant;
 
 pub use config::{
     CarConfig, ContactConfig, DefectConfig, DefectSpec, FoundationConfig, FoundationDerivation,
-    MAX_DEFECT_CHORD, MAX_DEFECT_HEIGHT, TrackConfig, TrainConfig, TrainPreset,
+    MAX_DEFECT_CHORD, MAX_DEFECT_HEIGHT, MAX_SPEED_KMH, TrackConfig, TrainConfig, TrainPreset,
 };
 pub use loads::SleeperLoads;
 pub use track::Foundation;
