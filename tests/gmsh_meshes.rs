@@ -1,8 +1,8 @@
 //! The example meshes shipped in `meshes/` load, have the geometry their `.geo` scripts
 //! describe (volumes and tagged areas against hand-computed values), and pass the checks.
 
+use railvib::io::gmsh::{MshMesh, read_msh};
 use railvib::soil::mesh::check::{CheckSpec, RegionMaterial, check_mesh, element_shape};
-use railvib::soil::mesh::gmsh::{MshMesh, read_msh};
 use railvib::soil::mesh::{FaceKind, HEX8_FACES, Mesh};
 use std::path::Path;
 

@@ -1,8 +1,8 @@
 //! MSH 4.1: a hand-built mesh survives writer -> reader unchanged; Gmsh's own ASCII and
 //! binary files of one mesh read alike; broken meshes give errors naming the element or group.
 
+use railvib::io::gmsh::{MshError, parse_msh, read_msh, write_msh};
 use railvib::soil::mesh::check::{CheckSpec, RegionMaterial, check_mesh};
-use railvib::soil::mesh::gmsh::{MshError, parse_msh, read_msh, write_msh};
 use railvib::soil::mesh::{BoundaryFace, FaceKind, HEX8_FACES, HEX8_REFERENCE, Mesh};
 use std::path::Path;
 
@@ -92,7 +92,7 @@ fn gmsh_round_trip_reproduces_the_mesh() {
 fn gmsh_round_trip_through_a_file() {
     let mesh = hand_mesh([2, 2, 1]);
     let path = std::env::temp_dir().join(format!("railvib_roundtrip_{}.msh", std::process::id()));
-    railvib::soil::mesh::gmsh::save_msh(&mesh, &path).unwrap();
+    railvib::io::gmsh::save_msh(&mesh, &path).unwrap();
     let read = read_msh(&path).unwrap();
     std::fs::remove_file(&path).ok();
     assert_eq!(read.mesh, mesh);

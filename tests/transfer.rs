@@ -9,10 +9,11 @@
 
 use std::path::Path;
 
-use railvib::prediction::transfer::{SoilMethod, TransferOrigin};
+use railvib::prediction::transfer::TransferOrigin;
 use railvib::prediction::{self, LoadsSource, PredictOptions, Prediction};
 use railvib::report::run_folder::RunFolder;
 use railvib::scenario::Scenario;
+use railvib::scenario::SoilMethod;
 use railvib::solver::backend::Backend;
 use railvib::track::SleeperLoads;
 

@@ -10,9 +10,9 @@ use clap::Args;
 
 use super::run::{close_folder, open_folder, scenario_of, set_threads};
 use super::soil_method::PredictionArgs;
-use crate::prediction::coupling::CouplingConfig;
 use crate::prediction::foundation::choose_foundation;
 use crate::report::run_folder::scenario_hash;
+use crate::scenario::CouplingConfig;
 use crate::track::{Foundation, FoundationDerivation};
 
 /// Arguments of `railvib foundation`.

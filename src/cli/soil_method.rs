@@ -7,8 +7,8 @@ use std::path::PathBuf;
 use clap::Args;
 
 use crate::prediction::PredictOptions;
-use crate::prediction::transfer::SoilMethod;
 use crate::prediction::transfer::store::default_cache;
+use crate::scenario::SoilMethod;
 use crate::solver::backend::BackendSelection;
 
 /// Progress, threads, backend and soil-stage options of a command that runs predictions.

@@ -1,3 +1,5 @@
-//! File formats for fields and meshes read by other programs (ParaView).
+//! File formats shared with other programs: Gmsh meshes (read and written) and VTU fields
+//! for ParaView.
 
+pub mod gmsh;
 pub mod vtu;

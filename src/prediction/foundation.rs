@@ -10,9 +10,9 @@ use serde::Serialize;
 use super::transfer::plan::{RECEPTANCE_NEIGHBOURS, invariant_mesh};
 use super::transfer::receptance::footprint_receptance;
 use super::{PredictOptions, PreparedTransfer, prepare_transfer};
-use crate::prediction::coupling::CouplingConfig;
 use crate::report::plots::{Line, LineChart, Mark, PlotError, Scale, Series};
 use crate::report::run_folder::RunFolder;
+use crate::scenario::CouplingConfig;
 use crate::scenario::Scenario;
 use crate::solver::backend::Backend;
 use crate::track::foundation_fit::{

@@ -24,17 +24,16 @@ use crate::metrics::assessment::{AssessmentConfig, ReceiverIndicators, assess_re
 use crate::metrics::decay::{DecayFit, fit_decay};
 use crate::metrics::record::ReceiverTrace;
 use crate::metrics::spectrum::TrainPassage;
+use crate::scenario::CouplingConfig;
 use crate::scenario::{Built, MeshSpec, Scenario};
+use crate::scenario::{SoilMethod, TransferConfig};
 use crate::solver::Traces;
 use crate::solver::backend::Backend;
 use crate::track::{DefectConfig, SleeperLoads, StageOutput};
-use coupling::CouplingConfig;
 use fields::SurfaceSamples;
 use soil_run::{FieldFrame, run_with_frames};
 use transfer::impulse::ImpulseModel;
-use transfer::{
-    MethodChoice, SoilMethod, TransferConfig, TransferError, TransferFunctions, TransferPlan,
-};
+use transfer::{MethodChoice, TransferError, TransferFunctions, TransferPlan};
 use transfer::{TransferOrigin, TransferUse};
 
 /// Which passage of a prediction.

@@ -13,9 +13,9 @@ use serde::de::{self, DeserializeSeed, IntoDeserializer, MapAccess, Visitor};
 use serde::{Deserialize, Deserializer, Serialize};
 
 use super::{Layer, ScenarioError, Soil, invalid};
+use crate::io::gmsh::read_msh;
 use crate::scenario::{BuildError, Embankment};
 use crate::soil::mesh::check::{CheckSpec, RegionMaterial, check_mesh};
-use crate::soil::mesh::gmsh::read_msh;
 use crate::soil::mesh::structured::{MeshSpec, generate};
 use crate::soil::mesh::{Mesh, MeshExtent};
 
@@ -306,7 +306,7 @@ impl MeshConfig {
 }
 
 impl MeshFile {
-    pub(super) fn read(&self) -> Result<crate::soil::mesh::gmsh::MshMesh, BuildError> {
+    pub(super) fn read(&self) -> Result<crate::io::gmsh::MshMesh, BuildError> {
         read_msh(&self.file).map_err(|e| BuildError::MeshFile {
             path: self.file.display().to_string(),
             what: e.to_string(),

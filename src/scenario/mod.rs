@@ -13,20 +13,23 @@
 
 mod budget;
 mod build;
+mod coupling;
+mod fields;
 mod mesh;
 pub mod presets;
 mod train;
+mod transfer;
 
 pub use budget::{Budget, BudgetError, MemoryLimit, available_memory, parse_memory};
 pub use build::{BuildError, Built};
+pub use coupling::CouplingConfig;
+pub use fields::FieldsConfig;
 pub use mesh::{MeshConfig, MeshFile};
+pub use transfer::{SoilMethod, TransferConfig};
 
 use serde::{Deserialize, Serialize};
 
 pub use crate::metrics::assessment::AssessmentConfig;
-pub use crate::prediction::coupling::CouplingConfig;
-pub use crate::prediction::fields::FieldsConfig;
-pub use crate::prediction::transfer::{SoilMethod, TransferConfig};
 pub use crate::soil::material::Material;
 pub use crate::soil::mesh::structured::{Embankment, Layer, MeshSpec};
 pub use crate::track::{DefectConfig, TrackConfig, TrainConfig};

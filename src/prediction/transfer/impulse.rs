@@ -9,9 +9,10 @@ use sha2::{Digest, Sha256};
 
 use super::plan::TransferPlan;
 use super::{TransferConfig, TransferError};
-use crate::prediction::coupling::{CouplingConfig, sleeper_footprint};
+use crate::prediction::coupling::sleeper_footprint;
 use crate::prediction::fields::FramePlan;
 use crate::prediction::soil_run::run_with_frames;
+use crate::scenario::CouplingConfig;
 use crate::scenario::{BuildError, Built, MeshConfig, MeshSpec, ReceiverSpec, Scenario};
 use crate::soil::loads::{LoadSet, TimeFunction};
 use crate::solver::backend::{Backend, BackendError};

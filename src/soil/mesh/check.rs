@@ -3,7 +3,7 @@
 //! missing absorbing faces, untagged outer faces, and element size against the highest
 //! frequency asked for (S wavelength / elements per wavelength).
 
-use super::gmsh::GmshTags;
+use super::GmshTags;
 use super::{FaceKind, HEX8_FACES, Mesh};
 use crate::soil::element::quadrature::{GAUSS_2X2X2_WEIGHT, gauss_2x2x2};
 use crate::soil::element::{Element, NODES, Soil, det3, jacobian_at};

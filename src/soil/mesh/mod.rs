@@ -144,5 +144,12 @@ impl Mesh {
 }
 
 pub mod check;
-pub mod gmsh;
 pub mod structured;
+
+/// Gmsh tags of a mesh's nodes and elements, index for index (a mesh read by
+/// `io::gmsh`), so findings about it name what the user sees in Gmsh.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct GmshTags {
+    pub nodes: Vec<u64>,
+    pub elements: Vec<u64>,
+}

@@ -6,9 +6,10 @@
 //! be 8-node hexahedra (Gmsh type 5, whose node order is [`HEX8_REFERENCE`]), boundary faces
 //! 4-node quadrangles (type 3) matching a face of one hexahedron. Points and curves are ignored.
 //!
-//! [`HEX8_REFERENCE`]: super::HEX8_REFERENCE
+//! [`HEX8_REFERENCE`]: crate::soil::mesh::HEX8_REFERENCE
 
-use super::{BoundaryFace, FaceKind, HEX8_FACES, Mesh};
+pub use crate::soil::mesh::GmshTags;
+use crate::soil::mesh::{BoundaryFace, FaceKind, HEX8_FACES, Mesh};
 use std::collections::{BTreeMap, HashMap};
 use std::fmt::Write as _;
 use std::io::{self, Write};
@@ -29,13 +30,6 @@ pub struct MshMesh {
     pub mesh: Mesh,
     /// Gmsh tags of `mesh.nodes` and `mesh.elements`, index for index.
     pub tags: GmshTags,
-}
-
-/// Gmsh tags of a mesh's nodes and elements, index for index.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct GmshTags {
-    pub nodes: Vec<u64>,
-    pub elements: Vec<u64>,
 }
 
 /// What can go wrong reading or writing an MSH file.

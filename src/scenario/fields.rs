@@ -1,0 +1,40 @@
+//! `[fields]`: which surface fields a prediction captures (first-bogie snapshots, the VTU
+//! time series for ParaView); the prediction plans and draws them (`prediction::fields`).
+
+use serde::{Deserialize, Serialize};
+
+/// `[fields]` table.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FieldsConfig {
+    /// Snapshots of the vertical surface velocity while the first bogie crosses the defect
+    /// (`plots/snapshots.png`). Default true.
+    pub snapshots: bool,
+    /// Interval of the surface VTU time series (s); 0 = no series. Default 0.05.
+    pub vtu_interval: f64,
+    /// Every this many series frames, also write the whole volume (0 = never). Default 0.
+    pub volume_stride: usize,
+}
+
+impl Default for FieldsConfig {
+    fn default() -> Self {
+        Self {
+            snapshots: true,
+            vtu_interval: 0.05,
+            volume_stride: 0,
+        }
+    }
+}
+
+impl FieldsConfig {
+    /// Checks every field; the message names it.
+    pub fn validate(&self) -> Result<(), String> {
+        if !(self.vtu_interval.is_finite() && self.vtu_interval >= 0.0) {
+            return Err(format!(
+                "fields.vtu_interval = {}: must be >= 0 s (0 = no series)",
+                self.vtu_interval
+            ));
+        }
+        Ok(())
+    }
+}
