@@ -183,11 +183,12 @@ fn undamped_energy_is_conserved() {
 }
 
 /// Free vibration from a small disturbance with stiffness-proportional damping (xi ~ 0.5
-/// at the highest frequency). The limit is the element bound (Irons: the mesh's highest
-/// frequency does not exceed its elements'); it is attained by a single free element, so
-/// there 2 % above the limit must blow up while the automatic step (0.9 of it) and 99 % of
-/// the limit stay bounded. On a uniform mesh the bound is conservative: 1.3 x the limit
-/// must still be stable there. A user step above the limit is refused, naming it.
+/// at the highest frequency). For a single free element the limit is the element bound
+/// (Irons: the mesh's highest frequency does not exceed its elements'), attained there, so
+/// 2 % above the limit must blow up while the automatic step (0.9 of it) and 99 % of the
+/// limit stay bounded. On a uniform mesh the element bound is conservative: 1.3 x it must
+/// still be stable there (the assembled limit, `tests/soil_stable_step.rs`, takes that
+/// gain). A user step above the limit is refused, naming it.
 #[test]
 fn stable_step_rule() {
     let h = 0.5;
@@ -204,7 +205,7 @@ fn stable_step_rule() {
     let run = |factor: f64| -> bool {
         let mut model = SoilModel::assemble(&mesh, &[soil(beta)], &free(None)).unwrap();
         if factor > 0.0 {
-            model.set_time_step_unchecked(factor * model.dt_limit);
+            model.set_time_step_unchecked(factor * model.dt_limit.limit);
         }
         let n = model.n_nodes;
         let loads = LoadSet::default();
@@ -220,7 +221,7 @@ fn stable_step_rule() {
     assert!(!run(1.02), "2 % above the limit did not blow up");
     let big = box_mesh(8, h);
     let mut model = SoilModel::assemble(&big, &[soil(beta)], &free(None)).unwrap();
-    model.set_time_step_unchecked(1.3 * model.dt_limit);
+    model.set_time_step_unchecked(1.3 * model.dt_limit.element_bound);
     let n = model.n_nodes;
     let loads = LoadSet::default();
     let mut s = CpuSolver::new(&model, &loads, &[], 2000).unwrap();
@@ -233,12 +234,18 @@ fn stable_step_rule() {
         "uniform mesh unstable at 1.3 x the element bound"
     );
     let model = SoilModel::assemble(&mesh, &[soil(beta)], &free(None)).unwrap();
-    let err =
-        SoilModel::assemble(&mesh, &[soil(beta)], &free(Some(1.01 * model.dt_limit))).unwrap_err();
+    let err = SoilModel::assemble(
+        &mesh,
+        &[soil(beta)],
+        &free(Some(1.01 * model.dt_limit.limit)),
+    )
+    .unwrap_err();
     assert!(matches!(err, ModelError::StepAboveLimit { .. }));
     assert!(
         err.to_string().contains("solver.dt")
-            && err.to_string().contains(&format!("{:e}", model.dt_limit))
+            && err
+                .to_string()
+                .contains(&format!("{:e}", model.dt_limit.limit))
     );
 }
 

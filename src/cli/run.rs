@@ -288,8 +288,8 @@ fn run_soil_only(
     if !quiet {
         eprintln!("{}", model.stats);
         eprintln!(
-            "time step {:.4e} s (stability limit {:.4e} s), {} steps",
-            model.dt, model.dt_limit, built.n_steps
+            "time step {:.4e} s (stability limit {}; estimated in {:.2} s), {} steps",
+            model.dt, model.dt_limit, model.dt_limit.seconds, built.n_steps
         );
     }
     folder.write_file(
@@ -313,10 +313,11 @@ fn run_soil_only(
     }
     let rate = (model.connectivity.len() * out.steps) as f64 / wall;
     let mut summary = format!(
-        "{}\n{}\ndt = {:e} s, {} steps, wall {wall:.2} s ({:.1} M element-steps/s)\n",
+        "{}\n{}\ndt = {:e} s (stability limit {}), {} steps, wall {wall:.2} s ({:.1} M element-steps/s)\n",
         built.resolved.title,
         model.stats,
         out.dt,
+        model.dt_limit,
         out.steps,
         rate / 1e6
     );

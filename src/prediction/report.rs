@@ -586,7 +586,10 @@ fn summary(
         ),
         (
             "time step".to_string(),
-            format!("{:.4e} s, {} steps", p.built.model.dt, p.built.n_steps),
+            format!(
+                "{:.4e} s, {} steps (stability limit {})",
+                p.built.model.dt, p.built.n_steps, p.built.model.dt_limit
+            ),
         ),
         (
             "soil-stage method".to_string(),

@@ -1,4 +1,4 @@
-//! Assembly step 4: the boundaries: Lysmer dashpots on the absorbing faces, symmetry
+//! Assembly step 3: the boundaries: Lysmer dashpots on the absorbing faces, symmetry
 //! constraints, and the top surface (receivers, footprint loads, the PPV map).
 
 use super::colouring::Order;

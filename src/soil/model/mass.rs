@@ -1,4 +1,4 @@
-//! Assembly step 3: row-sum lumped mass and the diagonal mass-proportional damping
+//! Assembly step 2: row-sum lumped mass and the diagonal mass-proportional damping
 //! (Rayleigh alpha and the absorbing layers).
 
 use super::AbsorbingLayers;

@@ -1,7 +1,8 @@
 //! The assembled, backend-neutral soil model, and its assembly in steps: deduplicated
-//! element stiffnesses (`stiffness`), the stable time step (`time_step`), lumped mass and
-//! diagonal damping (`mass`), boundary dashpots and symmetry constraints (`boundaries`),
-//! and the element colouring and order (`colouring`).
+//! element stiffnesses (`stiffness`), lumped mass and diagonal damping (`mass`), boundary
+//! dashpots and symmetry constraints (`boundaries`), the stable time step (`time_step`, with
+//! the assembled spectrum from `spectrum`), and the element colouring and order
+//! (`colouring`).
 //!
 //! Layout shared by both backends: elements ordered by colour (no two elements of one colour
 //! share a node) and, within a colour, by stiffness; stiffnesses hold K = lambda K_lambda +
@@ -10,18 +11,21 @@
 //! D = alpha M + C_dashpot. `mass` (for energy checks), `damping` (so the step can be
 //! changed), `mesh_element` (the mesh index of each model element), `surface_faces` and
 //! `surface_nodes` (receivers, footprint loads, the PPV map) and `stats` come with it.
-//! The stable step uses each stiffness's exact highest element frequency (power iteration
-//! on M_e^-1 K_e) in place of design.md's estimate omega_max ~ 2 c_p / h; with
-//! xi = beta omega_max / 2 it is the same formula, dt = (2/omega_max)(sqrt(1+xi^2) - xi),
-//! and by Irons' theorem it bounds the assembled mesh.
+//! The stable step comes from the assembled model's largest eigenvalues of M^-1 K and
+//! M^-1 K_beta over the free dofs (a few dozen Lanczos products) in place of design.md's
+//! estimate omega_max ~ 2 c_p / h; for one beta it is the same formula,
+//! dt = (2/omega_max)(sqrt(1+xi^2) - xi), xi = beta omega_max / 2. Each element's highest
+//! frequency gives the element bound (Irons: the mesh's does not exceed its elements'),
+//! which the assembled limit never falls below.
 
 mod boundaries;
 mod colouring;
 mod mass;
+mod spectrum;
 mod stiffness;
 mod time_step;
 
-pub use time_step::box_step;
+pub use time_step::{StepLimit, box_step};
 
 use std::ops::Range;
 
@@ -163,8 +167,8 @@ pub struct SoilModel {
     pub update_c: Vec<f32>,
     /// Time step (s).
     pub dt: f64,
-    /// Stability limit of the step (s).
-    pub dt_limit: f64,
+    /// Stability limit of the step and how it was found.
+    pub dt_limit: StepLimit,
     pub surface_faces: Vec<SurfaceFace>,
     /// Sorted, deduplicated nodes of the surface faces (the PPV map's nodes).
     pub surface_nodes: Vec<u32>,
@@ -205,11 +209,17 @@ impl SoilModel {
         let bounds = bounding_box(&mesh.nodes);
 
         let stiffness = stiffness::deduplicate(mesh, materials, &element_material, bounds)?;
-        let (dt, dt_limit) = time_step::choose(&stiffness.matrices, opts)?;
         let layers = mass::LayerProfile::new(mesh, opts.absorbing, bounds);
         let (mass, mut damp) =
             mass::lumped(mesh, materials, &element_material, &stiffness, &layers);
         boundaries::add_dashpots_and_symmetry(mesh, materials, &element_material, opts, &mut damp);
+        let assembled = time_step::Assembled {
+            conn: &mesh.elements,
+            stiffness: &stiffness,
+            mass: &mass,
+            damping: &damp,
+        };
+        let (dt, dt_limit) = time_step::choose(&assembled, opts)?;
         let order = colouring::order(mesh, &stiffness.of_element);
         let (surface_faces, surface_nodes) = boundaries::surface(mesh, &order);
 
@@ -260,10 +270,10 @@ impl SoilModel {
 
     /// Changes the time step (refused above the stability limit).
     pub fn set_time_step(&mut self, dt: f64) -> Result<(), ModelError> {
-        if !(dt > 0.0 && dt <= self.dt_limit) {
+        if !(dt > 0.0 && dt <= self.dt_limit.limit) {
             return Err(ModelError::StepAboveLimit {
                 dt,
-                limit: self.dt_limit,
+                limit: self.dt_limit.limit,
             });
         }
         self.set_coefficients(dt);

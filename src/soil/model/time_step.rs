@@ -1,42 +1,151 @@
-//! Assembly step 2: the stable time step of the centred central difference with lagged
-//! stiffness-proportional damping, from each stiffness's highest element frequency.
+//! Assembly step 4: the stable time step of the centred central difference with lagged
+//! stiffness-proportional damping.
+//!
+//! With v_{n+1/2} = (u_{n+1} - u_n)/dt the scheme is M (v_{n+1/2} - v_{n-1/2})/dt +
+//! D (v_{n+1/2} + v_{n-1/2})/2 + K u_n + K_beta v_{n-1/2} = f, K_beta = sum_e beta_e K_e and
+//! D diagonal (alpha M, layers, dashpots). Dotted with (v_{n+1/2} + v_{n-1/2})/2, and with
+//! 2 v+ K_beta v- >= -(v+ K_beta v+ + v- K_beta v-), it shows that the free motion keeps
+//! 1/2 v^T (M - dt^2/4 K - dt/2 K_beta) v + 1/2 u_bar^T K u_bar (u_bar the mean of u_n and
+//! u_{n+1}) from growing, D only taking energy out: the step is stable when
+//! M^-1 (dt^2/4 K + dt/2 K_beta) has spectral radius <= 1. With lambda and lambda_beta the
+//! largest eigenvalues of M^-1 K and M^-1 K_beta (their sum bounds that radius; equality for
+//! one beta) this holds for dt^2 lambda/4 + dt lambda_beta/2 <= 1 ([`step_limit`]).
 
-use super::stiffness::combine;
-use super::{ElementStiffness, ModelError, ModelOptions};
-use crate::soil::element::{self, Coords, Element, Soil};
+use std::time::Instant;
+
+use super::spectrum::Operator;
+use super::stiffness::{Stiffnesses, combine};
+use super::{ModelError, ModelOptions};
+use crate::soil::element::{self, Coords, Element, Nodes, Soil};
 use crate::soil::material::Material;
+
+/// The stability limit of the step and how it was found.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StepLimit {
+    /// The limit (s): the larger of the two below, each a sufficient condition.
+    pub limit: f64,
+    /// From each element's highest frequency (Irons: it bounds the assembled one) (s).
+    pub element_bound: f64,
+    /// From the assembled model's largest eigenvalues (Lanczos, with `spectrum::MARGIN`,
+    /// never above the element bounds on them) (s); None when no dof is free.
+    pub assembled: Option<f64>,
+    /// Operator products the estimate took, and its wall time (s).
+    pub products: usize,
+    pub seconds: f64,
+}
+
+impl StepLimit {
+    /// Whether the assembled estimate is the limit.
+    pub fn is_assembled(&self) -> bool {
+        self.assembled == Some(self.limit)
+    }
+}
+
+impl std::fmt::Display for StepLimit {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let ratio = self.limit / self.element_bound;
+        if self.is_assembled() {
+            write!(
+                f,
+                "{:.4e} s from the assembled model, {ratio:.3} x the element bound {:.4e} s",
+                self.limit, self.element_bound
+            )
+        } else {
+            write!(f, "{:.4e} s, the element bound", self.limit)
+        }
+    }
+}
+
+/// What the step limit is computed from: the mesh's elements with their stiffness, the
+/// lumped mass per node and which dofs are free.
+pub(super) struct Assembled<'a> {
+    pub conn: &'a [Nodes],
+    pub stiffness: &'a Stiffnesses,
+    pub mass: &'a [f64],
+    /// Per dof, component-major: NaN on a constrained dof.
+    pub damping: &'a [f64],
+}
 
 /// The step (the user's, refused above the limit, or `safety` times the limit) and the limit.
 pub(super) fn choose(
-    stiffnesses: &[ElementStiffness],
+    model: &Assembled,
     opts: &ModelOptions,
-) -> Result<(f64, f64), ModelError> {
-    let dt_limit = stiffnesses
-        .iter()
-        .map(|k| stable_step(k.omega_max, k.beta as f64))
-        .fold(f64::INFINITY, f64::min);
+) -> Result<(f64, StepLimit), ModelError> {
+    let limit = limit(model);
     let dt = match opts.dt {
-        Some(dt) if dt > dt_limit => {
+        Some(dt) if dt > limit.limit => {
             return Err(ModelError::StepAboveLimit {
                 dt,
-                limit: dt_limit,
+                limit: limit.limit,
             });
         }
         Some(dt) => dt,
-        None => opts.safety * dt_limit,
+        None => opts.safety * limit.limit,
     };
-    Ok((dt, dt_limit))
+    Ok((dt, limit))
+}
+
+fn limit(model: &Assembled) -> StepLimit {
+    let start = Instant::now();
+    let matrices = &model.stiffness.matrices;
+    let element_bound = matrices
+        .iter()
+        .map(|k| stable_step(k.omega_max, k.beta as f64))
+        .fold(f64::INFINITY, f64::min);
+    // Irons' bounds on the two eigenvalues cap the estimates.
+    let (lambda_cap, lambda_beta_cap) = matrices.iter().fold((0.0f64, 0.0f64), |(l, lb), k| {
+        let l_e = k.omega_max * k.omega_max;
+        (l.max(l_e), lb.max(k.beta as f64 * l_e))
+    });
+    let op = Operator::new(
+        model.conn,
+        &model.stiffness.of_element,
+        matrices,
+        model.mass,
+        |i| !model.damping[i].is_nan(),
+    );
+    let mut products = 0;
+    let assembled = op.largest(|_| 1.0).map(|k| {
+        products += k.products;
+        let lambda = k.lambda.min(lambda_cap);
+        let beta = matrices[0].beta;
+        let lambda_beta = if matrices.iter().all(|k| k.beta == beta) {
+            beta as f64 * lambda
+        } else {
+            let kb = op
+                .largest(|k| k.beta as f64)
+                .expect("free dofs found above");
+            products += kb.products;
+            kb.lambda.min(lambda_beta_cap)
+        };
+        step_limit(lambda, lambda_beta)
+    });
+    StepLimit {
+        limit: assembled.map_or(element_bound, |a| a.max(element_bound)),
+        element_bound,
+        assembled,
+        products,
+        seconds: start.elapsed().as_secs_f64(),
+    }
+}
+
+/// The largest dt with dt^2 lambda/4 + dt lambda_beta/2 <= 1, for the largest eigenvalues
+/// `lambda` of M^-1 K and `lambda_beta` of M^-1 K_beta.
+pub(crate) fn step_limit(lambda: f64, lambda_beta: f64) -> f64 {
+    let b = 0.5 * lambda_beta;
+    2.0 / ((b * b + lambda).sqrt() + b)
 }
 
 /// Stable step with lagged stiffness damping `beta` for an element whose highest angular
-/// frequency is `omega_max`.
+/// frequency is `omega_max`: (2/omega)(sqrt(1 + xi^2) - xi), xi = beta omega/2.
 fn stable_step(omega_max: f64, beta: f64) -> f64 {
-    let xi = beta * omega_max / 2.0;
-    2.0 / omega_max * ((1.0 + xi * xi).sqrt() - xi)
+    let lambda = omega_max * omega_max;
+    step_limit(lambda, beta * lambda)
 }
 
-/// The stable step of one box element of `material` with edges `size` (m): the run's step
-/// estimated before a mesh exists (the smallest element and the fastest material).
+/// The element bound on the stable step of one box element of `material` with edges `size`
+/// (m): the run's step estimated before a mesh exists (the smallest element and the fastest
+/// material). Conservative: the assembled model's limit is at least this.
 pub fn box_step(material: &Material, size: [f64; 3]) -> f64 {
     let x: Coords = std::array::from_fn(|n| {
         std::array::from_fn(|i| 0.5 * (Soil::REFERENCE[n][i] + 1.0) * size[i])
@@ -47,4 +156,23 @@ pub fn box_step(material: &Material, size: [f64; 3]) -> f64 {
     let k = combine(material, &ints.k_lambda, &ints.k_mu);
     let masses = ints.volume_share.map(|v| v * material.density);
     stable_step(element::max_frequency(&k, &masses), material.beta)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// For one beta the limit is (2/omega)(sqrt(1 + xi^2) - xi) and meets the condition
+    /// with equality.
+    #[test]
+    fn step_limit_is_the_single_beta_formula() {
+        for (omega, beta) in [(1e4, 0.0), (1e4, 4e-4), (3e3, 1e-2)] {
+            let xi: f64 = beta * omega / 2.0;
+            let classic = 2.0 / omega * ((1.0 + xi * xi).sqrt() - xi);
+            let l = omega * omega;
+            let dt = step_limit(l, beta * l);
+            assert!((dt - classic).abs() <= 1e-12 * classic, "{dt} {classic}");
+            assert!((dt * dt * l / 4.0 + dt * beta * l / 2.0 - 1.0).abs() < 1e-12);
+        }
+    }
 }

@@ -1,0 +1,229 @@
+//! The highest eigenvalue of the assembled M^-1 K_w, K_w = sum_e w_e K_e (w_e = 1: the
+//! stiffness; w_e = beta_e: the stiffness-proportional damping), for the stable step:
+//! Lanczos on the symmetric M^-1/2 K_w M^-1/2 over the free dofs, matrix-free with the
+//! model's f32 element matrices. Deterministic for any thread count: each node gathers its
+//! element rows in element order, and dot products sum fixed chunks in order.
+
+use rayon::prelude::*;
+
+use super::ElementStiffness;
+use crate::soil::element::{DOFS, NODES, Nodes};
+
+/// Nodes per rayon task of the product, and dofs per partial sum of a dot product.
+const CHUNK: usize = 4096;
+/// Lanczos steps at least and at most.
+const MIN_STEPS: usize = 20;
+const MAX_STEPS: usize = 100;
+/// Stop once the Ritz value rose by less than `TOLERANCE` (relative) over the last `WINDOW`
+/// steps: a window, not one step, so that a short plateau before a rise does not stop it.
+const WINDOW: usize = 10;
+const TOLERANCE: f64 = 1e-3;
+/// The Ritz value approaches the largest eigenvalue from below; the estimate adds this
+/// relative margin and the last window's rise. Measured remaining errors at the stop: at
+/// most the window's rise (1.1e-3 on the default site's 750 k-element quarter model after
+/// 42 steps, below 1e-4 on the box meshes of `tests/soil_stable_step.rs`).
+const MARGIN: f64 = 5e-3;
+
+/// M^-1/2 K_w M^-1/2 with constrained dofs removed, applied element row by element row.
+pub(super) struct Operator<'a> {
+    conn: &'a [Nodes],
+    stiffness_of: &'a [u32],
+    matrices: &'a [ElementStiffness],
+    /// CSR of the (element, local node) pairs at each node, `8 e + a`, in element order.
+    offsets: Vec<usize>,
+    incidence: Vec<u32>,
+    /// 1/sqrt(m) per dof, node-major; 0 on constrained and massless dofs.
+    scale: Vec<f64>,
+}
+
+/// A largest-eigenvalue estimate: the value with its margin, and the products it took.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Estimate {
+    pub lambda: f64,
+    pub products: usize,
+}
+
+impl<'a> Operator<'a> {
+    /// `free[c * n + node]`: whether that dof moves (component-major, as the model stores
+    /// its damping); `mass` per node.
+    pub fn new(
+        conn: &'a [Nodes],
+        stiffness_of: &'a [u32],
+        matrices: &'a [ElementStiffness],
+        mass: &[f64],
+        free: impl Fn(usize) -> bool,
+    ) -> Self {
+        let n = mass.len();
+        let mut offsets = vec![0usize; n + 1];
+        for el in conn {
+            for &node in el {
+                offsets[node as usize + 1] += 1;
+            }
+        }
+        for i in 0..n {
+            offsets[i + 1] += offsets[i];
+        }
+        let mut fill = offsets[..n].to_vec();
+        let mut incidence = vec![0u32; offsets[n]];
+        for (e, el) in conn.iter().enumerate() {
+            for (a, &node) in el.iter().enumerate() {
+                incidence[fill[node as usize]] = (NODES * e + a) as u32;
+                fill[node as usize] += 1;
+            }
+        }
+        let scale = (0..3 * n)
+            .map(|i| {
+                let (node, c) = (i / 3, i % 3);
+                if mass[node] > 0.0 && free(c * n + node) {
+                    1.0 / mass[node].sqrt()
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        Operator {
+            conn,
+            stiffness_of,
+            matrices,
+            offsets,
+            incidence,
+            scale,
+        }
+    }
+
+    /// y = M^-1/2 K_w M^-1/2 x (node-major, constrained dofs zero), `w` the element weight.
+    fn apply(&self, weight: &(impl Fn(&ElementStiffness) -> f64 + Sync), x: &[f64], y: &mut [f64]) {
+        let sx: Vec<f64> = x.iter().zip(&self.scale).map(|(x, s)| x * s).collect();
+        y.par_chunks_mut(3 * CHUNK).enumerate().for_each(|(t, ys)| {
+            for (i, yi) in ys.chunks_exact_mut(3).enumerate() {
+                let node = t * CHUNK + i;
+                let mut acc = [0.0f64; 3];
+                for &ea in &self.incidence[self.offsets[node]..self.offsets[node + 1]] {
+                    let (e, a) = (ea as usize / NODES, ea as usize % NODES);
+                    let k = &self.matrices[self.stiffness_of[e] as usize];
+                    let w = weight(k);
+                    if w == 0.0 {
+                        continue;
+                    }
+                    let mut xe = [0.0f64; DOFS];
+                    for (b, &nb) in self.conn[e].iter().enumerate() {
+                        xe[3 * b..3 * b + 3].copy_from_slice(&sx[3 * nb as usize..][..3]);
+                    }
+                    // Rows 3a..3a+3 of the row-major element matrix are contiguous.
+                    let rows = &k.matrix[3 * a * DOFS..(3 * a + 3) * DOFS];
+                    for (c, row) in rows.chunks_exact(DOFS).enumerate() {
+                        let dot: f64 = row.iter().zip(&xe).map(|(&k, x)| k as f64 * x).sum();
+                        acc[c] += w * dot;
+                    }
+                }
+                for c in 0..3 {
+                    yi[c] = self.scale[3 * node + c] * acc[c];
+                }
+            }
+        });
+    }
+
+    /// Estimates the largest eigenvalue of M^-1 K_w by Lanczos from a fixed pseudo-random
+    /// start (no reorthogonalisation: the extreme Ritz value stays inside the spectrum);
+    /// None when no dof is free.
+    pub fn largest(&self, weight: impl Fn(&ElementStiffness) -> f64 + Sync) -> Option<Estimate> {
+        let mut q: Vec<f64> = self
+            .scale
+            .iter()
+            .enumerate()
+            .map(|(i, &s)| if s > 0.0 { unit_noise(i as u64) } else { 0.0 })
+            .collect();
+        let norm = dot(&q, &q).sqrt();
+        if norm == 0.0 {
+            return None;
+        }
+        q.iter_mut().for_each(|v| *v /= norm);
+        let mut q_prev = vec![0.0; q.len()];
+        let mut w = vec![0.0; q.len()];
+        let (mut alpha, mut beta) = (Vec::new(), Vec::new());
+        let mut theta = Vec::new();
+        for step in 1..=MAX_STEPS {
+            self.apply(&weight, &q, &mut w);
+            let b_prev = beta.last().copied().unwrap_or(0.0);
+            let a = dot(&q, &w);
+            w.par_iter_mut()
+                .zip(&q)
+                .zip(&q_prev)
+                .for_each(|((w, q), qp)| *w -= a * q + b_prev * qp);
+            alpha.push(a);
+            let b = dot(&w, &w).sqrt();
+            theta.push(largest_of_tridiagonal(&alpha, &beta));
+            let last = theta[step - 1];
+            // An exhausted Krylov space (b ~ 0) holds its largest eigenvalue exactly.
+            let exhausted = b <= 1e-12 * last;
+            let rise = if exhausted {
+                0.0
+            } else {
+                last - theta[step.saturating_sub(WINDOW + 1)]
+            };
+            if exhausted || (step >= MIN_STEPS && rise <= TOLERANCE * last) || step == MAX_STEPS {
+                return Some(Estimate {
+                    lambda: last * (1.0 + MARGIN) + rise,
+                    products: step,
+                });
+            }
+            beta.push(b);
+            std::mem::swap(&mut q_prev, &mut q);
+            q.par_iter_mut().zip(&w).for_each(|(q, w)| *q = w / b);
+        }
+        unreachable!("the loop returns at MAX_STEPS")
+    }
+}
+
+/// x . y summed over fixed chunks in order (the same bits for any thread count).
+fn dot(x: &[f64], y: &[f64]) -> f64 {
+    x.par_chunks(CHUNK)
+        .zip(y.par_chunks(CHUNK))
+        .map(|(a, b)| a.iter().zip(b).map(|(a, b)| a * b).sum::<f64>())
+        .collect::<Vec<f64>>()
+        .iter()
+        .sum()
+}
+
+/// A value in [-1, 1) from `i` (SplitMix64).
+fn unit_noise(i: u64) -> f64 {
+    let mut z = i.wrapping_add(1).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^= z >> 31;
+    (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+}
+
+/// Largest eigenvalue of the symmetric tridiagonal matrix with diagonal `a` and
+/// off-diagonal `b` (one shorter).
+fn largest_of_tridiagonal(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len();
+    let t = nalgebra::DMatrix::from_fn(n, n, |i, j| match i.abs_diff(j) {
+        0 => a[i],
+        1 => b[i.min(j)],
+        _ => 0.0,
+    });
+    t.symmetric_eigenvalues().max()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tridiagonal_largest_eigenvalue() {
+        // The n x n second-difference matrix [2, -1]: largest eigenvalue 2 + 2 cos(pi/(n+1)).
+        let n = 7;
+        let l = largest_of_tridiagonal(&vec![2.0; n], &vec![-1.0; n - 1]);
+        let exact = 2.0 + 2.0 * (std::f64::consts::PI / (n as f64 + 1.0)).cos();
+        assert!((l - exact).abs() < 1e-12, "{l} {exact}");
+    }
+
+    #[test]
+    fn noise_is_in_range_and_varies() {
+        let v: Vec<f64> = (0..1000).map(unit_noise).collect();
+        assert!(v.iter().all(|x| (-1.0..1.0).contains(x)));
+        let mean = v.iter().sum::<f64>() / v.len() as f64;
+        assert!(mean.abs() < 0.1, "{mean}");
+    }
+}
