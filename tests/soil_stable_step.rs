@@ -10,9 +10,10 @@ use railvib::soil::mesh::structured::{Layer, MeshSpec, generate};
 use railvib::soil::model::{ModelOptions, SoilModel};
 use railvib::solver::cpu::CpuSolver;
 
-/// The estimate's margin above the Lanczos value (0.5 %) plus its last window's rise (at most
-/// 0.1 %): the assembled largest eigenvalue lies in [exact, exact x (1 + this)].
-const ESTIMATE_TOLERANCE: f64 = 6e-3;
+/// The estimate's margin above the Lanczos value (0.5 %), its last window's rise (at most
+/// 0.1 %) and the rounding up to its grid (0.017 %): the assembled largest eigenvalue lies
+/// in [exact, exact x (1 + this)].
+const ESTIMATE_TOLERANCE: f64 = 6.2e-3;
 
 /// A box of `n x n/2 x n` cubes of edge `h`; `symmetric`: a quarter model (symmetry
 /// constraints on x = 0 and y = 0).

@@ -288,8 +288,12 @@ fn run_soil_only(
     if !quiet {
         eprintln!("{}", model.stats);
         eprintln!(
-            "time step {:.4e} s (stability limit {}; estimated in {:.2} s), {} steps",
-            model.dt, model.dt_limit, model.dt_limit.seconds, built.n_steps
+            "time step {:.4e} s (stability limit {}; {} Lanczos products in {:.2} s), {} steps",
+            model.dt,
+            model.dt_limit,
+            model.dt_limit.products,
+            model.dt_limit.seconds,
+            built.n_steps
         );
     }
     folder.write_file(

@@ -457,9 +457,10 @@ fn print_model(built: &Built, what: &str) {
     eprintln!("{what}: {}", model.stats);
     eprintln!("{what}: resolves {}", built.describe_resolution());
     eprintln!(
-        "{what}: time step {:.4e} s (stability limit {}; estimated in {:.2} s), {} steps, {:.2} s simulated",
+        "{what}: time step {:.4e} s (stability limit {}; {} Lanczos products in {:.2} s), {} steps, {:.2} s simulated",
         model.dt,
         model.dt_limit,
+        model.dt_limit.products,
         model.dt_limit.seconds,
         built.n_steps,
         built.n_steps as f64 * model.dt

@@ -214,6 +214,7 @@ impl SoilModel {
             mass::lumped(mesh, materials, &element_material, &stiffness, &layers);
         boundaries::add_dashpots_and_symmetry(mesh, materials, &element_material, opts, &mut damp);
         let assembled = time_step::Assembled {
+            coords: &mesh.nodes,
             conn: &mesh.elements,
             stiffness: &stiffness,
             mass: &mass,

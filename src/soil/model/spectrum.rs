@@ -2,7 +2,9 @@
 //! stiffness; w_e = beta_e: the stiffness-proportional damping), for the stable step:
 //! Lanczos on the symmetric M^-1/2 K_w M^-1/2 over the free dofs, matrix-free with the
 //! model's f32 element matrices. Deterministic for any thread count: each node gathers its
-//! element rows in element order, and dot products sum fixed chunks in order.
+//! element rows in element order, and dot products sum fixed chunks in order. The same for
+//! any numbering of the same mesh: the start vector is drawn from node positions, and the
+//! estimate is rounded up to a grid coarser than round-off.
 
 use rayon::prelude::*;
 
@@ -23,9 +25,12 @@ const TOLERANCE: f64 = 1e-3;
 /// most the window's rise (1.1e-3 on the default site's 750 k-element quarter model after
 /// 42 steps, below 1e-4 on the box meshes of `tests/soil_stable_step.rs`).
 const MARGIN: f64 = 5e-3;
+/// Grid points per octave the estimate is rounded up to (a relative step of 1.7e-4).
+const GRID: f64 = 4096.0;
 
 /// M^-1/2 K_w M^-1/2 with constrained dofs removed, applied element row by element row.
 pub(super) struct Operator<'a> {
+    coords: &'a [[f64; 3]],
     conn: &'a [Nodes],
     stiffness_of: &'a [u32],
     matrices: &'a [ElementStiffness],
@@ -47,6 +52,7 @@ impl<'a> Operator<'a> {
     /// `free[c * n + node]`: whether that dof moves (component-major, as the model stores
     /// its damping); `mass` per node.
     pub fn new(
+        coords: &'a [[f64; 3]],
         conn: &'a [Nodes],
         stiffness_of: &'a [u32],
         matrices: &'a [ElementStiffness],
@@ -82,6 +88,7 @@ impl<'a> Operator<'a> {
             })
             .collect();
         Operator {
+            coords,
             conn,
             stiffness_of,
             matrices,
@@ -123,15 +130,21 @@ impl<'a> Operator<'a> {
         });
     }
 
-    /// Estimates the largest eigenvalue of M^-1 K_w by Lanczos from a fixed pseudo-random
-    /// start (no reorthogonalisation: the extreme Ritz value stays inside the spectrum);
-    /// None when no dof is free.
+    /// Estimates the largest eigenvalue of M^-1 K_w by Lanczos from a pseudo-random start
+    /// fixed by the node positions (no reorthogonalisation: the extreme Ritz value stays
+    /// inside the spectrum); None when no dof is free.
     pub fn largest(&self, weight: impl Fn(&ElementStiffness) -> f64 + Sync) -> Option<Estimate> {
         let mut q: Vec<f64> = self
             .scale
             .iter()
             .enumerate()
-            .map(|(i, &s)| if s > 0.0 { unit_noise(i as u64) } else { 0.0 })
+            .map(|(i, &s)| {
+                let p = self.coords[i / 3];
+                let seed = [p[0].to_bits(), p[1].to_bits(), p[2].to_bits(), i as u64 % 3]
+                    .iter()
+                    .fold(0u64, |h, &v| mix(h ^ v));
+                if s > 0.0 { unit(seed) } else { 0.0 }
+            })
             .collect();
         let norm = dot(&q, &q).sqrt();
         if norm == 0.0 {
@@ -162,8 +175,9 @@ impl<'a> Operator<'a> {
                 last - theta[step.saturating_sub(WINDOW + 1)]
             };
             if exhausted || (step >= MIN_STEPS && rise <= TOLERANCE * last) || step == MAX_STEPS {
+                let lambda = last * (1.0 + MARGIN) + rise;
                 return Some(Estimate {
-                    lambda: last * (1.0 + MARGIN) + rise,
+                    lambda: ((lambda.log2() * GRID).ceil() / GRID).exp2(),
                     products: step,
                 });
             }
@@ -185,13 +199,17 @@ fn dot(x: &[f64], y: &[f64]) -> f64 {
         .sum()
 }
 
-/// A value in [-1, 1) from `i` (SplitMix64).
-fn unit_noise(i: u64) -> f64 {
-    let mut z = i.wrapping_add(1).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+/// SplitMix64's finaliser.
+fn mix(i: u64) -> u64 {
+    let mut z = i.wrapping_add(0x9E37_79B9_7F4A_7C15);
     z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
     z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^= z >> 31;
-    (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+    z ^ (z >> 31)
+}
+
+/// A value in [-1, 1) from the hash `h`.
+fn unit(h: u64) -> f64 {
+    (h >> 11) as f64 / (1u64 << 52) as f64 - 1.0
 }
 
 /// Largest eigenvalue of the symmetric tridiagonal matrix with diagonal `a` and
@@ -221,7 +239,7 @@ mod tests {
 
     #[test]
     fn noise_is_in_range_and_varies() {
-        let v: Vec<f64> = (0..1000).map(unit_noise).collect();
+        let v: Vec<f64> = (0..1000).map(|i| unit(mix(i))).collect();
         assert!(v.iter().all(|x| (-1.0..1.0).contains(x)));
         let mean = v.iter().sum::<f64>() / v.len() as f64;
         assert!(mean.abs() < 0.1, "{mean}");

@@ -59,6 +59,7 @@ impl std::fmt::Display for StepLimit {
 /// What the step limit is computed from: the mesh's elements with their stiffness, the
 /// lumped mass per node and which dofs are free.
 pub(super) struct Assembled<'a> {
+    pub coords: &'a [[f64; 3]],
     pub conn: &'a [Nodes],
     pub stiffness: &'a Stiffnesses,
     pub mass: &'a [f64],
@@ -98,6 +99,7 @@ fn limit(model: &Assembled) -> StepLimit {
         (l.max(l_e), lb.max(k.beta as f64 * l_e))
     });
     let op = Operator::new(
+        model.coords,
         model.conn,
         &model.stiffness.of_element,
         matrices,
