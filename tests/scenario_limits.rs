@@ -39,11 +39,15 @@ fn the_budget_counts_the_mesh_the_build_makes() {
     let built = s.build().unwrap();
     assert_eq!(b.elements, built.model.connectivity.len() as f64);
     assert_eq!(b.nodes, built.model.n_nodes as f64);
-    // The step is estimated from the smallest element: within a factor 1.5, never above.
+    // The step is estimated from the smallest element's bound, never above the model's. The
+    // model takes the assembled limit, up to 1.36^2 = 1.86 x that bound where damping sets
+    // the step (the lattice's 2 c_p / h against the element's frequency, squared): within a
+    // factor 2.
     assert!(
-        b.dt <= built.model.dt && b.dt > built.model.dt / 1.5,
-        "{}",
-        b.dt
+        b.dt <= built.model.dt && b.dt > built.model.dt / 2.0,
+        "{} {}",
+        b.dt,
+        built.model.dt
     );
     assert_eq!(b.passages, 2);
     assert!(b.bytes() < 64e6, "{}", b.bytes());
