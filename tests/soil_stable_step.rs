@@ -195,9 +195,10 @@ fn free_vibration_below_and_above_the_limit() {
 }
 
 /// (d) Two layers with different beta (a soft, strongly damped top over a stiff undamped
-/// bottom): the limit from lambda(M^-1 K) and lambda(M^-1 K_beta) is safe against the dense
-/// energy condition rho(M^-1 (dt^2/4 K + dt/2 K_beta)) <= 1, at least the element bound,
-/// and free vibration at the limit itself (safety 1) stays bounded.
+/// bottom): the limit meets the dense energy condition rho(M^-1 (dt^2/4 K + dt/2 K_beta))
+/// <= 1, and closely (the sum bound from lambda(M^-1 K) and lambda(M^-1 K_beta) alone gives
+/// a radius of 0.67 here), it is at least the element bound, and free vibration at the
+/// limit itself (safety 1) stays bounded.
 #[test]
 fn two_betas_stable_at_the_chosen_step() {
     let layers = [
@@ -217,7 +218,7 @@ fn two_betas_stable_at_the_chosen_step() {
     let (k, kb) = (dense(&model, |_| 1.0), dense(&model, |b| b));
     let radius = |dt: f64| largest(&(&k * (dt * dt / 4.0) + &kb * (dt / 2.0)));
     println!("{l}; energy radius at the limit {:.4}", radius(l.limit));
-    assert!(radius(l.limit) <= 1.0);
+    assert!(radius(l.limit) <= 1.0 && radius(l.limit) > 0.95);
     assert!(l.limit >= l.element_bound);
     assert_eq!(model.dt, l.limit);
     assert!(bounded(&model, model.dt, 20_000), "unstable at the limit");

@@ -21,9 +21,10 @@ const MAX_STEPS: usize = 100;
 const WINDOW: usize = 10;
 const TOLERANCE: f64 = 1e-3;
 /// The Ritz value approaches the largest eigenvalue from below; the estimate adds this
-/// relative margin and the last window's rise. Measured remaining errors at the stop: at
-/// most the window's rise (1.1e-3 on the default site's 750 k-element quarter model after
-/// 42 steps, below 1e-4 on the box meshes of `tests/soil_stable_step.rs`).
+/// relative margin and the last window's rise. Measured remaining errors at the stop: about
+/// the window's rise on the default site's 750 k-element quarter model (1.1e-3 after 40
+/// steps: the error about halves per window there), below 1e-4 on the box meshes of
+/// `tests/soil_stable_step.rs`; the margin covers either five times over.
 const MARGIN: f64 = 5e-3;
 /// Grid points per octave the estimate is rounded up to (a relative step of 1.7e-4).
 const GRID: f64 = 4096.0;

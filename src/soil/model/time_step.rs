@@ -9,7 +9,8 @@
 //! u_{n+1}) from growing, D only taking energy out: the step is stable when
 //! M^-1 (dt^2/4 K + dt/2 K_beta) has spectral radius <= 1. With lambda and lambda_beta the
 //! largest eigenvalues of M^-1 K and M^-1 K_beta (their sum bounds that radius; equality for
-//! one beta) this holds for dt^2 lambda/4 + dt lambda_beta/2 <= 1 ([`step_limit`]).
+//! one beta) this holds for dt^2 lambda/4 + dt lambda_beta/2 <= 1 ([`step_limit`]); with
+//! several betas the radius itself at that step then lengthens it.
 
 use std::time::Instant;
 
@@ -18,6 +19,11 @@ use super::stiffness::{Stiffnesses, combine};
 use super::{ModelError, ModelOptions};
 use crate::soil::element::{self, Coords, Element, Nodes, Soil};
 use crate::soil::material::Material;
+
+/// Steps from the sum bound toward the energy condition's own limit with several betas, and
+/// the radius at which one more step is not worth its products.
+const REFINEMENTS: usize = 3;
+const REFINED: f64 = 0.02;
 
 /// The stability limit of the step and how it was found.
 #[derive(Debug, Clone, PartialEq)]
@@ -111,16 +117,30 @@ fn limit(model: &Assembled) -> StepLimit {
         products += k.products;
         let lambda = k.lambda.min(lambda_cap);
         let beta = matrices[0].beta;
-        let lambda_beta = if matrices.iter().all(|k| k.beta == beta) {
-            beta as f64 * lambda
-        } else {
-            let kb = op
-                .largest(|k| k.beta as f64)
+        if matrices.iter().all(|k| k.beta == beta) {
+            return step_limit(lambda, beta as f64 * lambda);
+        }
+        let kb = op
+            .largest(|k| k.beta as f64)
+            .expect("free dofs found above");
+        products += kb.products;
+        let mut dt = step_limit(lambda, kb.lambda.min(lambda_beta_cap));
+        // The sum bound is loose where the stiffest and the most damped elements differ.
+        // With B(dt) = dt^2/4 K + dt/2 K_beta and rho the radius of M^-1 B(dt), for s >= 1
+        // B(s dt) = s B(dt) + (s^2 - s) dt^2/4 K has radius <= s rho + (s^2 - s) c,
+        // c = dt^2 lambda / 4 (<= rho): s up to the root of that = 1 is safe.
+        for _ in 0..REFINEMENTS {
+            let rho = op
+                .largest(|k| dt * dt / 4.0 + dt / 2.0 * k.beta as f64)
                 .expect("free dofs found above");
-            products += kb.products;
-            kb.lambda.min(lambda_beta_cap)
-        };
-        step_limit(lambda, lambda_beta)
+            products += rho.products;
+            let (rho, c) = (rho.lambda, dt * dt * lambda / 4.0);
+            if rho >= 1.0 - REFINED {
+                break;
+            }
+            dt *= (c - rho + ((rho - c).powi(2) + 4.0 * c).sqrt()) / (2.0 * c);
+        }
+        dt
     });
     StepLimit {
         limit: assembled.map_or(element_bound, |a| a.max(element_bound)),
