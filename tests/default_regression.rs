@@ -1,0 +1,114 @@
+//! The default scenario's indicators at 10 m as a regression test, on a coarse mesh (0.6 m
+//! elements, 28 Hz) so it runs in about half a minute: the whole chain (foundation fit,
+//! vehicle/track, transfer functions, convolution, indicators) against the values this code
+//! gave when they were recorded.
+//!
+//! The run is deterministic (the same bytes for any thread count), so the tolerance is not
+//! for noise: 1e-3 relative covers libm and compiler differences between machines in a
+//! chain of ~1e5 nonlinear vehicle/track steps, and is far below any modelling change (the
+//! mesh 0.6 -> 0.2 m moves these by 10-20 %, the stable step's change 0.9 -> 1.7 x by a few
+//! per cent). These are not the paper's values (the defaults do not reproduce it within
+//! 1.5, see docs/study.md); when a change moves them on purpose, rerun this test and copy the
+//! values it prints.
+
+mod e2e_support;
+
+use e2e_support::{railvib, scratch};
+use railvib::metrics::decay::fit_decay;
+
+/// Columns of one passage's indicators.csv: (header, rows of cells).
+fn table(path: &std::path::Path) -> (Vec<String>, Vec<Vec<String>>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap().split(',').map(String::from).collect();
+    let rows = lines
+        .map(|l| l.split(',').map(String::from).collect())
+        .collect();
+    (header, rows)
+}
+
+/// Value of `column` in the row of `receiver`.
+fn value(t: &(Vec<String>, Vec<Vec<String>>), receiver: &str, column: &str) -> f64 {
+    let c = t.0.iter().position(|h| h == column).unwrap();
+    let row = t.1.iter().find(|r| r[0] == receiver).unwrap();
+    row[c].parse().unwrap()
+}
+
+/// The vector-PPV decay exponent over 5-25 m.
+fn decay(t: &(Vec<String>, Vec<Vec<String>>), distances: &[(String, f64)]) -> f64 {
+    let points: Vec<(f64, f64)> = distances
+        .iter()
+        .map(|(r, d)| (*d, value(t, r, "ppv_vector_m_s")))
+        .collect();
+    fit_decay(&points).unwrap().q
+}
+
+#[test]
+fn the_default_scenario_on_a_coarse_mesh_gives_the_recorded_indicators() {
+    let dir = scratch("default-regression");
+    let text = railvib::scenario::presets::PRESETS[0].text;
+    let from = "element_size = 0.2 ";
+    assert!(
+        text.contains(from),
+        "the default scenario's element_size line changed"
+    );
+    let scenario = dir.join("coarse.toml");
+    std::fs::write(&scenario, text.replacen(from, "element_size = 0.6 ", 1)).unwrap();
+    let out = dir.join("run");
+    let (ok, err) = railvib(&[
+        "run",
+        scenario.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "-q",
+        "--no-cache",
+        "--backend",
+        "cpu",
+    ]);
+    assert!(ok, "{err}");
+    let distances: Vec<(String, f64)> = [5, 8, 10, 12, 14, 16, 20, 25]
+        .iter()
+        .map(|d| (format!("r{d:02}"), *d as f64))
+        .collect();
+    let defect = table(&out.join("defect/indicators.csv"));
+    let smooth = table(&out.join("reference/indicators.csv"));
+    let measured = [
+        (
+            "ramp PPV vector (m/s)",
+            value(&defect, "r10", "ppv_vector_m_s"),
+        ),
+        ("ramp KB_F,max", value(&defect, "r10", "kb_f_max")),
+        ("ramp a_rms (m/s^2)", value(&defect, "r10", "a_rms_m_s2")),
+        ("ramp VdB", value(&defect, "r10", "overall_vdb_re_5e-8_m_s")),
+        ("ramp decay q", decay(&defect, &distances)),
+        (
+            "smooth PPV vector (m/s)",
+            value(&smooth, "r10", "ppv_vector_m_s"),
+        ),
+        ("smooth decay q", decay(&smooth, &distances)),
+    ];
+    let recorded = RECORDED;
+    let report: Vec<String> = measured
+        .iter()
+        .map(|(name, v)| format!("{name}: {v:.6e}"))
+        .collect();
+    for ((name, v), expected) in measured.iter().zip(recorded) {
+        assert!(
+            (v / expected - 1.0).abs() < 1e-3,
+            "{name}: {v:e} against the recorded {expected:e}; all values now:\n{}",
+            report.join("\n")
+        );
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The values of `measured` above, in its order, from this code's run.
+const RECORDED: [f64; 7] = [
+    8.687925e-3,
+    4.072723,
+    3.462410e-1,
+    93.00,
+    8.895467e-1,
+    2.761318e-4,
+    4.761797e-1,
+];
