@@ -832,6 +832,7 @@ fn passage_frequencies_of_the_am96_at_120_km_h() {
         }
         .validate()
         .unwrap_err()
+        .to_string()
         .contains("assessment.train.speed_m_s")
     );
 }

@@ -91,7 +91,10 @@ fn unknown_material_in_layer_names_the_field() {
         "layers = [{ material = \"clay\" }]",
     ))
     .unwrap_err();
-    assert!(matches!(e, ScenarioError::Invalid { .. }));
+    assert!(
+        matches!(&e, ScenarioError::Field(f) if f.field == "soil.layers[0].material"),
+        "{e:?}"
+    );
     assert!(e.to_string().contains("soil.layers[0].material"), "{e}");
 }
 

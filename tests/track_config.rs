@@ -6,7 +6,7 @@ use railvib::track::{
 
 fn config_error(r: Result<impl std::fmt::Debug, TrackError>) -> String {
     match r {
-        Err(TrackError::Config(m)) => m,
+        Err(TrackError::Field(e)) => e.to_string(),
         other => panic!("expected a configuration error, got {other:?}"),
     }
 }

@@ -11,6 +11,7 @@ use super::ppv::{self, BuildingClass, BuildingPosition, Din4150_3Check, Peak};
 use super::record::{Axis, Component, ReceiverTrace, VelocityRecord};
 use super::spectrum::{self, AmplitudeSpectrum, Band, PassageFrequencies, TrainPassage};
 use super::vdb::{self, EventFrequency, FtaVerdict, VelocityLevels};
+use crate::field::FieldError;
 use serde::{Deserialize, Serialize};
 use std::io::Write;
 use std::path::Path;
@@ -110,11 +111,15 @@ impl AssessmentConfig {
         let n_r = self.period.cycles() as u64;
         let occupied = passages as u64 * exposure.cycles_per_passage as u64;
         if occupied > n_r {
-            return Err(MetricsError::Config(format!(
-                "assessment.passages = {passages}: {passages} passages of {} cycles of 30 s \
+            return Err(MetricsError::Field(FieldError::new(
+                "assessment.passages",
+                passages,
+                format!(
+                    "{passages} passages of {} cycles of 30 s \
                  occupy {occupied} cycles, more than the {n_r} of the {}",
-                exposure.cycles_per_passage,
-                kebab(&self.period)
+                    exposure.cycles_per_passage,
+                    kebab(&self.period)
+                ),
             )));
         }
         Ok(Some(exposure))
@@ -122,65 +127,80 @@ impl AssessmentConfig {
 
     /// Checks every field, naming the first bad one and what would be valid.
     pub fn validate(&self) -> Result<(), MetricsError> {
-        let bad = |msg: String| Err(MetricsError::Config(msg));
         if !(self.mtvv_tau_s.is_finite() && self.mtvv_tau_s > 0.0) {
-            return bad(format!(
-                "assessment.mtvv_tau_s = {}: must be a positive number of seconds",
-                self.mtvv_tau_s
-            ));
+            return Err(MetricsError::Field(FieldError::new(
+                "assessment.mtvv_tau_s",
+                self.mtvv_tau_s,
+                "must be a positive number of seconds",
+            )));
         }
         if !(self.band_min_hz.is_finite() && self.band_min_hz > 0.0 && self.band_max_hz.is_finite())
         {
-            return bad(format!(
-                "assessment.band_min_hz = {}: must be a positive frequency",
-                self.band_min_hz
-            ));
+            return Err(MetricsError::Field(FieldError::new(
+                "assessment.band_min_hz",
+                self.band_min_hz,
+                "must be a positive frequency",
+            )));
         }
         if self.band_max_hz < self.band_min_hz {
-            return bad(format!(
-                "assessment.band_max_hz = {}: must be at least band_min_hz = {}",
-                self.band_max_hz, self.band_min_hz
-            ));
+            return Err(MetricsError::Field(FieldError::new(
+                "assessment.band_max_hz",
+                self.band_max_hz,
+                format!("must be at least band_min_hz = {}", self.band_min_hz),
+            )));
         }
         if !(self.spectrum_max_hz.is_finite() && self.spectrum_max_hz > 0.0) {
-            return bad(format!(
-                "assessment.spectrum_max_hz = {}: must be a positive frequency",
-                self.spectrum_max_hz
-            ));
+            return Err(MetricsError::Field(FieldError::new(
+                "assessment.spectrum_max_hz",
+                self.spectrum_max_hz,
+                "must be a positive frequency",
+            )));
         }
         if let Some(d) = self.passage_duration_s
             && !(d.is_finite() && d > 0.0)
         {
-            return bad(format!(
-                "assessment.passage_duration_s = {d}: must be a positive number of seconds"
-            ));
+            return Err(MetricsError::Field(FieldError::new(
+                "assessment.passage_duration_s",
+                d,
+                "must be a positive number of seconds",
+            )));
         }
         if self.rest_hours_passages > 0 {
             let n = self.rest_hours_passages;
             if self.rest_hours_passages > self.passages.unwrap_or(0) {
-                return bad(format!(
-                    "assessment.rest_hours_passages = {n}: must be at most assessment.passages \
+                return Err(MetricsError::Field(FieldError::new(
+                    "assessment.rest_hours_passages",
+                    n,
+                    format!(
+                        "must be at most assessment.passages \
                      ({})",
-                    self.passages.map_or("not given".into(), |p| p.to_string())
-                ));
+                        self.passages.map_or("not given".into(), |p| p.to_string())
+                    ),
+                )));
             }
             if self.period == Period::Night {
-                return bad(format!(
-                    "assessment.rest_hours_passages = {n}: rest hours are hours of the day; \
-                     at night it must be 0"
-                ));
+                return Err(MetricsError::Field(FieldError::new(
+                    "assessment.rest_hours_passages",
+                    n,
+                    "rest hours are hours of the day; \
+                     at night it must be 0",
+                )));
             }
             if !self.source().weights_rest_hours() {
-                return bad(format!(
-                    "assessment.rest_hours_passages = {n}: the rest-hours weight does not apply \
+                return Err(MetricsError::Field(FieldError::new(
+                    "assessment.rest_hours_passages",
+                    n,
+                    format!(
+                        "the rest-hours weight does not apply \
                      to {} traffic (DIN 4150-2 6.5.2, 6.5.3); it must be 0, or \
                      assessment.source = \"general\"",
-                    kebab(&self.source())
-                ));
+                        kebab(&self.source())
+                    ),
+                )));
             }
         }
         if let Some(t) = &self.train {
-            t.validate().map_err(MetricsError::Config)?;
+            t.validate()?;
         }
         Ok(())
     }

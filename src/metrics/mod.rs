@@ -79,6 +79,6 @@ pub enum MetricsError {
     },
     #[error("time step {0} s must be positive and finite")]
     BadStep(f64),
-    #[error("{0}")]
-    Config(String),
+    #[error(transparent)]
+    Field(#[from] crate::field::FieldError),
 }

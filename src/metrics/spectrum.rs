@@ -182,7 +182,7 @@ impl TrainPassage {
     }
 
     /// Names the first field that is not a positive finite number.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), crate::field::FieldError> {
         for (name, v) in [
             ("speed_m_s", self.speed_m_s),
             ("carriage_length_m", self.carriage_length_m),
@@ -190,8 +190,10 @@ impl TrainPassage {
             ("axle_spacing_m", self.axle_spacing_m),
         ] {
             if !(v.is_finite() && v > 0.0) {
-                return Err(format!(
-                    "assessment.train.{name} = {v}: must be a positive number"
+                return Err(crate::field::FieldError::new(
+                    format!("assessment.train.{name}"),
+                    v,
+                    "must be a positive number",
                 ));
             }
         }

@@ -1,10 +1,10 @@
 //! From a validated scenario to the soil stage's inputs: mesh, model, loads, receivers.
 
+use crate::field::FieldError;
 use crate::scenario::{History, LoadKind, MeshConfig, Scenario};
 use crate::soil::loads::{Footprint, LoadError, LoadSet, TimeFunction};
 use crate::soil::mesh::MeshExtent;
 use crate::soil::mesh::check::MeshCheckError;
-use crate::soil::mesh::structured::SpecError;
 use crate::soil::model::{AbsorbingLayers, ModelError, ModelOptions, Resolution, SoilModel};
 use crate::soil::receivers::{Receiver, ReceiverOutside};
 
@@ -56,7 +56,7 @@ impl Built {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum BuildError {
     #[error(transparent)]
-    Mesh(#[from] SpecError),
+    Mesh(#[from] FieldError),
     #[error("mesh.file = {path}: {what}")]
     MeshFile { path: String, what: String },
     #[error(transparent)]

@@ -4,6 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::field::FieldError;
 use crate::track::SleeperLoads;
 
 /// `[coupling]`: how the sleeper loads reach the soil, and what is run.
@@ -47,29 +48,36 @@ impl Default for CouplingConfig {
 
 impl CouplingConfig {
     /// Checks every field; the message names it.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), FieldError> {
         for (name, v) in [
             ("coupling.footprint_length", self.footprint_length),
             ("coupling.footprint_width", self.footprint_width),
         ] {
             if !(v.is_finite() && v > 0.0) {
-                return Err(format!("{name} = {v}: must be a positive length in m"));
+                return Err(FieldError::new(name, v, "must be a positive length in m"));
             }
         }
         if !(self.tail.is_finite() && self.tail >= 0.0) {
-            return Err(format!("coupling.tail = {}: must be >= 0 s", self.tail));
+            return Err(FieldError::new(
+                "coupling.tail",
+                self.tail,
+                "must be >= 0 s",
+            ));
         }
         if !(self.taper_length.is_finite() && self.taper_length >= 0.0) {
-            return Err(format!(
-                "coupling.taper_length = {}: must be >= 0 m (0 = no taper)",
-                self.taper_length
+            return Err(FieldError::new(
+                "coupling.taper_length",
+                self.taper_length,
+                "must be >= 0 m (0 = no taper)",
             ));
         }
         if let Some(f) = self.low_pass
             && !(f.is_finite() && f > 0.0)
         {
-            return Err(format!(
-                "coupling.low_pass = {f}: must be a positive frequency in Hz"
+            return Err(FieldError::new(
+                "coupling.low_pass",
+                f,
+                "must be a positive frequency in Hz",
             ));
         }
         Ok(())

@@ -3,6 +3,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::field::FieldError;
+
 /// `[fields]` table.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -28,11 +30,12 @@ impl Default for FieldsConfig {
 
 impl FieldsConfig {
     /// Checks every field; the message names it.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), FieldError> {
         if !(self.vtu_interval.is_finite() && self.vtu_interval >= 0.0) {
-            return Err(format!(
-                "fields.vtu_interval = {}: must be >= 0 s (0 = no series)",
-                self.vtu_interval
+            return Err(FieldError::new(
+                "fields.vtu_interval",
+                self.vtu_interval,
+                "must be >= 0 s (0 = no series)",
             ));
         }
         Ok(())

@@ -237,8 +237,8 @@ pub enum ScenarioError {
     /// Malformed TOML or a schema mismatch; toml's message names the key and the line.
     #[error(transparent)]
     Parse(#[from] toml::de::Error),
-    #[error("{field}: {what}")]
-    Invalid { field: String, what: String },
+    #[error(transparent)]
+    Field(#[from] crate::field::FieldError),
     #[error(transparent)]
     Material(#[from] crate::soil::material::MaterialError),
     /// The mesh file named by `mesh.file` cannot be read (checks that need its geometry).
@@ -249,10 +249,7 @@ pub enum ScenarioError {
 }
 
 fn invalid(field: impl Into<String>, what: impl Into<String>) -> ScenarioError {
-    ScenarioError::Invalid {
-        field: field.into(),
-        what: what.into(),
-    }
+    crate::field::FieldError::about(field, what).into()
 }
 
 impl Scenario {

@@ -20,10 +20,10 @@ impl Scenario {
                 .map_err(|e| invalid("assessment", e.to_string()))?;
         }
         if let Some(f) = &self.fields {
-            f.validate().map_err(|e| invalid("fields", e))?;
+            f.validate()?;
         }
         if let Some(t) = &self.transfer {
-            t.validate().map_err(|e| invalid("transfer", e))?;
+            t.validate()?;
         }
         let Some(train) = &self.train else {
             for (name, present) in [
@@ -55,7 +55,7 @@ impl Scenario {
         let defects = self.defects.clone().unwrap_or_default();
         defects.validate(train.wheel_radius, 4 * train.consist().len())?;
         let coupling = self.coupling.clone().unwrap_or_default();
-        coupling.validate().map_err(|e| invalid("coupling", e))?;
+        coupling.validate()?;
 
         let ([x0, x1], x_symmetry) = self.mesh.x_extent()?;
         if x_symmetry {

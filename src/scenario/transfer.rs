@@ -3,6 +3,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::field::FieldError;
+
 /// How the soil stage of a prediction runs.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
@@ -63,12 +65,14 @@ impl Default for TransferConfig {
 
 impl TransferConfig {
     /// Checks every field; the message names it.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), FieldError> {
         if let Some(d) = self.duration
             && !(d.is_finite() && d > 0.0)
         {
-            return Err(format!(
-                "transfer.duration = {d}: must be a positive time in s"
+            return Err(FieldError::new(
+                "transfer.duration",
+                d,
+                "must be a positive time in s",
             ));
         }
         for (name, v) in [
@@ -76,13 +80,13 @@ impl TransferConfig {
             ("transfer.map_length", self.map_length),
         ] {
             if !(v.is_finite() && v >= 0.0) {
-                return Err(format!("{name} = {v}: must be >= 0"));
+                return Err(FieldError::new(name, v, "must be >= 0"));
             }
         }
         if let Some(w) = self.map_width
             && !(w.is_finite() && w >= 0.0)
         {
-            return Err(format!("transfer.map_width = {w}: must be >= 0 m"));
+            return Err(FieldError::new("transfer.map_width", w, "must be >= 0 m"));
         }
         Ok(())
     }

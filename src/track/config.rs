@@ -5,6 +5,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::TrackError;
+use crate::field::FieldError;
 
 /// Standard gravity (m/s^2).
 pub const GRAVITY: f64 = 9.81;
@@ -16,8 +17,10 @@ fn positive(field: &str, value: f64) -> Result<(), TrackError> {
     if value.is_finite() && value > 0.0 {
         Ok(())
     } else {
-        Err(TrackError::Config(format!(
-            "{field} = {value}: must be a finite number > 0"
+        Err(TrackError::Field(FieldError::new(
+            field,
+            value,
+            "must be a finite number > 0",
         )))
     }
 }
@@ -26,8 +29,10 @@ fn non_negative(field: &str, value: f64) -> Result<(), TrackError> {
     if value.is_finite() && value >= 0.0 {
         Ok(())
     } else {
-        Err(TrackError::Config(format!(
-            "{field} = {value}: must be a finite number >= 0"
+        Err(TrackError::Field(FieldError::new(
+            field,
+            value,
+            "must be a finite number >= 0",
         )))
     }
 }
@@ -129,9 +134,10 @@ impl CarConfig {
             && a[2] < a[3]
             && a[3] <= self.length;
         if !ordered {
-            return Err(TrackError::Config(format!(
-                "{at}.axles = {a:?}: need 0 <= a1 < a2 < a3 < a4 <= length = {}",
-                self.length
+            return Err(TrackError::Field(FieldError::new(
+                format!("{at}.axles"),
+                format!("{a:?}"),
+                format!("need 0 <= a1 < a2 < a3 < a4 <= length = {}", self.length),
             )));
         }
         Ok(())
@@ -217,17 +223,22 @@ impl TrainConfig {
     pub fn validate(&self) -> Result<(), TrackError> {
         positive("train.speed_kmh", self.speed_kmh)?;
         if self.speed_kmh > MAX_SPEED_KMH {
-            return Err(TrackError::Config(format!(
-                "train.speed_kmh = {}: above {MAX_SPEED_KMH} km/h, faster than any train has run \
-                 on rails (the record is 574.8 km/h); the speed is in km/h, not m/s",
-                self.speed_kmh
+            return Err(TrackError::Field(FieldError::new(
+                "train.speed_kmh",
+                self.speed_kmh,
+                format!(
+                    "above {MAX_SPEED_KMH} km/h, faster than any train has run \
+                 on rails (the record is 574.8 km/h); the speed is in km/h, not m/s"
+                ),
             )));
         }
         positive("train.wheel_radius", self.wheel_radius)?;
         if self.units == 0 {
-            return Err(TrackError::Config(
-                "train.units = 0: need at least one unit".into(),
-            ));
+            return Err(TrackError::Field(FieldError::new(
+                "train.units",
+                0,
+                "need at least one unit",
+            )));
         }
         for (i, car) in self.cars.iter().enumerate() {
             car.validate(&format!("train.cars[{i}]"))?;
@@ -319,29 +330,38 @@ impl TrackConfig {
         positive("track.ballast_stiffness", self.ballast_stiffness)?;
         non_negative("track.ballast_damping", self.ballast_damping)?;
         if self.elements_per_bay == 0 {
-            return Err(TrackError::Config(
-                "track.elements_per_bay = 0: need at least 1 (3 or more recommended)".into(),
-            ));
+            return Err(TrackError::Field(FieldError::new(
+                "track.elements_per_bay",
+                0,
+                "need at least 1 (3 or more recommended)",
+            )));
         }
         if !self.sleeper_origin.is_finite() {
-            return Err(TrackError::Config(
-                "track.sleeper_origin must be finite".into(),
-            ));
+            return Err(TrackError::Field(FieldError::new(
+                "track.sleeper_origin",
+                self.sleeper_origin,
+                "must be finite",
+            )));
         }
         if !(self.export_from.is_finite()
             && self.export_to.is_finite()
             && self.export_from <= self.export_to)
         {
-            return Err(TrackError::Config(format!(
-                "track.export_from = {}, track.export_to = {}: need export_from <= export_to",
-                self.export_from, self.export_to
+            return Err(TrackError::Field(FieldError::new(
+                "track.export_from",
+                self.export_from,
+                format!(
+                    "need finite values with export_from <= track.export_to = {}",
+                    self.export_to
+                ),
             )));
         }
         non_negative("track.lead_in", self.lead_in)?;
         if self.end_margin.is_nan() || self.end_margin < 5.0 {
-            return Err(TrackError::Config(format!(
-                "track.end_margin = {}: need at least 5 m of rail beyond the outermost axles",
-                self.end_margin
+            return Err(TrackError::Field(FieldError::new(
+                "track.end_margin",
+                self.end_margin,
+                "need at least 5 m of rail beyond the outermost axles",
             )));
         }
         if let Some(dt) = self.time_step {
@@ -450,9 +470,10 @@ impl FoundationConfig {
     fn validate(&self) -> Result<(), TrackError> {
         positive("track.foundation.soil_young", self.soil_young)?;
         if !(self.soil_poisson > -1.0 && self.soil_poisson < 0.5) {
-            return Err(TrackError::Config(format!(
-                "track.foundation.soil_poisson = {}: Poisson's ratio must be in (-1, 0.5)",
-                self.soil_poisson
+            return Err(TrackError::Field(FieldError::new(
+                "track.foundation.soil_poisson",
+                self.soil_poisson,
+                "Poisson's ratio must be in (-1, 0.5)",
             )));
         }
         positive("track.foundation.soil_density", self.soil_density)?;
@@ -511,9 +532,10 @@ impl ContactConfig {
         positive("track.contact.rail_crown_radius", self.rail_crown_radius)?;
         positive("track.contact.young", self.young)?;
         if !(self.poisson > -1.0 && self.poisson < 0.5) {
-            return Err(TrackError::Config(format!(
-                "track.contact.poisson = {}: Poisson's ratio must be in (-1, 0.5)",
-                self.poisson
+            return Err(TrackError::Field(FieldError::new(
+                "track.contact.poisson",
+                self.poisson,
+                "Poisson's ratio must be in (-1, 0.5)",
             )));
         }
         Ok(())
@@ -633,8 +655,10 @@ impl DefectConfig {
                     finite(&format!("{at}.x"), x)?;
                     positive(&format!("{at}.height"), height)?;
                     if height >= wheel_radius {
-                        return Err(TrackError::Config(format!(
-                            "{at}.height = {height}: a step must be lower than the wheel radius {wheel_radius}"
+                        return Err(TrackError::Field(FieldError::new(
+                            format!("{at}.height"),
+                            height,
+                            format!("a step must be lower than the wheel radius {wheel_radius}"),
                         )));
                     }
                     local(&format!("{at}.height"), height, MAX_DEFECT_HEIGHT)?;
@@ -643,9 +667,13 @@ impl DefectConfig {
                     finite(&format!("{at}.x"), x)?;
                     positive(&format!("{at}.length"), length)?;
                     if length >= 2.0 * wheel_radius {
-                        return Err(TrackError::Config(format!(
-                            "{at}.length = {length}: a gap must be shorter than the wheel diameter {}",
-                            2.0 * wheel_radius
+                        return Err(TrackError::Field(FieldError::new(
+                            format!("{at}.length"),
+                            length,
+                            format!(
+                                "a gap must be shorter than the wheel diameter {}",
+                                2.0 * wheel_radius
+                            ),
                         )));
                     }
                     local(&format!("{at}.length"), length, MAX_DEFECT_CHORD)?;
@@ -659,16 +687,21 @@ impl DefectConfig {
                     positive(&format!("{at}.length"), length)?;
                     let circumference = 2.0 * std::f64::consts::PI * wheel_radius;
                     if length >= 2.0 * wheel_radius {
-                        return Err(TrackError::Config(format!(
-                            "{at}.length = {length}: a flat's chord must be shorter than the wheel diameter {} (circumference {circumference:.3})",
-                            2.0 * wheel_radius
+                        return Err(TrackError::Field(FieldError::new(
+                            format!("{at}.length"),
+                            length,
+                            format!(
+                                "a flat's chord must be shorter than the wheel diameter {} (circumference {circumference:.3})",
+                                2.0 * wheel_radius
+                            ),
                         )));
                     }
                     local(&format!("{at}.length"), length, MAX_DEFECT_CHORD)?;
                     if wheelset >= wheelsets {
-                        return Err(TrackError::Config(format!(
-                            "{at}.wheelset = {wheelset}: the train has wheelsets 0..{}",
-                            wheelsets.saturating_sub(1)
+                        return Err(TrackError::Field(FieldError::new(
+                            format!("{at}.wheelset"),
+                            wheelset,
+                            format!("the train has wheelsets 0..{}", wheelsets.saturating_sub(1)),
                         )));
                     }
                 }
@@ -688,9 +721,13 @@ pub const MAX_DEFECT_CHORD: f64 = 0.1;
 fn local(field: &str, value: f64, max: f64) -> Result<(), TrackError> {
     positive(field, value)?;
     if value > max {
-        return Err(TrackError::Config(format!(
-            "{field} = {value} m: a local defect is at most {max} m ({} mm); larger ones are not local irregularities the contact model covers",
-            max * 1e3
+        return Err(TrackError::Field(FieldError::new(
+            field,
+            format!("{value} m"),
+            format!(
+                "a local defect is at most {max} m ({} mm); larger ones are not local irregularities the contact model covers",
+                max * 1e3
+            ),
         )));
     }
     Ok(())
@@ -700,8 +737,10 @@ fn finite(field: &str, value: f64) -> Result<(), TrackError> {
     if value.is_finite() {
         Ok(())
     } else {
-        Err(TrackError::Config(format!(
-            "{field} = {value}: must be finite"
+        Err(TrackError::Field(FieldError::new(
+            field,
+            value,
+            "must be finite",
         )))
     }
 }

@@ -35,9 +35,9 @@ use vehicle::Vehicle;
 /// Errors of the vehicle/track stage.
 #[derive(Debug, thiserror::Error)]
 pub enum TrackError {
-    /// An input value is out of range; the message names the field.
-    #[error("{0}")]
-    Config(String),
+    /// An input value is out of range.
+    #[error(transparent)]
+    Field(#[from] crate::field::FieldError),
     /// A file could not be read or written.
     #[error("{0}: {1}")]
     Io(String, #[source] std::io::Error),
@@ -328,9 +328,13 @@ impl Setup {
             })
             .collect::<Vec<_>>();
         if sleepers.is_empty() {
-            return Err(TrackError::Config(format!(
-                "track.export_from = {}, track.export_to = {}: no sleeper in between (sleepers at {} + k * {} m)",
-                track.export_from, track.export_to, track.sleeper_origin, track.sleeper_spacing
+            return Err(TrackError::Field(crate::field::FieldError::new(
+                "track.export_from",
+                track.export_from,
+                format!(
+                    "no sleeper between it and track.export_to = {} (sleepers at {} + k * {} m)",
+                    track.export_to, track.sleeper_origin, track.sleeper_spacing
+                ),
             )));
         }
         Ok(Self {

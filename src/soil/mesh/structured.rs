@@ -12,6 +12,7 @@
 // Validation is written `!(x > 0.0)` on purpose: NaN must fail it.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+use crate::field::FieldError;
 use serde::{Deserialize, Serialize};
 
 use crate::soil::mesh::{BoundaryFace, FaceKind, Mesh};
@@ -125,21 +126,8 @@ pub struct Embankment {
     pub side_slope: f64,
 }
 
-/// An invalid generator parameter, naming the scenario field.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{field} = {value}: {what}")]
-pub struct SpecError {
-    pub field: String,
-    pub value: String,
-    pub what: String,
-}
-
-fn err(field: &str, value: impl ToString, what: &str) -> SpecError {
-    SpecError {
-        field: field.into(),
-        value: value.to_string(),
-        what: what.into(),
-    }
+fn err(field: &str, value: impl std::fmt::Display, what: &str) -> FieldError {
+    FieldError::new(field, value, what)
 }
 
 /// Steepest embankment slope the generator makes (horizontal per vertical).
@@ -296,7 +284,7 @@ impl MeshSpec {
         &self,
         layers: &[Layer],
         embankment: Option<&Embankment>,
-    ) -> Result<MeshSize, SpecError> {
+    ) -> Result<MeshSize, FieldError> {
         let a = axes(self, layers, embankment)?;
         let (nx, ny, nz) = (a.xs.len() as f64, a.ys.len() as f64, a.zs.len() as f64);
         let min_spacing = [&a.xs, &a.ys, &a.zs].map(|p| {
@@ -345,7 +333,7 @@ fn axes(
     spec: &MeshSpec,
     layers: &[Layer],
     embankment: Option<&Embankment>,
-) -> Result<Axes, SpecError> {
+) -> Result<Axes, FieldError> {
     for (f, v) in [
         ("mesh.length", spec.length),
         ("mesh.width", spec.width),
@@ -567,7 +555,7 @@ pub fn generate(
     spec: &MeshSpec,
     layers: &[Layer],
     embankment: Option<&Embankment>,
-) -> Result<Mesh, SpecError> {
+) -> Result<Mesh, FieldError> {
     let Axes { xs, ys, zs, lift } = axes(spec, layers, embankment)?;
     let (nx, ny, nz) = (xs.len(), ys.len(), zs.len());
 
