@@ -40,6 +40,7 @@ fn run(size: f64, layers: Option<AbsorbingLayers>) -> Vec<f64> {
         absorbing: layers,
         dt: Some(0.002),
         safety: 0.9,
+        ..Default::default()
     };
     let model = SoilModel::assemble(&mesh, &[mat], &opts).unwrap();
     let rec = vec![Receiver::on_surface(&model, "r", R[0], R[1]).unwrap()];

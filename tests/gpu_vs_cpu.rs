@@ -70,6 +70,7 @@ fn case() -> Case {
         }),
         dt: None,
         safety: 0.9,
+        ..Default::default()
     };
     let model = SoilModel::assemble(&mesh, &[clay, sand, fill], &options).unwrap();
 

@@ -1,164 +1,9 @@
-//! Lamb's problem: a vertical Ricker point force on a homogeneous half-space (Poisson 0.25),
-//! vertical surface velocity at three distances against the Pekeris closed form, on a
-//! quarter model (symmetry planes x = 0 and y = 0) with dashpots and absorbing layers.
+//! Lamb's problem (`railvib::solver::lamb`): a vertical Ricker point force on a homogeneous
+//! half-space (Poisson 0.25), vertical surface velocity at three distances against the
+//! Pekeris closed form, on a quarter model with dashpots.
 
-use railvib::soil::loads::{LoadSet, TimeFunction};
-use railvib::soil::material::Material;
-use railvib::soil::mesh::structured::{Layer, MeshSpec, generate};
-use railvib::soil::model::{ModelOptions, SoilModel};
-use railvib::soil::receivers::Receiver;
-use railvib::solver::cpu;
-
-const CS: f64 = 100.0;
-const RHO: f64 = 2000.0;
-const F0: f64 = 8.0;
-const T0: f64 = 1.5 / F0;
-/// Total force of the full (unsymmetric) problem (N).
-const P: f64 = 1.0e6;
-const DISTANCES: [f64; 3] = [4.0, 6.0, 8.0];
-
-/// Pekeris (1955) vertical surface displacement for a step point load P H(t), nu = 1/4, in
-/// units of P / (pi mu r), as a function of tau = c_s t / r; positive along the load.
-/// The pieces join continuously at tau = 1/sqrt 3 and tau = 1, and tend to the static
-/// Boussinesq value (1 - nu)/2 = 3/8.
-mod pekeris {
-    pub const TAU_P: f64 = 0.577_350_269_189_625_8;
-    pub fn gamma() -> f64 {
-        0.5 * (3.0 + 3f64.sqrt()).sqrt()
-    }
-    /// Regular part on (1/sqrt 3, 1) (singular term excluded: it vanishes here).
-    pub fn g1(t: f64) -> f64 {
-        let s3 = 3f64.sqrt();
-        let t2 = t * t;
-        (6.0 - s3 / (t2 - 0.25).sqrt() - (3.0 * s3 + 5.0).sqrt() / (0.75 + 0.25 * s3 - t2).sqrt()
-            + (3.0 * s3 - 5.0).sqrt() / (t2 - 0.75 + 0.25 * s3).sqrt())
-            / 32.0
-    }
-    /// Coefficient A of the Rayleigh singularity -A/sqrt(gamma^2 - tau^2) on (1, gamma).
-    pub fn a2() -> f64 {
-        (3.0 * 3f64.sqrt() + 5.0).sqrt() / 16.0
-    }
-}
-
-/// Ricker derivatives f'(t), f''(t) of (1 - 2a) exp(-a), a = (pi f0 (t - t0))^2.
-fn ricker_d1(t: f64) -> f64 {
-    let b = (std::f64::consts::PI * F0).powi(2);
-    let s = t - T0;
-    (-6.0 * b * s + 4.0 * b * b * s.powi(3)) * (-b * s * s).exp()
-}
-fn ricker_d2(t: f64) -> f64 {
-    let b = (std::f64::consts::PI * F0).powi(2);
-    let s = t - T0;
-    (-6.0 * b + 24.0 * b * b * s * s - 8.0 * b.powi(3) * s.powi(4)) * (-b * s * s).exp()
-}
-
-fn simpson(n: usize, a: f64, b: f64, f: impl Fn(f64) -> f64) -> f64 {
-    let h = (b - a) / n as f64;
-    let mut s = f(a) + f(b);
-    for i in 1..n {
-        s += f(a + i as f64 * h) * if i % 2 == 1 { 4.0 } else { 2.0 };
-    }
-    s * h / 3.0
-}
-
-/// Exact upward surface velocity at distance r for the downward force P f(t):
-/// v = -(P / (pi mu r)) [T int G(tau) f''(t - tau T) dtau], the tail tau > gamma (G = 3/8)
-/// integrated in closed form and the Rayleigh singularity removed by tau = gamma - u^2.
-fn exact_velocity(r: f64, t: f64) -> f64 {
-    let mu = RHO * CS * CS;
-    let tt = r / CS;
-    let g = pekeris::gamma();
-    let n = 4000;
-    let i1 = simpson(n, pekeris::TAU_P, 1.0, |tau| {
-        pekeris::g1(tau) * ricker_d2(t - tau * tt)
-    });
-    let regular = simpson(n, 1.0, g, |tau| 6.0 / 16.0 * ricker_d2(t - tau * tt));
-    // int_1^gamma f''(t - tau T) / sqrt(gamma^2 - tau^2) dtau with tau = gamma - u^2.
-    let umax = (g - 1.0).sqrt();
-    let singular = simpson(n, 0.0, umax, |u| {
-        let tau = g - u * u;
-        2.0 * ricker_d2(t - tau * tt) / (g + tau).sqrt()
-    });
-    let w_rate = tt * (i1 + regular - pekeris::a2() * singular) + 3.0 / 8.0 * ricker_d1(t - g * tt);
-    -P / (std::f64::consts::PI * mu * r) * w_rate
-}
-
-/// Normalised L2 errors of the FE vertical velocity at `DISTANCES` for element size `h`.
-fn lamb_errors(h: f64) -> Vec<f64> {
-    let mat = Material::from_wave_speed("soil", CS, 0.25, RHO);
-    // 10 m graded margin beyond the 10 m region of interest, dashpots on the outer faces.
-    let absorbing = 10.0;
-    let roi = 10.0;
-    let spec = MeshSpec {
-        half_model: true,
-        x_symmetry: true,
-        length: roi + absorbing,
-        width: roi + absorbing,
-        depth: 6.0 + absorbing,
-        element_size: h,
-        max_element_size: Some(2.0 * h),
-        grading: 1.1,
-        roi_length: Some(roi),
-        roi_width: Some(roi),
-        roi_depth: Some(6.0),
-        elements_per_wavelength: 10.0,
-        frequency_max: None,
-    };
-    let mesh = generate(&spec, &[Layer::homogeneous("soil")], None).unwrap();
-    let opts = ModelOptions {
-        dashpots: true,
-        // Dashpots only: the Rayleigh wave reaches about one wavelength (11 m at f0) deep, so
-        // damping layers below the 6 m region of interest would attenuate the signal itself
-        // (tests/absorbing.rs measures the layers).
-        absorbing: None,
-        dt: None,
-        safety: 0.9,
-    };
-    let model = SoilModel::assemble(&mesh, &[mat], &opts).unwrap();
-    let theta = 20f64.to_radians();
-    let receivers: Vec<Receiver> = DISTANCES
-        .iter()
-        .map(|&r| {
-            Receiver::on_surface(&model, &format!("r{r}"), r * theta.cos(), r * theta.sin())
-                .unwrap()
-        })
-        .collect();
-    let mut loads = LoadSet::default();
-    // A quarter of the force acts on the quarter model.
-    loads
-        .add_point(
-            &model,
-            [0.0, 0.0, 0.0],
-            [0.0, 0.0, -0.25 * P],
-            TimeFunction::Ricker {
-                f0: F0,
-                t0: T0,
-                amplitude: 1.0,
-            },
-            "load",
-        )
-        .unwrap();
-    let t_end = T0 + pekeris::gamma() * DISTANCES[2] / CS + 1.2 / F0;
-    let n_steps = (t_end / model.dt).ceil() as usize;
-    loads.resample(model.dt, n_steps);
-    let out = cpu::run(&model, &loads, &receivers, n_steps, None).unwrap();
-    DISTANCES
-        .iter()
-        .enumerate()
-        .map(|(i, &r)| {
-            let fe = out.traces.component(i, 2);
-            let ex: Vec<f64> = out
-                .traces
-                .time
-                .iter()
-                .map(|&t| exact_velocity(r, t))
-                .collect();
-            let num: f64 = fe.iter().zip(&ex).map(|(a, b)| (a - b).powi(2)).sum();
-            let den: f64 = ex.iter().map(|b| b * b).sum();
-            (num / den).sqrt()
-        })
-        .collect()
-}
+use railvib::soil::element::StiffnessRule;
+use railvib::solver::lamb::{self, DISTANCES, pekeris};
 
 #[test]
 fn pekeris_pieces_are_continuous_and_tend_to_boussinesq() {
@@ -168,21 +13,42 @@ fn pekeris_pieces_are_continuous_and_tend_to_boussinesq() {
     assert!((pekeris::g1(1.0) - g2(1.0)).abs() < 1e-12);
 }
 
-/// Shortest S wavelength: c_s / (2.5 f0) = 5 m (the Ricker spectrum is negligible above
-/// 2.5 f0). h = 0.5 m is 10 elements per wavelength: the bound is 10 % (measured
-/// 2-5 %); halving h must reduce the error at every distance (measured 1.1-1.4 %): the
-/// remaining error is dispersion of the lumped-mass hex8 plus the dashpots' imperfect
-/// absorption, and it shrinks with h.
+/// Shortest S wavelength: c_s / (2.5 f0) = 5 m. h = 0.5 m is 10 elements per wavelength:
+/// the bound is 10 % (measured 2.0-2.9 % with the default dispersion-reduced rule,
+/// 2.3-5.1 % with Gauss); halving h must reduce the error at every distance (measured
+/// 1.0-1.2 %): the remaining error is dispersion of the lumped-mass hex8 plus the dashpots'
+/// imperfect absorption, and it shrinks with h.
 #[test]
 fn lamb_pekeris_vertical_velocity_converges() {
-    let coarse = lamb_errors(0.5);
+    let coarse = lamb::run(0.5, StiffnessRule::default()).unwrap().errors;
     println!("Lamb h = 0.5 m: normalised L2 errors at {DISTANCES:?} m: {coarse:.4?}");
     for e in &coarse {
         assert!(*e <= 0.10, "{coarse:?}");
     }
-    let fine = lamb_errors(0.25);
+    let fine = lamb::run(0.25, StiffnessRule::default()).unwrap().errors;
     println!("Lamb h = 0.25 m: normalised L2 errors at {DISTANCES:?} m: {fine:.4?}");
     for (f, c) in fine.iter().zip(&coarse) {
         assert!(f < c, "fine {fine:?} vs coarse {coarse:?}");
     }
+}
+
+/// At 10 elements per S wavelength the dispersion-reduced rule lowers the worst error of
+/// the Gauss rule by more than a third (measured 5.10 % -> 2.89 %, README's table), with the
+/// same step count.
+#[test]
+fn the_dispersion_reduced_rule_beats_gauss_on_lamb() {
+    let gauss = lamb::run(0.5, StiffnessRule::Gauss).unwrap();
+    let reduced = lamb::run(0.5, StiffnessRule::DispersionReduced).unwrap();
+    println!(
+        "Lamb h = 0.5 m, worst error: gauss {:.4}, dispersion-reduced {:.4}",
+        gauss.worst(),
+        reduced.worst()
+    );
+    assert_eq!(gauss.steps, reduced.steps);
+    assert!(
+        reduced.worst() < 0.67 * gauss.worst(),
+        "gauss {:?} vs dispersion-reduced {:?}",
+        gauss.errors,
+        reduced.errors
+    );
 }

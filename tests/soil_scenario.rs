@@ -118,3 +118,34 @@ fn unknown_key_inside_a_history_is_rejected() {
     ));
     assert!(e.contains("width"), "{e}");
 }
+
+#[test]
+fn the_stiffness_rule_is_written_out_and_a_wrong_one_names_the_field() {
+    let b = Scenario::from_toml_str(EXAMPLE).unwrap().build().unwrap();
+    let rule = b.resolved.solver.stiffness_rule;
+    assert_eq!(b.resolved.solver.stiffness_point, Some(rule.point()));
+    let text = b.resolved.to_toml();
+    assert!(
+        text.contains(&format!("stiffness_rule = \"{}\"", rule.name())),
+        "{text}"
+    );
+    let e = parse_err(&with("[solver]", "[solver]\nstiffness_rule = \"gaus\""));
+    assert!(
+        e.contains("stiffness_rule") && e.contains("gauss") && e.contains("dispersion-reduced"),
+        "{e}"
+    );
+    let e = parse_err(&with(
+        "[solver]",
+        "[solver]\nstiffness_rule = \"gauss\"\nstiffness_point = 0.75",
+    ));
+    assert!(
+        e.contains("solver.stiffness_point") && e.contains("dispersion-reduced"),
+        "{e}"
+    );
+    let gauss = with("[solver]", "[solver]\nstiffness_rule = \"gauss\"");
+    let g = Scenario::from_toml_str(&gauss).unwrap().build().unwrap();
+    assert_eq!(
+        g.resolved.solver.stiffness_point,
+        Some(railvib::soil::element::StiffnessRule::Gauss.point())
+    );
+}

@@ -1,7 +1,7 @@
 //! Element and time-integration checks: patch test, energy conservation, the stable-step
 //! rule, determinism across thread counts, consistent footprint loads, receiver weights.
 
-use railvib::soil::element::integrate;
+use railvib::soil::element::{StiffnessRule, integrate_with};
 use railvib::soil::loads::{Footprint, LoadSet, TimeFunction};
 use railvib::soil::material::Material;
 use railvib::soil::mesh::Mesh;
@@ -42,6 +42,7 @@ fn free(dt: Option<f64>) -> ModelOptions {
         absorbing: None,
         dt,
         safety: 0.9,
+        ..Default::default()
     }
 }
 
@@ -67,10 +68,16 @@ fn distort(mesh: &mut Mesh, h: f64) {
 }
 
 /// A uniform strain field u = E x on a distorted mesh leaves every interior node in
-/// equilibrium: in f64 to round-off (1e-10 relative), and with the f32 time-loop kernel to
-/// f32 round-off (1e-5 relative to the boundary reactions).
+/// equilibrium, with either stiffness rule: in f64 to round-off (1e-10 relative), and with
+/// the f32 time-loop kernel to f32 round-off (1e-5 relative to the boundary reactions).
 #[test]
 fn patch_test_uniform_strain() {
+    for rule in StiffnessRule::ALL {
+        patch_test(rule);
+    }
+}
+
+fn patch_test(rule: StiffnessRule) {
     let h = 0.5;
     let mut mesh = box_mesh(4, h);
     distort(&mut mesh, h);
@@ -94,7 +101,7 @@ fn patch_test_uniform_strain() {
     let mut f = vec![0.0f64; 3 * n];
     for el in &mesh.elements {
         let x = el.map(|i| mesh.nodes[i as usize]);
-        let e = integrate(&x).unwrap();
+        let e = integrate_with(&x, rule).unwrap();
         let ue: Vec<f64> = x.iter().flat_map(u_of).collect();
         for i in 0..24 {
             let fi: f64 = (0..24)
@@ -110,12 +117,16 @@ fn patch_test_uniform_strain() {
         for c in 0..3 {
             assert!(
                 f[3 * k + c].abs() < 1e-10 * scale,
-                "f64 node {k}: {}",
+                "{rule:?} f64 node {k}: {}",
                 f[3 * k + c]
             );
         }
     }
-    let model = SoilModel::assemble(&mesh, &[mat], &free(None)).unwrap();
+    let opts = ModelOptions {
+        stiffness_rule: rule,
+        ..free(None)
+    };
+    let model = SoilModel::assemble(&mesh, &[mat], &opts).unwrap();
     let loads = LoadSet::default();
     let solver = CpuSolver::new(&model, &loads, &[], 0).unwrap();
     let mut u = vec![0.0f32; 3 * n];
@@ -132,7 +143,7 @@ fn patch_test_uniform_strain() {
         for c in 0..3 {
             assert!(
                 f32s[c * n + k].abs() < 1e-5 * scale,
-                "f32 node {k}: {}",
+                "{rule:?} f32 node {k}: {}",
                 f32s[c * n + k]
             );
         }

@@ -167,7 +167,8 @@ fn the_cache_gives_byte_identical_results_and_misses_a_changed_model() {
     );
     let key = |p: &Prediction| p.transfer.as_ref().expect("transfer").functions.key.clone();
 
-    // A softer top layer, another receiver, a finer mesh: each another key, computed anew.
+    // A softer top layer, another receiver, a finer mesh, the other stiffness rule: each
+    // another key, computed anew.
     let mut soft = s.clone();
     soft.soil.materials[0].young *= 0.99;
     let mut moved = s.clone();
@@ -176,7 +177,10 @@ fn the_cache_gives_byte_identical_results_and_misses_a_changed_model() {
     if let railvib::scenario::MeshConfig::Structured(m) = &mut fine.mesh {
         m.max_element_size = Some(0.8);
     }
-    for changed in [soft, moved, fine] {
+    let mut rule = s.clone();
+    rule.solver.stiffness_rule = railvib::soil::element::StiffnessRule::Gauss;
+    assert_ne!(rule.solver.stiffness_rule, s.solver.stiffness_rule);
+    for changed in [soft, moved, fine, rule] {
         let p = run(&changed, &loads, SoilMethod::Transfer, Some(&dir));
         assert!(
             matches!(origin(&p), TransferOrigin::Computed { .. }),

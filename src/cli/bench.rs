@@ -1,5 +1,7 @@
 //! `railvib bench`: element-steps per second of every available backend (the CPU and each
-//! adapter wgpu finds) on the benchmark case ([`BenchCase`]) at a few sizes.
+//! adapter wgpu finds) on the benchmark case ([`BenchCase`]) at a few sizes; with
+//! `--dispersion` or `--lamb`, the accuracy of the stiffness rules instead
+//! ([`super::accuracy`]).
 
 use std::time::Instant;
 
@@ -31,6 +33,14 @@ pub struct BenchArgs {
     /// Print JSON instead of a table.
     #[arg(long)]
     pub json: bool,
+    /// Instead of timing: the plane-wave dispersion of each stiffness rule (Bloch analysis
+    /// of the lumped hex8 lattice) and the point position that minimises it.
+    #[arg(long)]
+    pub dispersion: bool,
+    /// Instead of timing: Lamb's problem against Pekeris with each stiffness rule at these
+    /// element sizes (m, comma separated), errors and time loop wall times.
+    #[arg(long, value_delimiter = ',')]
+    pub lamb: Vec<f64>,
 }
 
 /// One measurement.
@@ -69,6 +79,15 @@ fn row(
 
 /// Runs the benchmark and prints the table (or JSON).
 pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
+    if args.dispersion {
+        super::accuracy::dispersion();
+    }
+    if !args.lamb.is_empty() {
+        super::accuracy::lamb_table(&args.lamb)?;
+    }
+    if args.dispersion || !args.lamb.is_empty() {
+        return Ok(());
+    }
     let mut devices = Vec::new();
     if !args.cpu_only {
         let names: Vec<String> = match &args.adapter {

@@ -1,5 +1,6 @@
 //! The command line: one subcommand per task, each in its own module.
 
+pub mod accuracy;
 pub mod adapters;
 pub mod assess;
 pub mod bench;

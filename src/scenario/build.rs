@@ -109,9 +109,11 @@ impl Scenario {
             absorbing,
             dt: r.solver.dt,
             safety: r.solver.safety,
+            stiffness_rule: r.solver.stiffness_rule,
         };
         let model = SoilModel::assemble(&mesh, &r.soil.materials, &opts)?;
         r.solver.dt = Some(model.dt);
+        r.solver.stiffness_point = Some(r.solver.stiffness_rule.point());
         let mut warnings = built_mesh.warnings;
         let n = r.mesh.elements_per_wavelength();
         // A file mesh's region of interest is all of it (the mesh check judges each element).

@@ -21,6 +21,7 @@ pub use budget::{Budget, BudgetError, MemoryLimit, available_memory, parse_memor
 pub use build::{BuildError, Built};
 pub use mesh::{MeshConfig, MeshFile};
 
+use crate::soil::element::StiffnessRule;
 use serde::{Deserialize, Serialize};
 
 pub use crate::metrics::assessment::AssessmentConfig;
@@ -206,6 +207,13 @@ pub struct SolverSettings {
     /// Fraction of the stability limit (default 0.9).
     #[serde(default = "default_safety")]
     pub safety: f64,
+    /// How the element stiffness is integrated: "gauss" or "dispersion-reduced".
+    #[serde(default)]
+    pub stiffness_rule: StiffnessRule,
+    /// Position a of the stiffness rule's points (+-a, +-a, +-a) on the reference cube: set
+    /// by `stiffness_rule` and written out resolved; given, it must be the rule's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stiffness_point: Option<f64>,
 }
 
 /// `[output]`.
@@ -408,6 +416,22 @@ impl Scenario {
             _ => {}
         }
         self.validate_train()?;
+        if let Some(a) = self.solver.stiffness_point {
+            let rule = self.solver.stiffness_rule;
+            if (a - rule.point()).abs() > 1e-9 {
+                return Err(invalid(
+                    "solver.stiffness_point",
+                    format!(
+                        "{a} is not the point of solver.stiffness_rule = \"{}\" ({}): the rule sets it; leave it out or choose the rule ({})",
+                        rule.name(),
+                        rule.point(),
+                        StiffnessRule::ALL
+                            .map(|r| format!("\"{}\": {}", r.name(), r.point()))
+                            .join(", ")
+                    ),
+                ));
+            }
+        }
         if let Some(dt) = self.solver.dt
             && !(dt > 0.0)
         {

@@ -27,6 +27,7 @@ pub mod backend;
 pub mod benchmark;
 pub mod cpu;
 pub mod gpu;
+pub mod lamb;
 
 use rayon::prelude::*;
 

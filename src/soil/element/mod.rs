@@ -1,16 +1,21 @@
 //! The finite element as a type, in the manner of fenris: the element family (reference
 //! nodes and shape functions, [`hex8`]), its quadrature apart ([`quadrature`]), and the
-//! element integrals built from both ([`integrals`], the local assembly). The soil model is
+//! element integrals built from both ([`integrals`], the local assembly), and the
+//! plane-wave dispersion of a uniform mesh of it ([`dispersion`]). The soil model is
 //! built from one family, [`Soil`]; the node and dof counts below are the one place the rest
 //! of the tree (mesh, model, loads, receivers, backends, writers) takes its array sizes from,
 //! so a second family is a new module and a change of [`Soil`].
 
+pub mod dispersion;
 pub mod hex8;
 pub mod integrals;
 pub mod quadrature;
 
 pub use hex8::Hex8;
-pub use integrals::{DegenerateElement, ElementIntegrals, integrate, max_frequency};
+pub use integrals::{
+    DegenerateElement, ElementIntegrals, integrate, integrate_with, max_frequency,
+};
+pub use quadrature::StiffnessRule;
 
 /// An isoparametric element family: its nodes on the reference cube [-1, 1]^3 and their
 /// shape functions.

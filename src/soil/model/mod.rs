@@ -25,7 +25,7 @@ pub use time_step::box_step;
 
 use std::ops::Range;
 
-use crate::soil::element::{self, Coords, DegenerateElement, MATRIX_LEN, Nodes};
+use crate::soil::element::{self, Coords, DegenerateElement, MATRIX_LEN, Nodes, StiffnessRule};
 use crate::soil::material::Material;
 use crate::soil::mesh::Mesh;
 
@@ -64,6 +64,8 @@ pub struct ModelOptions {
     pub dt: Option<f64>,
     /// Fraction of the stability limit used when `dt` is None.
     pub safety: f64,
+    /// How the element stiffness is integrated (the stable step follows from it).
+    pub stiffness_rule: StiffnessRule,
 }
 
 impl Default for ModelOptions {
@@ -73,6 +75,7 @@ impl Default for ModelOptions {
             absorbing: None,
             dt: None,
             safety: 0.9,
+            stiffness_rule: StiffnessRule::default(),
         }
     }
 }
@@ -204,7 +207,13 @@ impl SoilModel {
         let n_el = mesh.elements.len();
         let bounds = bounding_box(&mesh.nodes);
 
-        let stiffness = stiffness::deduplicate(mesh, materials, &element_material, bounds)?;
+        let stiffness = stiffness::deduplicate(
+            mesh,
+            materials,
+            &element_material,
+            bounds,
+            opts.stiffness_rule,
+        )?;
         let (dt, dt_limit) = time_step::choose(&stiffness.matrices, opts)?;
         let layers = mass::LayerProfile::new(mesh, opts.absorbing, bounds);
         let (mass, mut damp) =

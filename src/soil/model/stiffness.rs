@@ -3,7 +3,7 @@
 use std::collections::HashMap;
 
 use super::{ElementStiffness, ModelError};
-use crate::soil::element::{self, DOFS, MATRIX_LEN, NODES};
+use crate::soil::element::{self, DOFS, MATRIX_LEN, NODES, StiffnessRule};
 use crate::soil::material::Material;
 use crate::soil::mesh::Mesh;
 
@@ -17,12 +17,14 @@ pub(super) struct Stiffnesses {
 }
 
 /// Integrates each element geometry (relative to its node 0, quantised to 1e-7 of the
-/// mesh's extent) x material once: a structured mesh has a handful of them.
+/// mesh's extent) x material once, its stiffness by `rule`: a structured mesh has a
+/// handful of them.
 pub(super) fn deduplicate(
     mesh: &Mesh,
     materials: &[Material],
     element_material: &[u16],
     (lo, hi): ([f64; 3], [f64; 3]),
+    rule: StiffnessRule,
 ) -> Result<Stiffnesses, ModelError> {
     const KEY: usize = 3 * (NODES - 1);
     let mut index_of: HashMap<([i64; KEY], u16), u32> = HashMap::new();
@@ -43,7 +45,7 @@ pub(super) fn deduplicate(
         let next = out.matrices.len() as u32;
         let k = *index_of.entry((key, mat)).or_insert(next);
         if k == next {
-            let ints = element::integrate(&x)
+            let ints = element::integrate_with(&x, rule)
                 .map_err(|source| ModelError::Degenerate { element: e, source })?;
             let m = &materials[mat as usize];
             let k64 = combine(m, &ints.k_lambda, &ints.k_mu);

@@ -1,0 +1,194 @@
+//! Lamb's problem, the accuracy case of the soil stage (`tests/lamb.rs`, `railvib bench
+//! --lamb`): a vertical Ricker point force on a homogeneous half-space (Poisson 0.25),
+//! vertical surface velocity at three distances against the Pekeris closed form, on a
+//! quarter model (symmetry planes x = 0 and y = 0) with dashpots.
+
+use std::time::Instant;
+
+use crate::soil::element::StiffnessRule;
+use crate::soil::loads::{LoadSet, TimeFunction};
+use crate::soil::material::Material;
+use crate::soil::mesh::structured::{Layer, MeshSpec, generate};
+use crate::soil::model::{ModelOptions, SoilModel};
+use crate::soil::receivers::Receiver;
+use crate::solver::cpu;
+
+const CS: f64 = 100.0;
+const RHO: f64 = 2000.0;
+const F0: f64 = 8.0;
+const T0: f64 = 1.5 / F0;
+/// Total force of the full (unsymmetric) problem (N).
+const P: f64 = 1.0e6;
+/// Receiver distances from the load (m).
+pub const DISTANCES: [f64; 3] = [4.0, 6.0, 8.0];
+/// Shortest S wavelength of the load: c_s / (2.5 f0) (the Ricker spectrum is negligible
+/// above 2.5 f0) (m).
+pub const SHORTEST_WAVELENGTH: f64 = CS / (2.5 * F0);
+
+/// Pekeris (1955) vertical surface displacement for a step point load P H(t), nu = 1/4, in
+/// units of P / (pi mu r), as a function of tau = c_s t / r; positive along the load.
+/// The pieces join continuously at tau = 1/sqrt 3 and tau = 1, and tend to the static
+/// Boussinesq value (1 - nu)/2 = 3/8.
+pub mod pekeris {
+    pub const TAU_P: f64 = 0.577_350_269_189_625_8;
+    pub fn gamma() -> f64 {
+        0.5 * (3.0 + 3f64.sqrt()).sqrt()
+    }
+    /// Regular part on (1/sqrt 3, 1) (singular term excluded: it vanishes here).
+    pub fn g1(t: f64) -> f64 {
+        let s3 = 3f64.sqrt();
+        let t2 = t * t;
+        (6.0 - s3 / (t2 - 0.25).sqrt() - (3.0 * s3 + 5.0).sqrt() / (0.75 + 0.25 * s3 - t2).sqrt()
+            + (3.0 * s3 - 5.0).sqrt() / (t2 - 0.75 + 0.25 * s3).sqrt())
+            / 32.0
+    }
+    /// Coefficient A of the Rayleigh singularity -A/sqrt(gamma^2 - tau^2) on (1, gamma).
+    pub fn a2() -> f64 {
+        (3.0 * 3f64.sqrt() + 5.0).sqrt() / 16.0
+    }
+}
+
+/// Ricker derivatives f'(t), f''(t) of (1 - 2a) exp(-a), a = (pi f0 (t - t0))^2.
+fn ricker_d1(t: f64) -> f64 {
+    let b = (std::f64::consts::PI * F0).powi(2);
+    let s = t - T0;
+    (-6.0 * b * s + 4.0 * b * b * s.powi(3)) * (-b * s * s).exp()
+}
+fn ricker_d2(t: f64) -> f64 {
+    let b = (std::f64::consts::PI * F0).powi(2);
+    let s = t - T0;
+    (-6.0 * b + 24.0 * b * b * s * s - 8.0 * b.powi(3) * s.powi(4)) * (-b * s * s).exp()
+}
+
+fn simpson(n: usize, a: f64, b: f64, f: impl Fn(f64) -> f64) -> f64 {
+    let h = (b - a) / n as f64;
+    let mut s = f(a) + f(b);
+    for i in 1..n {
+        s += f(a + i as f64 * h) * if i % 2 == 1 { 4.0 } else { 2.0 };
+    }
+    s * h / 3.0
+}
+
+/// Exact upward surface velocity at distance r for the downward force P f(t):
+/// v = -(P / (pi mu r)) [T int G(tau) f''(t - tau T) dtau], the tail tau > gamma (G = 3/8)
+/// integrated in closed form and the Rayleigh singularity removed by tau = gamma - u^2.
+pub fn exact_velocity(r: f64, t: f64) -> f64 {
+    let mu = RHO * CS * CS;
+    let tt = r / CS;
+    let g = pekeris::gamma();
+    let n = 4000;
+    let i1 = simpson(n, pekeris::TAU_P, 1.0, |tau| {
+        pekeris::g1(tau) * ricker_d2(t - tau * tt)
+    });
+    let regular = simpson(n, 1.0, g, |tau| 6.0 / 16.0 * ricker_d2(t - tau * tt));
+    // int_1^gamma f''(t - tau T) / sqrt(gamma^2 - tau^2) dtau with tau = gamma - u^2.
+    let umax = (g - 1.0).sqrt();
+    let singular = simpson(n, 0.0, umax, |u| {
+        let tau = g - u * u;
+        2.0 * ricker_d2(t - tau * tt) / (g + tau).sqrt()
+    });
+    let w_rate = tt * (i1 + regular - pekeris::a2() * singular) + 3.0 / 8.0 * ricker_d1(t - g * tt);
+    -P / (std::f64::consts::PI * mu * r) * w_rate
+}
+
+/// One Lamb run: its size, cost and normalised L2 errors.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LambRun {
+    /// Element size in the region of interest (m).
+    pub h: f64,
+    pub elements: usize,
+    pub steps: usize,
+    /// Normalised L2 error of the vertical velocity at each of [`DISTANCES`].
+    pub errors: [f64; 3],
+    /// Wall time of the time loop (s).
+    pub seconds: f64,
+}
+
+impl LambRun {
+    /// The largest of the three errors.
+    pub fn worst(&self) -> f64 {
+        self.errors.iter().copied().fold(0.0, f64::max)
+    }
+}
+
+/// Runs Lamb's problem with element size `h` (graded to 2h over a 10 m margin beyond the
+/// 10 m x 10 m x 6 m region of interest) and the stiffness `rule`, on the CPU.
+pub fn run(
+    h: f64,
+    rule: StiffnessRule,
+) -> Result<LambRun, Box<dyn std::error::Error + Send + Sync>> {
+    let mat = Material::from_wave_speed("soil", CS, 0.25, RHO);
+    let absorbing = 10.0;
+    let roi = 10.0;
+    let spec = MeshSpec {
+        half_model: true,
+        x_symmetry: true,
+        length: roi + absorbing,
+        width: roi + absorbing,
+        depth: 6.0 + absorbing,
+        element_size: h,
+        max_element_size: Some(2.0 * h),
+        grading: 1.1,
+        roi_length: Some(roi),
+        roi_width: Some(roi),
+        roi_depth: Some(6.0),
+        elements_per_wavelength: 10.0,
+        frequency_max: None,
+    };
+    let mesh = generate(&spec, &[Layer::homogeneous("soil")], None)?;
+    let opts = ModelOptions {
+        dashpots: true,
+        // Dashpots only: the Rayleigh wave reaches about one wavelength (11 m at f0) deep, so
+        // damping layers below the 6 m region of interest would attenuate the signal itself
+        // (tests/absorbing.rs measures the layers).
+        absorbing: None,
+        dt: None,
+        safety: 0.9,
+        stiffness_rule: rule,
+    };
+    let model = SoilModel::assemble(&mesh, &[mat], &opts)?;
+    let theta = 20f64.to_radians();
+    let receivers = DISTANCES
+        .iter()
+        .map(|&r| Receiver::on_surface(&model, &format!("r{r}"), r * theta.cos(), r * theta.sin()))
+        .collect::<Result<Vec<_>, _>>()?;
+    let mut loads = LoadSet::default();
+    // A quarter of the force acts on the quarter model.
+    loads.add_point(
+        &model,
+        [0.0, 0.0, 0.0],
+        [0.0, 0.0, -0.25 * P],
+        TimeFunction::Ricker {
+            f0: F0,
+            t0: T0,
+            amplitude: 1.0,
+        },
+        "load",
+    )?;
+    let t_end = T0 + pekeris::gamma() * DISTANCES[2] / CS + 1.2 / F0;
+    let n_steps = (t_end / model.dt).ceil() as usize;
+    loads.resample(model.dt, n_steps);
+    let start = Instant::now();
+    let out = cpu::run(&model, &loads, &receivers, n_steps, None)?;
+    let seconds = start.elapsed().as_secs_f64();
+    let errors = std::array::from_fn(|i| {
+        let r = DISTANCES[i];
+        let fe = out.traces.component(i, 2);
+        let ex: Vec<f64> = out
+            .traces
+            .time
+            .iter()
+            .map(|&t| exact_velocity(r, t))
+            .collect();
+        let num: f64 = fe.iter().zip(&ex).map(|(a, b)| (a - b).powi(2)).sum();
+        let den: f64 = ex.iter().map(|b| b * b).sum();
+        (num / den).sqrt()
+    });
+    Ok(LambRun {
+        h,
+        elements: model.connectivity.len(),
+        steps: n_steps,
+        errors,
+        seconds,
+    })
+}
