@@ -326,10 +326,11 @@ pub(crate) fn hermitian_eigenvalues_n(
                     row[p] = c * mrp - s * mrq;
                     row[q] = s * mrp + c * mrq;
                 }
-                for r in 0..m2 {
-                    let (mpr, mqr) = (m[p][r], m[q][r]);
-                    m[p][r] = c * mpr - s * mqr;
-                    m[q][r] = s * mpr + c * mqr;
+                let (head, tail) = m.split_at_mut(q);
+                for (mpr, mqr) in head[p].iter_mut().zip(tail[0].iter_mut()) {
+                    let (x, y) = (*mpr, *mqr);
+                    *mpr = c * x - s * y;
+                    *mqr = s * x + c * y;
                 }
             }
         }
