@@ -49,6 +49,7 @@ fn options(safety: f64) -> ModelOptions {
         absorbing: None,
         dt: None,
         safety,
+        ..ModelOptions::default()
     }
 }
 
