@@ -6,8 +6,8 @@
 //! The run is deterministic (the same bytes for any thread count), so the tolerance is not
 //! for noise: 1e-3 relative covers libm and compiler differences between machines in a
 //! chain of ~1e5 nonlinear vehicle/track steps, and is far below any modelling change (the
-//! mesh 0.6 -> 0.2 m moves these by 10-20 %, the stable step's change 0.9 -> 1.7 x by a few
-//! per cent). These are not the paper's values (the defaults do not reproduce it within
+//! mesh 0.6 -> 0.2 m moves these by 10-20 %; the dispersion-reduced stiffness rule in place
+//! of Gauss moved them by 0.01-2.4 %). These are not the paper's values (the defaults do not reproduce it within
 //! 1.5, see docs/study.md); when a change moves them on purpose, rerun this test and copy the
 //! values it prints.
 
@@ -104,11 +104,11 @@ fn the_default_scenario_on_a_coarse_mesh_gives_the_recorded_indicators() {
 
 /// The values of `measured` above, in its order, from this code's run.
 const RECORDED: [f64; 7] = [
-    8.687925e-3,
-    4.072723,
-    3.462410e-1,
-    93.00,
-    8.895467e-1,
-    2.761318e-4,
-    4.761797e-1,
+    8.618531e-3,
+    4.004521,
+    3.409824e-1,
+    92.85,
+    8.683798e-1,
+    2.761042e-4,
+    4.764495e-1,
 ];

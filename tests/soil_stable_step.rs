@@ -3,6 +3,7 @@
 //! and free vibration just below and above it.
 
 use nalgebra::DMatrix;
+use railvib::soil::element::StiffnessRule;
 use railvib::soil::loads::LoadSet;
 use railvib::soil::material::Material;
 use railvib::soil::mesh::Mesh;
@@ -149,28 +150,44 @@ fn assembled_limit_matches_dense_eigenvalues() {
 /// to `ESTIMATE_TOLERANCE`.
 #[test]
 fn gain_over_the_element_bound_on_a_uniform_mesh() {
+    // Gauss: the interior's assembled omega_max is 2 c_p / h, 1.36 x below the element
+    // bound (free faces raise it by 4 %). The dispersion-reduced rule stiffens the mesh's
+    // highest (checkerboard) mode, not the element's (a uniform strain, integrated exactly
+    // by both), so its gain is smaller: 1.272 measured undamped.
     let h = 0.5;
     let mesh = box_mesh(8, h, false, &[Layer::homogeneous("soil")]);
     let material = soil("soil", 100.0, 0.0);
-    let omega_e = SoilModel::assemble(&mesh, std::slice::from_ref(&material), &options(0.9))
-        .unwrap()
-        .stiffnesses[0]
-        .omega_max;
-    for (xi_e, low, high) in [(0.0, 1.30, 1.32), (2.0, 1.60, 1.75)] {
+    let cases = [
+        (StiffnessRule::Gauss, 0.0, 1.30, 1.32),
+        (StiffnessRule::Gauss, 2.0, 1.60, 1.75),
+        (StiffnessRule::DispersionReduced, 0.0, 1.25, 1.30),
+    ];
+    for (rule, xi_e, low, high) in cases {
+        let opts = ModelOptions {
+            stiffness_rule: rule,
+            ..options(0.9)
+        };
+        let omega_e = SoilModel::assemble(&mesh, std::slice::from_ref(&material), &opts)
+            .unwrap()
+            .stiffnesses[0]
+            .omega_max;
         let beta = 2.0 * xi_e / omega_e;
         let m = Material {
             beta,
             ..material.clone()
         };
-        let model = SoilModel::assemble(&mesh, &[m], &options(0.9)).unwrap();
+        let model = SoilModel::assemble(&mesh, &[m], &opts).unwrap();
         let l = &model.dt_limit;
         let exact = largest(&dense(&model, |_| 1.0));
         let expected = limit_of(exact, beta) / l.element_bound;
         let ratio = l.limit / l.element_bound;
-        println!("xi_e = {xi_e}: ratio {ratio:.4} (dense {expected:.4}); {l}");
+        println!("{rule:?}, xi_e = {xi_e}: ratio {ratio:.4} (dense {expected:.4}); {l}");
         assert!(l.is_assembled());
         assert!(ratio <= expected && ratio >= expected * (1.0 - ESTIMATE_TOLERANCE));
-        assert!(ratio > low && ratio < high, "{ratio}");
+        assert!(
+            ratio > low && ratio < high,
+            "{rule:?}, xi_e = {xi_e}: {ratio}"
+        );
     }
 }
 
