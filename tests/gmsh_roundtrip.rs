@@ -62,6 +62,20 @@ fn hand_mesh(n: [usize; 3]) -> Mesh {
     mesh
 }
 
+/// The two regions of small_box.msh with their materials.
+fn box_materials() -> [RegionMaterial<'static>; 2] {
+    [
+        RegionMaterial {
+            name: "lower",
+            shear_speed: 200.0,
+        },
+        RegionMaterial {
+            name: "upper",
+            shear_speed: 150.0,
+        },
+    ]
+}
+
 fn fixture(name: &str) -> std::path::PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("meshes/fixtures")
@@ -133,16 +147,7 @@ fn gmsh_ascii_and_binary_files_read_alike() {
         }
     }
     // Gmsh's hexahedra are positive in railvib's node order: the checks find no error.
-    let materials = [
-        RegionMaterial {
-            name: "lower",
-            shear_speed: 200.0,
-        },
-        RegionMaterial {
-            name: "upper",
-            shear_speed: 150.0,
-        },
-    ];
+    let materials = box_materials();
     let report = check_mesh(m, &CheckSpec::new(&materials));
     assert_eq!(report.errors().count(), 0, "{:?}", report.findings);
 }
@@ -297,16 +302,7 @@ fn gmsh_inverted_element_is_named_by_its_tag() {
     .join(" ");
     lines[header + 1] = swapped;
     let read = parse_msh((lines.join("\n") + "\n").as_bytes()).unwrap();
-    let materials = [
-        RegionMaterial {
-            name: "lower",
-            shear_speed: 200.0,
-        },
-        RegionMaterial {
-            name: "upper",
-            shear_speed: 150.0,
-        },
-    ];
+    let materials = box_materials();
     let mut spec = CheckSpec::new(&materials);
     spec.tags = Some(&read.tags);
     let err = check_mesh(&read.mesh, &spec).into_result().unwrap_err();
@@ -396,16 +392,7 @@ fn gmsh_node_findings_name_the_gmsh_tag() {
     let text = text.replacen(&format!("\n{coords}\n"), &format!("\n{bad}\n"), 1);
     let read = parse_msh(text.as_bytes()).unwrap();
     let index = read.tags.nodes.iter().position(|&t| t == tag).unwrap();
-    let materials = [
-        RegionMaterial {
-            name: "lower",
-            shear_speed: 200.0,
-        },
-        RegionMaterial {
-            name: "upper",
-            shear_speed: 150.0,
-        },
-    ];
+    let materials = box_materials();
     let mut spec = CheckSpec::new(&materials);
     spec.tags = Some(&read.tags);
     let err = check_mesh(&read.mesh, &spec).into_result().unwrap_err();

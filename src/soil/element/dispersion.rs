@@ -149,14 +149,7 @@ impl Lattice {
         let error = |wavelength: f64, c: f64, branch: usize| {
             let kn = 2.0 * std::f64::consts::PI / wavelength;
             let omega_h = self.frequencies(direction.map(|d| d / norm * kn))[branch];
-            let s = 0.5 * dt * omega_h;
-            // Courant 0: the semi-discrete (exact time integration) limit.
-            let omega = if dt > 0.0 {
-                2.0 / dt * s.asin()
-            } else {
-                omega_h
-            };
-            (s <= 1.0).then(|| omega / kn / c - 1.0)
+            stepped(omega_h, dt).map(|omega| omega / kn / c - 1.0)
         };
         let lambda_s = per_s_wavelength * self.h;
         Some(PhaseError {
@@ -219,13 +212,7 @@ impl Lattice {
         })[0];
         let omega_h = lowest.max(0.0).sqrt();
         let dt = courant * self.h / self.material.cp();
-        let s = 0.5 * dt * omega_h;
-        let omega = if dt > 0.0 {
-            2.0 / dt * s.asin()
-        } else {
-            omega_h
-        };
-        (s <= 1.0).then(|| omega / kn / cr - 1.0)
+        stepped(omega_h, dt).map(|omega| omega / kn / cr - 1.0)
     }
 
     /// The largest phase error magnitude over `directions` and the three branches (infinite
@@ -276,6 +263,18 @@ pub fn best_point(
 }
 
 /// Eigenvalues (ascending) of the 3x3 Hermitian matrix re + i im.
+/// The frequency central differences at step `dt` give a mode of the semi-discrete
+/// frequency `omega_h`: sin(omega dt / 2) = omega_h dt / 2 (dt = 0: the semi-discrete
+/// limit itself); `None` past the stability limit.
+fn stepped(omega_h: f64, dt: f64) -> Option<f64> {
+    let s = 0.5 * dt * omega_h;
+    if dt > 0.0 {
+        (s <= 1.0).then(|| 2.0 / dt * s.asin())
+    } else {
+        Some(omega_h)
+    }
+}
+
 fn hermitian_eigenvalues(re: &[[f64; 3]; 3], im: &[[f64; 3]; 3]) -> [f64; 3] {
     let e = hermitian_eigenvalues_n(3, |i, j| (re[i][j], im[i][j]));
     [e[0], e[1], e[2]]
