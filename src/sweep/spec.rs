@@ -4,6 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::field::FieldError;
 use crate::track::{MAX_DEFECT_CHORD, MAX_DEFECT_HEIGHT};
 
 /// A local defect type (model.md, "Local defects").
@@ -211,12 +212,8 @@ pub enum SpecError {
     Parse(String),
     #[error("{field} is empty: give at least one value ({hint})")]
     EmptyAxis { field: String, hint: &'static str },
-    #[error("{field} = {value}: {reason}")]
-    BadValue {
-        field: String,
-        value: f64,
-        reason: String,
-    },
+    #[error(transparent)]
+    Field(#[from] crate::field::FieldError),
     #[error(
         "give exactly one of base_preset (a preset name) or base_scenario (a scenario file path)"
     )]
@@ -248,10 +245,8 @@ impl SweepSpec {
         if self.base_preset.is_some() == self.base_scenario.is_some() {
             return Err(SpecError::Base);
         }
-        let bad = |field: String, value: f64, reason: String| SpecError::BadValue {
-            field,
-            value,
-            reason,
+        let bad = |field: String, value: f64, reason: String| {
+            SpecError::from(FieldError::new(field, value, reason))
         };
         let max = crate::track::MAX_SPEED_KMH;
         let speed = format!("a train speed must be in (0, {max}] km/h");
@@ -369,26 +364,24 @@ fn axis<'a>(
             format!("{field}[{k}]")
         };
         if !v.is_finite() {
-            return Err(SpecError::BadValue {
-                field: name,
-                value: v,
-                reason: "not a finite number".into(),
-            });
+            return Err(SpecError::from(FieldError::new(
+                name,
+                v,
+                "not a finite number",
+            )));
         }
-        ok(v).map_err(|reason| SpecError::BadValue {
-            field: name.clone(),
-            value: v,
-            reason: reason.to_string(),
+        ok(v).map_err(|reason| {
+            SpecError::from(FieldError::new(name.clone(), v, reason.to_string()))
         })?;
         if k > 0 && v <= values[k - 1] {
-            return Err(SpecError::BadValue {
-                field: name,
-                value: v,
-                reason: format!(
+            return Err(SpecError::from(FieldError::new(
+                name,
+                v,
+                format!(
                     "values must be strictly increasing (after {})",
                     values[k - 1]
                 ),
-            });
+            )));
         }
     }
     Ok(())
