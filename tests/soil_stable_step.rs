@@ -263,3 +263,20 @@ fn limit_is_deterministic_across_thread_counts() {
         pool(2).install(limit).to_bits()
     );
 }
+
+/// A stiffness past f32's range has no stable step: assembly refuses it by material instead
+/// of running on infinities (the budget refuses it earlier where it knows the free memory).
+#[test]
+fn a_stiffness_past_f32s_range_is_refused_by_material() {
+    let mesh = box_mesh(2, 0.5, false, &[Layer::homogeneous("soil")]);
+    let material = Material {
+        young: 1e300,
+        ..soil("soil", 100.0, 0.0)
+    };
+    let e = SoilModel::assemble(&mesh, &[material], &options(0.9)).unwrap_err();
+    assert!(
+        e.to_string()
+            .starts_with("soil material 'soil' (young = 1e300 Pa): its element stiffness exceeds"),
+        "{e}"
+    );
+}

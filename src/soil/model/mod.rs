@@ -141,6 +141,11 @@ pub enum ModelError {
         "solver.dt = {dt:e} s is above the stability limit {limit:e} s (use at most the limit; the automatic choice is safety * limit)"
     )]
     StepAboveLimit { dt: f64, limit: f64 },
+    #[error(
+        "soil material '{material}' (young = {young:e} Pa): its element stiffness exceeds the \
+         f32 range (3.4e38) the solver holds it in; no soil or rock is that stiff"
+    )]
+    StiffnessOutOfRange { material: String, young: f64 },
     #[error("solver.safety = {0}: must be in (0, 1]")]
     Safety(f64),
     #[error("the mesh has no elements")]

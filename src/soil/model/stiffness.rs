@@ -50,8 +50,17 @@ pub(super) fn deduplicate(
             let m = &materials[mat as usize];
             let k64 = combine(m, &ints.k_lambda, &ints.k_mu);
             let masses = ints.volume_share.map(|v| v * m.density);
+            let matrix = k64.map(|v| v as f32);
+            // The kernels hold K in f32: a stiffness past its range has no frequency and no
+            // stable step, and would turn the run into infinities.
+            if matrix.iter().any(|v| !v.is_finite()) {
+                return Err(ModelError::StiffnessOutOfRange {
+                    material: m.name.clone(),
+                    young: m.young,
+                });
+            }
             out.matrices.push(ElementStiffness {
-                matrix: k64.map(|v| v as f32),
+                matrix,
                 beta: m.beta as f32,
                 material: mat,
                 omega_max: element::max_frequency(&k64, &masses),
