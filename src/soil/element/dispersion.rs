@@ -107,22 +107,37 @@ impl Lattice {
     /// The Bloch matrix B(k) as real and imaginary parts.
     pub fn bloch(&self, k: [f64; 3]) -> ([[f64; 3]; 3], [[f64; 3]; 3]) {
         let (mut re, mut im) = ([[0.0; 3]; 3], [[0.0; 3]; 3]);
+        self.phased_blocks(&k, |_, _, i, j, (r, m)| {
+            re[i][j] += r;
+            im[i][j] += m;
+        });
+        (re, im)
+    }
+
+    /// Every entry of the element stiffness's node blocks K_ab (i, j), times the phase
+    /// factor exp(i k . (x_b - x_a)) over the components `k` has (3 in the bulk, 2 along a
+    /// surface): `add(a, b, i, j, (real, imaginary))`.
+    fn phased_blocks(
+        &self,
+        k: &[f64],
+        mut add: impl FnMut(usize, usize, usize, usize, (f64, f64)),
+    ) {
         for a in 0..NODES {
             for b in 0..NODES {
-                let phase: f64 = (0..3)
-                    .map(|i| k[i] * (self.nodes[b][i] - self.nodes[a][i]))
+                let phase: f64 = k
+                    .iter()
+                    .enumerate()
+                    .map(|(i, ki)| ki * (self.nodes[b][i] - self.nodes[a][i]))
                     .sum();
                 let (s, c) = phase.sin_cos();
                 for i in 0..3 {
                     for j in 0..3 {
                         let kab = self.stiffness[(3 * a + i) * DOFS + 3 * b + j];
-                        re[i][j] += kab * c;
-                        im[i][j] += kab * s;
+                        add(a, b, i, j, (kab * c, kab * s));
                     }
                 }
             }
         }
-        (re, im)
     }
 
     /// Semi-discrete frequencies omega_h (rad/s) of wave vector `k`, ascending.
@@ -183,25 +198,13 @@ impl Lattice {
         let top = self.h;
         for layer in 0..free {
             let plane = |a: usize| layer + usize::from(self.nodes[a][2] < 0.5 * top);
-            for a in 0..NODES {
-                for b in 0..NODES {
-                    let (pa, pb) = (plane(a), plane(b));
-                    if pa == free || pb == free {
-                        continue;
-                    }
-                    let phase: f64 = (0..2)
-                        .map(|i| k[i] * (self.nodes[b][i] - self.nodes[a][i]))
-                        .sum();
-                    let (s, c) = phase.sin_cos();
-                    for i in 0..3 {
-                        for j in 0..3 {
-                            let kab = self.stiffness[(3 * a + i) * DOFS + 3 * b + j];
-                            re[3 * pa + i][3 * pb + j] += kab * c;
-                            im[3 * pa + i][3 * pb + j] += kab * s;
-                        }
-                    }
+            self.phased_blocks(&k[..2], |a, b, i, j, (r, m)| {
+                let (pa, pb) = (plane(a), plane(b));
+                if pa < free && pb < free {
+                    re[3 * pa + i][3 * pb + j] += r;
+                    im[3 * pa + i][3 * pb + j] += m;
                 }
-            }
+            });
         }
         let node_mass = self.material.density * self.h.powi(3);
         // The surface plane has elements on one side only: half the mass.
