@@ -349,10 +349,17 @@ pub fn assess_receiver(
 ) -> Result<ReceiverIndicators, MetricsError> {
     cfg.validate()?;
     check_input(receiver, dt, cfg)?;
+    // Each component through the meter's band once: its peak and the vector's.
+    let measured: Vec<Vec<f64>> = receiver
+        .components
+        .iter()
+        .map(|c| ppv::measured(c.velocity, dt))
+        .collect();
     let components: Vec<ComponentIndicators> = receiver
         .components
         .iter()
-        .map(|c| assess_component(c, dt, cfg))
+        .zip(&measured)
+        .map(|(c, m)| assess_component(c, m, dt, cfg))
         .collect();
     let n = receiver.components[0].velocity.len();
     let duration_s = n as f64 * dt;
@@ -378,8 +385,13 @@ pub fn assess_receiver(
         .filter(|c| c.axis.is_some())
         .map(|c| c.velocity)
         .collect();
-    let measured: Vec<Vec<f64>> = directed.iter().map(|v| ppv::measured(v, dt)).collect();
-    let measured: Vec<&[f64]> = measured.iter().map(Vec::as_slice).collect();
+    let measured: Vec<&[f64]> = receiver
+        .components
+        .iter()
+        .zip(&measured)
+        .filter(|(c, _)| c.axis.is_some())
+        .map(|(_, m)| m.as_slice())
+        .collect();
     let ppv = PpvSummary {
         component: by_peak.label.clone(),
         max_component: by_peak.peak,
@@ -503,7 +515,13 @@ fn check_input(
     Ok(())
 }
 
-fn assess_component(c: &Component<'_>, dt: f64, cfg: &AssessmentConfig) -> ComponentIndicators {
+/// The indicators of component `c`; `measured` is its velocity through the meter's band.
+fn assess_component(
+    c: &Component<'_>,
+    measured: &[f64],
+    dt: f64,
+    cfg: &AssessmentConfig,
+) -> ComponentIndicators {
     let v = c.velocity;
     let a_w = iso2631::weighted_acceleration(v, dt, cfg.acceleration);
     let a = iso2631::band_limited_acceleration(v, dt, cfg.acceleration);
@@ -511,7 +529,7 @@ fn assess_component(c: &Component<'_>, dt: f64, cfg: &AssessmentConfig) -> Compo
         label: c.label.clone(),
         axis: c.axis,
         peak: ppv::component_peak(v, dt),
-        measured_peak: ppv::component_peak(&ppv::measured(v, dt), dt),
+        measured_peak: ppv::component_peak(measured, dt),
         weighted_acceleration: iso2631::summarise(&a_w, &a, dt, cfg.mtvv_tau_s),
         kb: din4150::summarise(&din4150::kb_f(v, dt), dt),
         levels: vdb::velocity_levels(v, dt),
