@@ -11,7 +11,7 @@ use railvib::metrics::filters::Weighting;
 use railvib::metrics::iso2631::{self, AccelerationMethod};
 use railvib::metrics::ppv::{self, BuildingClass, BuildingPosition};
 use railvib::metrics::record::{Axis, Component, ReceiverTrace};
-use railvib::metrics::spectrum::{TrainPassage, amplitude_spectrum, third_octave_bands};
+use railvib::metrics::spectrum::{TrainGeometry, amplitude_spectrum, third_octave_bands};
 use railvib::metrics::time_weighting::{exponential_rms, rms, sliding_rms};
 use railvib::metrics::vdb::{self, EventFrequency, V_REF_FTA, V_REF_PAPER};
 use std::f64::consts::{PI, SQRT_2};
@@ -420,7 +420,7 @@ fn source_defaults_and_exposure_checks() {
     // Railway surface when a train is known, general otherwise.
     let mut cfg = AssessmentConfig::default();
     assert_eq!(cfg.source(), Source::General);
-    cfg.train = Some(TrainPassage {
+    cfg.train = Some(TrainGeometry {
         speed_m_s: 30.0,
         carriage_length_m: 26.4,
         bogie_spacing_m: 16.14,
@@ -808,7 +808,7 @@ fn decay_fit_recovers_a_power_law() {
 #[test]
 fn passage_frequencies_of_the_am96_at_120_km_h() {
     // v0 = 33.33 m/s: fc = v0/26.4 = 1.263 Hz, fb = v0/16.14 = 2.065 Hz, fa = v0/2.56 = 13.02 Hz.
-    let train = TrainPassage {
+    let train = TrainGeometry {
         speed_m_s: 120.0 / 3.6,
         carriage_length_m: 26.4,
         bogie_spacing_m: 16.14,
@@ -826,7 +826,7 @@ fn passage_frequencies_of_the_am96_at_120_km_h() {
     assert_eq!(marks.iter().filter(|m| m.kind == "axle").count(), 1);
     assert!(marks.windows(2).all(|w| w[0].hz <= w[1].hz));
     assert!(
-        TrainPassage {
+        TrainGeometry {
             speed_m_s: 0.0,
             ..train
         }

@@ -314,7 +314,7 @@ fn a_case_left_running_by_a_killed_sweep_is_marked_failed_and_rerun() {
 fn a_non_finite_indicator_fails_its_case() {
     let spec = SweepSpec::from_toml(SPEC_2X2).unwrap();
     let out = fresh("nan");
-    let nan = |c: &Case, f: &mut RunFolder| {
+    let nan = |c: &Case, f: &mut RunFolder| -> anyhow::Result<CaseResult> {
         let mut r = fake(c, f)?;
         r.receivers[3].ppv = f64::NAN;
         Ok(r)

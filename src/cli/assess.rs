@@ -6,7 +6,7 @@ use crate::metrics::din4150::{AreaType, Period, Source};
 use crate::metrics::iso2631::AccelerationMethod;
 use crate::metrics::ppv::{BuildingClass, BuildingPosition};
 use crate::metrics::record::{ReadOptions, VelocityRecord};
-use crate::metrics::spectrum::TrainPassage;
+use crate::metrics::spectrum::TrainGeometry;
 use crate::metrics::vdb::EventFrequency;
 use crate::report::run_folder::{RunFolder, scenario_hash};
 use anyhow::Context;
@@ -115,7 +115,7 @@ impl AssessArgs {
             self.bogie_spacing,
             self.axle_spacing,
         ) {
-            (Some(v), Some(lc), Some(lb), Some(la)) => Some(TrainPassage {
+            (Some(v), Some(lc), Some(lb), Some(la)) => Some(TrainGeometry {
                 speed_m_s: v / 3.6,
                 carriage_length_m: lc,
                 bogie_spacing_m: lb,

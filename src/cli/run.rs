@@ -10,12 +10,14 @@ use anyhow::{Context, bail};
 use clap::Args;
 
 use super::soil_method::SoilMethodArgs;
+use crate::metrics::ppv::vector_peak;
 use crate::prediction::fields::SurfaceSamples;
-use crate::prediction::{self, LoadsSource, PredictOptions, stage_bar};
+use crate::prediction::{self, LoadsSource, PredictOptions, PredictionError, stage_bar};
 use crate::report::run_folder::{RunFolder, mark_stale_runs, scenario_hash};
 use crate::scenario::presets::{self, DEFAULT_PRESET};
 use crate::scenario::{MemoryLimit, Scenario, parse_memory};
-use crate::solver::backend::{Backend, BackendSelection, gpu_refusal};
+use crate::solver::backend::{Backend, BackendError, BackendSelection};
+use crate::solver::gpu::GpuError;
 use crate::track::SleeperLoads;
 
 /// Arguments of `railvib run`.
@@ -230,6 +232,17 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// The GPU's refusal of the model if that is why `e` failed (a prediction's or the soil
+/// stage's error, under whatever context the command added): see
+/// [`BackendError::gpu_refusal`].
+pub fn gpu_refusal(e: &anyhow::Error) -> Option<&GpuError> {
+    e.chain()
+        .find_map(|c| match c.downcast_ref::<PredictionError>() {
+            Some(p) => p.gpu_refusal(),
+            None => c.downcast_ref::<BackendError>()?.gpu_refusal(),
+        })
+}
+
 /// Marks `folder` complete when `result` is a success, failed with its message otherwise
 /// (the error then names the folder).
 pub fn close_folder<T>(folder: RunFolder, result: anyhow::Result<T>) -> anyhow::Result<T> {
@@ -337,12 +350,8 @@ fn run_soil_only(
         rate / 1e6
     );
     for (i, name) in out.traces.names.iter().enumerate() {
-        let peak = (0..3)
-            .map(|c| out.traces.component(i, c))
-            .fold(vec![0.0; out.traces.time.len()], |acc, v| {
-                acc.iter().zip(&v).map(|(a, b)| a + b * b).collect()
-            });
-        let ppv = peak.iter().fold(0.0f64, |m, s| m.max(s.sqrt()));
+        let v = [0, 1, 2].map(|c| out.traces.component(i, c));
+        let ppv = vector_peak(&v.each_ref().map(|c| c.as_slice()), out.dt).value;
         summary.push_str(&format!("receiver {name}: PPV (vector) {ppv:.4e} m/s\n"));
     }
     folder.write_file("summary.txt", summary.as_bytes())?;

@@ -12,7 +12,7 @@ use crate::prediction::{self, LoadsSource, vector_ppv};
 use crate::report::run_folder::{RunFolder, scenario_hash};
 use crate::scenario::presets::preset;
 use crate::scenario::{MemoryLimit, Scenario, parse_memory};
-use crate::solver::backend::{Backend, BackendSelection, gpu_refusal};
+use crate::solver::backend::{Backend, BackendSelection};
 use crate::sweep::{
     BaseScenario, Case, CaseResult, DefectKind, StudyIndicators, SweepArgs, SweepSpec,
     check_distances, collect_sweep, run_sweep,
@@ -71,7 +71,7 @@ pub fn case_scenario(base: &Scenario, case: &Case) -> Scenario {
             height: h,
             length: l,
         },
-        DefectKind::NegativePulse => DefectSpec::Gap { x, length: h },
+        DefectKind::Gap => DefectSpec::Gap { x, length: h },
         DefectKind::WheelFlat => DefectSpec::WheelFlat {
             x,
             length: h,
@@ -153,8 +153,8 @@ pub fn run(args: &SweepCommand) -> anyhow::Result<()> {
         }
         let p = match prediction::predict(&s, LoadsSource::VehicleTrack, &backend, &opts) {
             Err(e) if args.backend.falls_back() && matches!(backend, Backend::Gpu(_)) => {
-                let Some(why) = gpu_refusal(&e) else {
-                    return Err(e);
+                let Some(why) = e.gpu_refusal() else {
+                    return Err(e.into());
                 };
                 eprintln!(
                     "case {}: --backend auto: {why}; running it on the CPU",

@@ -9,7 +9,7 @@ use super::din4150::{
 use super::iso2631::{self, AccelerationMethod, WeightedAcceleration};
 use super::ppv::{self, BuildingClass, BuildingPosition, Din4150_3Check, Peak};
 use super::record::{Axis, Component, ReceiverTrace, VelocityRecord};
-use super::spectrum::{self, AmplitudeSpectrum, Band, PassageFrequencies, TrainPassage};
+use super::spectrum::{self, AmplitudeSpectrum, Band, PassageFrequencies, TrainGeometry};
 use super::vdb::{self, EventFrequency, FtaVerdict, VelocityLevels};
 use crate::field::FieldError;
 use serde::{Deserialize, Serialize};
@@ -56,7 +56,7 @@ pub struct AssessmentConfig {
     /// Highest frequency kept in the amplitude spectra (Hz). Default: 100.
     pub spectrum_max_hz: f64,
     /// The train, for its passage frequencies. Default: none.
-    pub train: Option<TrainPassage>,
+    pub train: Option<TrainGeometry>,
 }
 
 impl Default for AssessmentConfig {

@@ -116,10 +116,11 @@ pub fn third_octave_bands(x: &[f64], dt: f64, min_hz: f64, max_hz: f64) -> Vec<B
         .collect()
 }
 
-/// A train's geometry and speed, for its passage frequencies f = v0 / L.
+/// A train's geometry and speed, for its passage frequencies f = v0 / L (the metrics' view
+/// of the train; a passage is one run of it, defect or reference).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct TrainPassage {
+pub struct TrainGeometry {
     /// Train speed v0 (m/s).
     pub speed_m_s: f64,
     /// Car length Lc (m).
@@ -171,7 +172,7 @@ impl PassageFrequencies {
     }
 }
 
-impl TrainPassage {
+impl TrainGeometry {
     /// fc = v0/Lc, fb = v0/Lb, fa = v0/La.
     pub fn frequencies(&self) -> PassageFrequencies {
         PassageFrequencies {

@@ -9,7 +9,8 @@ use serde::Serialize;
 
 use super::transfer::plan::{RECEPTANCE_NEIGHBOURS, invariant_mesh};
 use super::transfer::receptance::footprint_receptance;
-use super::{PredictOptions, PreparedTransfer, prepare_transfer};
+use super::{PredictOptions, PredictionError, PreparedTransfer, prepare_transfer};
+use crate::report::ReportError;
 use crate::report::plots::{Line, LineChart, Mark, PlotError, Scale, Series};
 use crate::report::run_folder::RunFolder;
 use crate::scenario::CouplingConfig;
@@ -88,7 +89,7 @@ impl FoundationChoice {
 
     /// Writes `foundation.json`, and with a fit `foundation_receptance.csv` and
     /// `plots/foundation_receptance.png` (soil model, fit and Lysmer's analog).
-    pub fn write(&self, folder: &mut RunFolder) -> anyhow::Result<()> {
+    pub fn write(&self, folder: &mut RunFolder) -> Result<(), ReportError> {
         folder.write_file(
             "foundation.json",
             serde_json::to_string_pretty(self)?.as_bytes(),
@@ -175,9 +176,9 @@ pub fn choose_foundation(
     coupling: &CouplingConfig,
     backend: &Backend,
     opts: &PredictOptions,
-) -> anyhow::Result<(FoundationChoice, Option<PreparedTransfer>)> {
+) -> Result<(FoundationChoice, Option<PreparedTransfer>), PredictionError> {
     let (Some(train), Some(track), Some(defects)) = (&s.train, &s.track, &s.defects) else {
-        anyhow::bail!("the foundation belongs to a train scenario ([train], [track])");
+        return Err(PredictionError::FoundationWithoutTrain);
     };
     let cfg = track.foundation.clone();
     if cfg.all_given() {

@@ -8,22 +8,24 @@
 //! same soil model, so every difference between them is the defect's.
 
 pub mod coupling;
+pub mod error;
 pub mod fields;
 pub mod foundation;
 pub mod report;
 pub mod soil_run;
 pub mod transfer;
 
+pub use error::PredictionError;
+
 use std::path::PathBuf;
 use std::time::Instant;
 
-use anyhow::{Context, bail};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use crate::metrics::assessment::{AssessmentConfig, ReceiverIndicators, assess_receiver};
 use crate::metrics::decay::{DecayFit, fit_decay};
 use crate::metrics::record::ReceiverTrace;
-use crate::metrics::spectrum::TrainPassage;
+use crate::metrics::spectrum::TrainGeometry;
 use crate::scenario::CouplingConfig;
 use crate::scenario::{Built, MeshSpec, Scenario};
 use crate::scenario::{SoilMethod, TransferConfig};
@@ -139,11 +141,11 @@ pub fn stage_bar(quiet: bool, len: u64, stage: &str) -> ProgressBar {
     pb
 }
 
-/// The train's passage frequencies, for the spectra.
-fn train_passage(s: &Scenario) -> Option<TrainPassage> {
+/// The train's geometry and speed, for the passage frequencies on the spectra.
+fn train_geometry(s: &Scenario) -> Option<TrainGeometry> {
     let train = s.train.as_ref()?;
     let car = train.consist().into_iter().next()?;
-    Some(TrainPassage {
+    Some(TrainGeometry {
         speed_m_s: train.speed(),
         carriage_length_m: car.length,
         bogie_spacing_m: car.axles[2] - car.axles[0],
@@ -194,18 +196,16 @@ pub fn predict(
     source: LoadsSource,
     backend: &Backend,
     opts: &PredictOptions,
-) -> anyhow::Result<Prediction> {
+) -> Result<Prediction, PredictionError> {
     let quiet = opts.quiet;
     let mut s = scenario.clone();
     s.resolve_train_tables();
     let (Some(_), Some(_), Some(_), Some(coupling)) = (&s.train, &s.track, &s.defects, &s.coupling)
     else {
-        bail!(
-            "the scenario has no [train] table: `railvib run` on a point-load scenario runs the soil stage alone"
-        );
+        return Err(PredictionError::NoTrain);
     };
     let coupling = coupling.clone();
-    coupling.validate().map_err(anyhow::Error::msg)?;
+    coupling.validate()?;
     let mut stage_times = Vec::new();
 
     // Step 0: the foundation, fitted to the soil model (its impulse run is the transfer
@@ -251,8 +251,12 @@ pub fn predict(
                 if !quiet {
                     eprintln!("vehicle/track stage: {} passage", kind.label());
                 }
-                let out = crate::track::run(train, track, &d, quiet)
-                    .with_context(|| format!("vehicle/track stage, {} passage", kind.label()))?;
+                let out = crate::track::run(train, track, &d, quiet).map_err(|source| {
+                    PredictionError::VehicleTrack {
+                        passage: kind,
+                        source,
+                    }
+                })?;
                 let loads = out.sleeper_loads.clone();
                 passages.push((kind, Some(out), loads));
             }
@@ -277,10 +281,10 @@ pub fn predict(
     if let Some(d) = s.solver.duration
         && d < duration
     {
-        bail!(
-            "solver.duration = {d} s is shorter than the record the passage needs ({duration:.3} s: its sleeper loads plus coupling.tail, and at least {} s for the indicators' filters): leave it out (the default covers them) or give at least {duration:.3} s",
-            crate::metrics::MIN_DURATION_S
-        );
+        return Err(PredictionError::DurationTooShort {
+            given: d,
+            needed: duration,
+        });
     }
     s.solver.duration.get_or_insert(duration);
     s.resolve_mesh_sizes();
@@ -321,7 +325,7 @@ pub fn predict(
     let start = Instant::now();
     let mut acfg: AssessmentConfig = built.resolved.assessment.clone().unwrap_or_default();
     if acfg.train.is_none() {
-        acfg.train = train_passage(&built.resolved);
+        acfg.train = train_geometry(&built.resolved);
     }
     let distances: Vec<f64> = built.resolved.receivers.iter().map(|r| r.y.abs()).collect();
     let mut results = Vec::new();
@@ -335,8 +339,12 @@ pub fn predict(
         for (r, name) in traces.names.iter().enumerate() {
             let [vx, vy, vz] = [0, 1, 2].map(|c| traces.component(r, c));
             let trace = ReceiverTrace::xyz(name, &vx, &vy, &vz);
-            indicators.push(assess_receiver(&trace, dt, &acfg).with_context(|| {
-                format!("indicators of receiver '{name}', {} passage", kind.label())
+            indicators.push(assess_receiver(&trace, dt, &acfg).map_err(|source| {
+                PredictionError::Indicators {
+                    receiver: name.clone(),
+                    passage: kind,
+                    source,
+                }
             })?);
         }
         let points: Vec<(f64, f64)> = distances
@@ -474,7 +482,7 @@ fn direct_stage(
     passages: &[(PassageKind, Option<StageOutput>, SleeperLoads)],
     backend: &Backend,
     quiet: bool,
-) -> anyhow::Result<SoilStage> {
+) -> Result<SoilStage, PredictionError> {
     let built = s.build()?;
     for w in &built.warnings {
         eprintln!("warning: {w}");
@@ -491,12 +499,12 @@ fn direct_stage(
     let mut out = Vec::new();
     for (kind, _, loads) in passages {
         let loads = coupling::condition(loads, coupling, cutoff);
-        let mut set = coupling::sleeper_load_set(model, &loads, coupling, half_model)
-            .with_context(|| {
-                format!(
-                    "applying the {} passage's sleeper loads to the soil model",
-                    kind.label()
-                )
+        let mut set =
+            coupling::sleeper_load_set(model, &loads, coupling, half_model).map_err(|source| {
+                PredictionError::Loads {
+                    passage: *kind,
+                    source,
+                }
             })?;
         set.resample(model.dt, built.n_steps);
         let pb = stage_bar(
@@ -513,7 +521,10 @@ fn direct_stage(
             &plan,
             Some(&pb),
         )
-        .with_context(|| format!("soil stage, {} passage", kind.label()))?;
+        .map_err(|source| PredictionError::Soil {
+            passage: *kind,
+            source,
+        })?;
         pb.finish_and_clear();
         out.push(SoilPassage {
             traces: run.output.traces,
@@ -555,7 +566,7 @@ pub fn prepare_transfer(
     sleepers: &[f64],
     backend: &Backend,
     opts: &PredictOptions,
-) -> anyhow::Result<PreparedTransfer> {
+) -> Result<PreparedTransfer, PredictionError> {
     let mut cfg = s.transfer.clone().unwrap_or_default();
     let fields = s.fields.clone().unwrap_or_default();
     let with_map = s.output.ppv_map || fields.snapshots || fields.vtu_interval > 0.0;
@@ -605,13 +616,10 @@ fn transfer_stage(
     prepared: PreparedTransfer,
     coupling: &CouplingConfig,
     passages: &[(PassageKind, Option<StageOutput>, SleeperLoads)],
-) -> anyhow::Result<SoilStage> {
+) -> Result<SoilStage, PredictionError> {
     let sleepers = &passages[0].2.x;
     if let Some((k, _, _)) = passages.iter().find(|p| &p.2.x != sleepers) {
-        bail!(
-            "the {} passage's sleepers differ from the defect passage's: one set of transfer functions needs one sleeper grid",
-            k.label()
-        );
+        return Err(PredictionError::SleeperGrids { passage: *k });
     }
     let fields = s.fields.clone().unwrap_or_default();
     if fields.volume_stride > 0 {
@@ -716,7 +724,7 @@ fn transfer_functions(
     impulse: &ImpulseModel,
     backend: &Backend,
     opts: &PredictOptions,
-) -> anyhow::Result<(TransferFunctions, TransferOrigin)> {
+) -> Result<(TransferFunctions, TransferOrigin), PredictionError> {
     if let Some(dir) = &opts.transfer_dir {
         let t = transfer::store::load(dir)?;
         transfer::impulse::check_key(&t, &impulse.key, &dir.display().to_string())?;
@@ -737,7 +745,7 @@ fn transfer_functions(
     let pb = stage_bar(opts.quiet, b.n_steps as u64, "soil (impulse)");
     let (t, wall) = impulse
         .run(backend, Some(&pb))
-        .context("soil stage, impulse run")?;
+        .map_err(PredictionError::Impulse)?;
     pb.finish_and_clear();
     let element_steps = (b.model.connectivity.len() * b.n_steps) as f64;
     let cached = match &opts.cache {

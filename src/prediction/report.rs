@@ -2,13 +2,12 @@
 //! contact forces, vehicle response, receivers, PPV map, indicators), the plots a person
 //! looks at first, the ParaView fields, and `summary.md`.
 
-use anyhow::Context;
-
 use crate::io::vtu::{Encoding, Grid, Values, VtuSeries};
 use crate::metrics::assessment;
 use crate::metrics::compliance::{self, Compliance, SurfacePoint};
 use crate::metrics::ppv::BuildingClass;
 use crate::metrics::vdb;
+use crate::report::ReportError;
 use crate::report::plots::{
     self, Abscissa, BandCriterion, BandSeries, ColourMap, ColourScale, Contour, DecayGuide,
     DecaySeries, FreqAxis, PowerLaw, Series, SurfaceMap, VMarker,
@@ -22,7 +21,7 @@ use super::{PassageKind, PassageResult, Prediction, measured_vector_ppv, vector_
 const FOCUS_DISTANCE: f64 = 10.0;
 
 /// Writes every output file of `p` into `folder`; returns the summary's Markdown.
-pub fn write(p: &Prediction, folder: &mut RunFolder) -> anyhow::Result<String> {
+pub fn write(p: &Prediction, folder: &mut RunFolder) -> Result<String, ReportError> {
     let mut files = vec![(
         "scenario.resolved.toml".to_string(),
         "the scenario with every default written out (rerun it to repeat this run)".to_string(),
@@ -70,7 +69,7 @@ pub fn write(p: &Prediction, folder: &mut RunFolder) -> anyhow::Result<String> {
     files.extend(write_plots(p, &compliance, folder)?);
     let summary = summary(p, files, &compliance)
         .to_markdown()
-        .context("summary")?;
+        .map_err(ReportError::Summary)?;
     folder.write_file("summary.md", summary.as_bytes())?;
     Ok(summary)
 }
@@ -80,7 +79,7 @@ fn write_passage(
     p: &Prediction,
     r: &PassageResult,
     folder: &mut RunFolder,
-) -> anyhow::Result<Vec<(String, String)>> {
+) -> Result<Vec<(String, String)>, ReportError> {
     let model = &p.built.model;
     let surface = &p.surface;
     let dir = r.kind.label();
@@ -197,7 +196,7 @@ fn write_series(
     folder: &mut RunFolder,
     stem: &str,
     frames: &[(f64, Grid)],
-) -> anyhow::Result<Option<String>> {
+) -> Result<Option<String>, ReportError> {
     if frames.is_empty() {
         return Ok(None);
     }
@@ -205,22 +204,23 @@ fn write_series(
         .path()
         .join("fields")
         .join(format!(".{stem}.partial"));
-    std::fs::create_dir_all(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
+    std::fs::create_dir_all(&tmp).map_err(ReportError::io("creating", &tmp))?;
     let mut series = VtuSeries::new(&tmp, stem, Encoding::Base64);
     for (time, grid) in frames {
         series.push(*time, grid)?;
     }
     series.finish()?;
-    for entry in std::fs::read_dir(&tmp)? {
-        let path = entry?.path();
+    for entry in std::fs::read_dir(&tmp).map_err(ReportError::io("reading", &tmp))? {
+        let path = entry.map_err(ReportError::io("reading", &tmp))?.path();
         let name = path
             .file_name()
             .and_then(|n| n.to_str())
-            .context("series file name")?
+            .ok_or_else(|| ReportError::FileName { path: path.clone() })?
             .to_string();
-        folder.write_file(&format!("fields/{name}"), &std::fs::read(&path)?)?;
+        let bytes = std::fs::read(&path).map_err(ReportError::io("reading", &path))?;
+        folder.write_file(&format!("fields/{name}"), &bytes)?;
     }
-    std::fs::remove_dir_all(&tmp)?;
+    std::fs::remove_dir_all(&tmp).map_err(ReportError::io("removing", &tmp))?;
     Ok(Some(format!("fields/{stem}.pvd")))
 }
 
@@ -237,13 +237,13 @@ fn write_plots(
     p: &Prediction,
     compliance: &[Vec<Compliance>],
     folder: &mut RunFolder,
-) -> anyhow::Result<Vec<(String, String)>> {
+) -> Result<Vec<(String, String)>, ReportError> {
     let mut files = Vec::new();
     let mut plot = |folder: &mut RunFolder,
                     name: &str,
                     what: &str,
                     f: &dyn Fn(&std::path::Path) -> Result<(), plots::PlotError>|
-     -> anyhow::Result<()> {
+     -> Result<(), ReportError> {
         folder.write_with(&format!("plots/{name}"), f)?;
         files.push((format!("plots/{name}"), what.to_string()));
         Ok(())

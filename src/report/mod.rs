@@ -5,3 +5,46 @@
 pub mod plots;
 pub mod run_folder;
 pub mod summary;
+
+use std::path::{Path, PathBuf};
+
+/// Why a report (a prediction's run folder, a study's tables and plots) could not be
+/// written: each variant names the file or folder, or is the writer's own error, which does.
+#[derive(Debug, thiserror::Error)]
+pub enum ReportError {
+    #[error(transparent)]
+    Folder(#[from] run_folder::RunFolderError),
+    #[error(transparent)]
+    Json(#[from] serde_json::Error),
+    /// The run's `summary.md`.
+    #[error("summary")]
+    Summary(#[source] summary::SummaryError),
+    /// A study's table.
+    #[error(transparent)]
+    Table(#[from] summary::SummaryError),
+    #[error(transparent)]
+    Plot(#[from] plots::PlotError),
+    #[error(transparent)]
+    Vtu(#[from] crate::io::vtu::VtuError),
+    #[error("{action} {path}")]
+    Io {
+        action: &'static str,
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("series file name {path} is not UTF-8")]
+    FileName { path: PathBuf },
+}
+
+impl ReportError {
+    /// The error of `action` ("creating", "reading", ...) on `path`, for `map_err`.
+    pub fn io(action: &'static str, path: &Path) -> impl FnOnce(std::io::Error) -> Self {
+        let path = path.to_path_buf();
+        move |source| ReportError::Io {
+            action,
+            path,
+            source,
+        }
+    }
+}

@@ -6,6 +6,7 @@
 use std::path::{Path, PathBuf};
 
 use super::{ReceiverValues, SensitivitySpec, Variant, VariantResult};
+use crate::report::ReportError;
 use crate::report::plots::{BarChart, BarGroup, DecaySeries, PlotError, ppv_decay};
 use crate::report::run_folder::write_atomic;
 use crate::report::summary::{Cell, Table};
@@ -97,13 +98,14 @@ pub fn write_study(
     spec: &SensitivitySpec,
     variants: &[Variant],
     results: &[VariantResult],
-) -> anyhow::Result<Vec<PathBuf>> {
+) -> Result<Vec<PathBuf>, ReportError> {
     let mut files = Vec::new();
     let mut md = String::from("# Sensitivity study\n\n");
     md += "One field changed at a time from the base scenario; each variant's full run is in \
            variants/<id>/.\n\n";
-    std::fs::create_dir_all(out.join("tables"))?;
-    std::fs::create_dir_all(out.join("plots"))?;
+    for dir in ["tables", "plots"].map(|d| out.join(d)) {
+        std::fs::create_dir_all(&dir).map_err(ReportError::io("creating", &dir))?;
+    }
     for passage in ["defect", "reference"] {
         let Some(t) = passage_table(spec, variants, results, passage) else {
             continue;

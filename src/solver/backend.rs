@@ -75,7 +75,7 @@ impl BackendSelection {
         }
     }
 
-    /// Whether a run that the GPU refuses (see [`gpu_refusal`]) goes on on the CPU.
+    /// Whether a run that the GPU refuses (see [`BackendError::gpu_refusal`]) goes on on the CPU.
     pub fn falls_back(&self) -> bool {
         self.backend == BackendKind::Auto
     }
@@ -93,19 +93,6 @@ pub fn auto_fallback(e: GpuError) -> Result<String, GpuError> {
     }
 }
 
-/// The GPU's refusal of a model if that is why `e` failed (an adapter limit exceeded, or
-/// the device failing while the run was set up): with `--backend auto` the run is repeated
-/// on the CPU.
-pub fn gpu_refusal(e: &anyhow::Error) -> Option<&GpuError> {
-    e.chain().find_map(|c| {
-        let g = match c.downcast_ref::<BackendError>() {
-            Some(BackendError::Gpu(g)) => g,
-            _ => c.downcast_ref::<GpuError>()?,
-        };
-        matches!(g, GpuError::ExceedsLimit { .. } | GpuError::Device { .. }).then_some(g)
-    })
-}
-
 /// What a run records about the backend it used.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize)]
 #[serde(tag = "backend", rename_all = "lowercase")]
@@ -121,6 +108,20 @@ pub enum BackendError {
     Solver(#[from] SolverError),
     #[error(transparent)]
     Gpu(#[from] GpuError),
+}
+
+impl BackendError {
+    /// The GPU's refusal of a model if that is why the run failed (an adapter limit
+    /// exceeded, or the device failing while the run was set up): with `--backend auto` the
+    /// run is repeated on the CPU. Any other error (a solver blow-up, no adapter) is `None`.
+    pub fn gpu_refusal(&self) -> Option<&GpuError> {
+        match self {
+            BackendError::Gpu(g @ (GpuError::ExceedsLimit { .. } | GpuError::Device { .. })) => {
+                Some(g)
+            }
+            _ => None,
+        }
+    }
 }
 
 /// A soil run in progress on one backend, from rest: advanced in segments, its state
@@ -218,15 +219,25 @@ mod tests {
     }
 
     #[test]
-    fn a_limit_refusal_is_found_under_the_run_contexts() {
-        let e =
-            anyhow::Error::from(BackendError::Gpu(exceeds())).context("soil stage, defect passage");
+    fn only_a_limit_or_device_failure_is_a_refusal() {
         assert!(matches!(
-            gpu_refusal(&e),
+            BackendError::Gpu(exceeds()).gpu_refusal(),
             Some(GpuError::ExceedsLimit { .. })
         ));
-        let e = anyhow::Error::from(BackendError::Gpu(GpuError::NoAdapter)).context("soil");
-        assert!(gpu_refusal(&e).is_none());
-        assert!(gpu_refusal(&anyhow::anyhow!("mesh file missing")).is_none());
+        let lost = GpuError::Device {
+            during: "the upload",
+            detail: "device lost".into(),
+        };
+        assert!(matches!(
+            BackendError::Gpu(lost).gpu_refusal(),
+            Some(GpuError::Device { .. })
+        ));
+        assert!(
+            BackendError::Gpu(GpuError::NoAdapter)
+                .gpu_refusal()
+                .is_none()
+        );
+        let blow_up = SolverError::Unstable { step: 3, time: 0.1 };
+        assert!(BackendError::Solver(blow_up).gpu_refusal().is_none());
     }
 }

@@ -18,7 +18,8 @@ pub use args::SweepArgs;
 pub use case::{Case, Shard, ShardError, expand};
 pub use result::{CaseResult, RESULT_FILE, StudyIndicators};
 pub use runner::{
-    CASE_FILE, CaseRunner, SweepOptions, SweepOutcome, collect_sweep, load_results, run_sweep,
+    CASE_FILE, CaseFailure, CaseRunner, SweepOptions, SweepOutcome, collect_sweep, load_results,
+    run_sweep,
 };
 pub use spec::{BaseScenario, DefectAxis, DefectKind, SpecError, SweepSpec, TableDistances};
 pub use tables::{StudyTables, check_distances, study_tables, write_study};

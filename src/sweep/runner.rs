@@ -17,20 +17,34 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 /// File name of the case description inside each case folder.
 pub const CASE_FILE: &str = "case.json";
 
+/// Why a case failed: any error of the runner's, kept with its chain of causes (recorded
+/// as the failed folder's reason, see [`crate::error::chain`]).
+pub type CaseFailure = Box<dyn std::error::Error + Send + Sync>;
+
 /// Runs one case into its (fresh, running) folder and returns its indicators. Files the
 /// runner writes should go through [`RunFolder::write_file`]/[`RunFolder::write_with`] so
 /// they are atomic and listed; the sweep writes `case.json`, `result.json` and the status.
 pub trait CaseRunner: Sync {
-    fn run(&self, case: &Case, folder: &mut RunFolder) -> anyhow::Result<CaseResult>;
+    fn run(&self, case: &Case, folder: &mut RunFolder) -> Result<CaseResult, CaseFailure>;
 }
 
-impl<F> CaseRunner for F
+/// Any function of a case and its folder is a runner, whatever error it returns.
+impl<F, E> CaseRunner for F
 where
-    F: Fn(&Case, &mut RunFolder) -> anyhow::Result<CaseResult> + Sync,
+    F: Fn(&Case, &mut RunFolder) -> Result<CaseResult, E> + Sync,
+    E: Into<CaseFailure>,
 {
-    fn run(&self, case: &Case, folder: &mut RunFolder) -> anyhow::Result<CaseResult> {
-        self(case, folder)
+    fn run(&self, case: &Case, folder: &mut RunFolder) -> Result<CaseResult, CaseFailure> {
+        self(case, folder).map_err(Into::into)
     }
+}
+
+/// A case whose indicators came out non-finite: failed, not recorded.
+#[derive(Debug, thiserror::Error)]
+#[error("{field} = {value}: the case produced a non-finite indicator")]
+struct NonFinite {
+    field: String,
+    value: f64,
 }
 
 /// How a sweep runs.
@@ -148,9 +162,7 @@ fn run_case(out: &Path, case: &Case, base_hash: &str, runner: &dyn CaseRunner) -
     let outcome = runner
         .run(case, &mut folder)
         .and_then(|r| match r.non_finite() {
-            Some((field, v)) => Err(anyhow::anyhow!(
-                "{field} = {v}: the case produced a non-finite indicator"
-            )),
+            Some((field, value)) => Err(NonFinite { field, value }.into()),
             None => Ok(r),
         });
     match outcome {
@@ -166,7 +178,7 @@ fn run_case(out: &Path, case: &Case, base_hash: &str, runner: &dyn CaseRunner) -
             Ok(Ok(()))
         }
         Err(e) => {
-            let reason = format!("{e:#}");
+            let reason = crate::error::chain(&*e);
             folder.fail(&reason)?;
             Ok(Err(reason))
         }

@@ -7,21 +7,28 @@ use serde::{Deserialize, Serialize};
 use crate::field::FieldError;
 use crate::track::{MAX_DEFECT_CHORD, MAX_DEFECT_HEIGHT};
 
-/// A local defect type (model.md, "Local defects").
+/// A local defect type (the paper's six local defects), one per [`crate::track::DefectSpec`]
+/// variant of the same name. Sweep files and case ids spell it in kebab case ("step-up",
+/// the gap as the paper's "negative-pulse"); the scenario's snake-case spellings
+/// (`DefectSpec`'s "step_up", "gap", ...) are accepted too.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum DefectKind {
     /// Foundation transition: height h rising linearly over length l.
     Ramp,
     /// Rail level rises by h.
+    #[serde(alias = "step_up")]
     StepUp,
     /// Rail level drops by h.
+    #[serde(alias = "step_down")]
     StepDown,
     /// Bump of height h and length l.
     Pulse,
-    /// Gap of length l.
-    NegativePulse,
+    /// Gap of length l (a negative pulse).
+    #[serde(rename = "negative-pulse", alias = "gap")]
+    Gap,
     /// Flat chord of length r on the wheel.
+    #[serde(alias = "wheel_flat")]
     WheelFlat,
 }
 
@@ -32,7 +39,7 @@ impl DefectKind {
         DefectKind::StepUp,
         DefectKind::StepDown,
         DefectKind::Pulse,
-        DefectKind::NegativePulse,
+        DefectKind::Gap,
         DefectKind::WheelFlat,
     ];
 
@@ -43,7 +50,7 @@ impl DefectKind {
             DefectKind::StepUp => "step-up",
             DefectKind::StepDown => "step-down",
             DefectKind::Pulse => "pulse",
-            DefectKind::NegativePulse => "negative-pulse",
+            DefectKind::Gap => "negative-pulse",
             DefectKind::WheelFlat => "wheel-flat",
         }
     }
@@ -51,7 +58,7 @@ impl DefectKind {
     /// Symbol of the swept size: "h" (height), "l" (gap length) or "r" (flat length).
     pub fn size_symbol(self) -> &'static str {
         match self {
-            DefectKind::NegativePulse => "l",
+            DefectKind::Gap => "l",
             DefectKind::WheelFlat => "r",
             _ => "h",
         }
@@ -60,7 +67,7 @@ impl DefectKind {
     /// What the swept size means, for messages.
     fn size_meaning(self) -> &'static str {
         match self {
-            DefectKind::NegativePulse => "gap length",
+            DefectKind::Gap => "gap length",
             DefectKind::WheelFlat => "flat chord length",
             _ => "height",
         }
@@ -69,7 +76,7 @@ impl DefectKind {
     /// Largest size [mm] accepted as a local defect (beyond it the model does not apply).
     fn max_size_mm(self) -> f64 {
         1e3 * match self {
-            DefectKind::NegativePulse | DefectKind::WheelFlat => MAX_DEFECT_CHORD,
+            DefectKind::Gap | DefectKind::WheelFlat => MAX_DEFECT_CHORD,
             _ => MAX_DEFECT_HEIGHT,
         }
     }
@@ -80,7 +87,7 @@ impl DefectKind {
             DefectKind::Ramp => ([5.0, 10.0, 15.0], Some(200.0)),
             DefectKind::StepUp | DefectKind::StepDown => ([2.5, 5.0, 7.5], None),
             DefectKind::Pulse => ([2.5, 5.0, 7.5], Some(10.0)),
-            DefectKind::NegativePulse => ([10.0, 20.0, 30.0], None),
+            DefectKind::Gap => ([10.0, 20.0, 30.0], None),
             DefectKind::WheelFlat => ([20.0, 30.0, 40.0], None),
         }
     }

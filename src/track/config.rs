@@ -554,21 +554,26 @@ pub struct DefectConfig {
 }
 
 /// One local defect; `x` is its start along the track in m (for a flat: where the flat's
-/// centre first meets the rail; it repeats every 2 pi Rw).
+/// centre first meets the rail; it repeats every 2 pi Rw). `kind` is written in snake case
+/// ("step_up"); the sweep file's kebab case ("step-up", "negative-pulse") is accepted too.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum DefectSpec {
     /// Rail level rises linearly by `height` over `length` (foundation transition).
     Ramp { x: f64, height: f64, length: f64 },
     /// Rail level rises by `height` at `x`.
+    #[serde(alias = "step-up")]
     StepUp { x: f64, height: f64 },
     /// Rail level drops by `height` at `x`.
+    #[serde(alias = "step-down")]
     StepDown { x: f64, height: f64 },
     /// A bump of `height` and `length` starting at `x`.
     Pulse { x: f64, height: f64, length: f64 },
     /// A gap of `length` starting at `x` (negative pulse; the wheel bridges it).
+    #[serde(alias = "negative-pulse")]
     Gap { x: f64, length: f64 },
     /// A flat of chord `length` on wheelset `wheelset` (0 = leading), meeting the rail at `x`.
+    #[serde(alias = "wheel-flat")]
     WheelFlat {
         x: f64,
         length: f64,
@@ -623,15 +628,15 @@ impl DefectConfig {
                 height: 0.010,
                 length: 0.200,
             },
-            "step_up" => DefectSpec::StepUp { x, height: 0.005 },
-            "step_down" => DefectSpec::StepDown { x, height: 0.005 },
+            "step_up" | "step-up" => DefectSpec::StepUp { x, height: 0.005 },
+            "step_down" | "step-down" => DefectSpec::StepDown { x, height: 0.005 },
             "pulse" => DefectSpec::Pulse {
                 x,
                 height: 0.005,
                 length: 0.010,
             },
-            "gap" => DefectSpec::Gap { x, length: 0.020 },
-            "wheel_flat" => DefectSpec::WheelFlat {
+            "gap" | "negative-pulse" => DefectSpec::Gap { x, length: 0.020 },
+            "wheel_flat" | "wheel-flat" => DefectSpec::WheelFlat {
                 x,
                 length: 0.030,
                 wheelset: 0,

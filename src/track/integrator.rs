@@ -172,8 +172,9 @@ impl ContactPoint {
     }
 }
 
-/// What a passage simulates: the train (or none), constant moving loads, and the run.
-pub struct Passage<'a> {
+/// What the integrator simulates: the train (or none), constant moving loads, and the run
+/// (for the stage, the train's passage over the track).
+pub struct Simulation<'a> {
     /// Track mesh.
     pub track: &'a Track,
     /// Half-train on the modelled rail (may have no cars).
@@ -200,7 +201,7 @@ pub struct Passage<'a> {
     pub progress: bool,
 }
 
-/// Recorded histories of a passage (per rail).
+/// Recorded histories of a simulation (per rail).
 #[derive(Debug, Clone, Default)]
 pub struct History {
     /// Output times in s.
@@ -238,7 +239,7 @@ pub struct History {
 /// Largest number of contact correction solves per step.
 const MAX_ITERATIONS: usize = 25;
 
-impl Passage<'_> {
+impl Simulation<'_> {
     fn n(&self) -> usize {
         self.track.dofs + self.vehicle.dofs()
     }
@@ -360,7 +361,7 @@ impl Passage<'_> {
         })
     }
 
-    /// Runs the passage from static equilibrium.
+    /// Runs the simulation from static equilibrium.
     pub fn run(&self) -> Result<History, TrackError> {
         let n = self.n();
         let dt = self.dt;
@@ -559,7 +560,7 @@ struct LocalResponse {
 }
 
 impl LocalResponse {
-    fn new(p: &Passage, factor: &mut Factor) -> Self {
+    fn new(p: &Simulation, factor: &mut Factor) -> Self {
         let n = p.n();
         let off = p.track.dofs;
         let mut x = vec![0.0; n];
@@ -657,7 +658,7 @@ mod tests {
         let track = Track::new(&config, -20.0, 20.0);
         let vehicle = Vehicle::new(&CarConfig::am96_unit()[..1]);
         let profile = SeenProfile::new(&[], 0.46);
-        let p = Passage {
+        let p = Simulation {
             track: &track,
             vehicle: &vehicle,
             profile: &profile,

@@ -28,7 +28,7 @@ pub use track::Foundation;
 
 use contact::Hertz;
 use defects::SeenProfile;
-use integrator::{History, Passage};
+use integrator::{History, Simulation};
 use track::Track;
 use vehicle::Vehicle;
 
@@ -350,8 +350,8 @@ impl Setup {
         })
     }
 
-    fn passage(&self, steps: usize, stride: usize, progress: bool) -> Passage<'_> {
-        Passage {
+    fn simulation(&self, steps: usize, stride: usize, progress: bool) -> Simulation<'_> {
+        Simulation {
             track: &self.track,
             vehicle: &self.vehicle,
             profile: &self.profile,
@@ -453,7 +453,7 @@ pub fn run(
     let steps = (setup.duration / setup.dt).ceil() as usize;
     let stride = ((track.output_interval / setup.dt).round() as usize).max(1);
     let start = Instant::now();
-    let history = setup.passage(steps, stride, !quiet).run()?;
+    let history = setup.simulation(steps, stride, !quiet).run()?;
     let wall = start.elapsed().as_secs_f64();
     Ok(output(&setup, history, steps, wall))
 }
@@ -481,7 +481,7 @@ pub fn static_state(
 ) -> Result<StaticState, TrackError> {
     let mut setup = Setup::new(train, track, defects)?;
     setup.sleepers = (0..setup.track.sleeper.len()).collect();
-    let h = setup.passage(0, 1, false).run()?;
+    let h = setup.simulation(0, 1, false).run()?;
     Ok(StaticState {
         contact_force: h.static_contact,
         compression: h.static_compression,
@@ -509,7 +509,7 @@ pub fn moving_load(
     } else {
         0
     };
-    let passage = Passage {
+    let simulation = Simulation {
         track: &mesh,
         vehicle: &vehicle,
         profile: &profile,
@@ -523,7 +523,7 @@ pub fn moving_load(
         sleepers: Vec::new(),
         progress: false,
     };
-    let h = passage.run()?;
+    let h = simulation.run()?;
     Ok(MovingLoadResponse {
         x: (0..mesh.rail.len())
             .map(|i| mesh.x0 + i as f64 * mesh.h)

@@ -22,6 +22,7 @@ use std::path::PathBuf;
 pub use impulse::TransferFunctions;
 pub use plan::TransferPlan;
 
+use crate::report::ReportError;
 use crate::report::run_folder::RunFolder;
 use crate::scenario::{SoilMethod, TransferConfig};
 
@@ -98,7 +99,7 @@ impl TransferUse {
 
     /// Writes the set into the run folder when this run computed it (`transfer/`), else a
     /// note of where it came from; returns (file, description) pairs for the summary.
-    pub fn write(&self, folder: &mut RunFolder) -> anyhow::Result<Vec<(String, String)>> {
+    pub fn write(&self, folder: &mut RunFolder) -> Result<Vec<(String, String)>, ReportError> {
         if matches!(self.origin, TransferOrigin::Computed { .. }) {
             let files = store::save_to_run(folder, &self.functions)?;
             return Ok(files

@@ -12,8 +12,8 @@
 //! changed), `mesh_element` (the mesh index of each model element), `surface_faces` and
 //! `surface_nodes` (receivers, footprint loads, the PPV map) and `stats` come with it.
 //! The stable step comes from the assembled model's largest eigenvalues of M^-1 K and
-//! M^-1 K_beta over the free dofs (a few dozen Lanczos products) in place of design.md's
-//! estimate omega_max ~ 2 c_p / h; for one beta it is the same formula,
+//! M^-1 K_beta over the free dofs (a few dozen Lanczos products) in place of the usual
+//! element-size estimate omega_max ~ 2 c_p / h; for one beta it is the same formula,
 //! dt = (2/omega_max)(sqrt(1+xi^2) - xi), xi = beta omega_max / 2. Each element's highest
 //! frequency gives the element bound (Irons: the mesh's does not exceed its elements'),
 //! which the assembled limit never falls below.
