@@ -158,3 +158,25 @@ fn table_distances_without_a_receiver_are_refused_before_any_case_runs() {
     let ok = SweepSpec::from_toml("base_preset = \"watermael\"\n[tables]\nspeed_distances_m = [10, 12]\ntype_distances_m = [8]\n").unwrap();
     railvib::sweep::check_distances(&ok, &receivers).expect("all present");
 }
+
+#[test]
+fn a_defect_kind_takes_the_scenarios_spelling_too_and_keeps_its_own_name() {
+    let base = "base_preset = \"watermael\"\n";
+    for (given, kind) in [
+        ("step-up", DefectKind::StepUp),
+        ("step_up", DefectKind::StepUp),
+        ("step_down", DefectKind::StepDown),
+        ("negative-pulse", DefectKind::Gap),
+        ("gap", DefectKind::Gap),
+        ("wheel_flat", DefectKind::WheelFlat),
+    ] {
+        let spec = SweepSpec::from_toml(&format!(
+            "{base}[[defects]]\nkind = \"{given}\"\nsizes_mm = [5, 10]"
+        ))
+        .unwrap();
+        assert_eq!(spec.defects[0].kind, kind, "{given}");
+    }
+    // Case ids and tables keep the sweep's names.
+    assert_eq!(DefectKind::Gap.name(), "negative-pulse");
+    assert_eq!(DefectKind::StepUp.name(), "step-up");
+}

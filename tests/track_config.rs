@@ -228,3 +228,33 @@ fn a_long_sleeper_load_record_reads_back_and_a_bad_time_is_named_by_line() {
     assert!(e.contains("line 5002") && e.contains("uniformly"), "{e}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn a_defect_kind_takes_the_sweep_files_spelling_too() {
+    for (kebab, snake) in [
+        ("step-up", "step_up"),
+        ("step-down", "step_down"),
+        ("negative-pulse", "gap"),
+        ("wheel-flat", "wheel_flat"),
+    ] {
+        assert_eq!(
+            DefectConfig::reference(kebab, 1.0),
+            DefectConfig::reference(snake, 1.0),
+            "{kebab}"
+        );
+    }
+    let d: DefectConfig =
+        toml::from_str("[[list]]\nkind = \"step-up\"\nx = 0.0\nheight = 0.005").unwrap();
+    assert_eq!(
+        d.list,
+        vec![DefectSpec::StepUp {
+            x: 0.0,
+            height: 0.005
+        }]
+    );
+    let g: DefectConfig =
+        toml::from_str("[[list]]\nkind = \"negative-pulse\"\nx = 0.0\nlength = 0.02").unwrap();
+    assert!(matches!(g.list[0], DefectSpec::Gap { .. }));
+    // Written back in the scenario's own spelling.
+    assert!(toml::to_string(&d).unwrap().contains("kind = \"step_up\""));
+}
