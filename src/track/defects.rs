@@ -15,7 +15,7 @@ use super::config::DefectSpec;
 /// Grid spacing of the envelope tables (m): 0.05 mm, small against rho = 4.6 mm.
 const GRID: f64 = 5e-5;
 
-/// Corner rounding radius as a fraction of the wheel radius (model.md).
+/// Corner rounding radius as a fraction of the wheel radius (README, "Defects").
 pub const ROUNDING: f64 = 0.01;
 
 /// Piecewise rail level contributions of the rail defects.

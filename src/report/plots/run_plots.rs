@@ -5,7 +5,7 @@ use super::chart::{Line, LineChart, Mark, Scale, VMarker};
 use super::{PlotError, Series, check_finite};
 use std::path::Path;
 
-/// Frequency band of interest of the indicators [Hz] (model.md).
+/// Frequency band of interest of the indicators [Hz]: the band they are defined to.
 const BAND_HZ: (f64, f64) = (1.0, 80.0);
 
 fn lines(series: &[Series], factor: f64) -> Vec<Line> {
