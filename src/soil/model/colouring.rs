@@ -3,6 +3,7 @@
 
 use std::ops::Range;
 
+use super::incidence::Incidence;
 use crate::soil::element::Nodes;
 use crate::soil::mesh::Mesh;
 
@@ -44,31 +45,15 @@ pub(super) fn order(mesh: &Mesh, stiffness_of: &[u32]) -> Order {
 /// Greedy colouring: each element takes the lowest colour not used by an earlier element
 /// sharing a node (8 colours on structured grids).
 fn greedy_colouring(elements: &[Nodes], n_nodes: usize) -> Vec<u32> {
-    let mut start = vec![0u32; n_nodes + 1];
-    for el in elements {
-        for &n in el {
-            start[n as usize + 1] += 1;
-        }
-    }
-    for i in 0..n_nodes {
-        start[i + 1] += start[i];
-    }
-    let mut fill = start.clone();
-    let mut adj = vec![0u32; start[n_nodes] as usize];
-    for (e, el) in elements.iter().enumerate() {
-        for &n in el {
-            adj[fill[n as usize] as usize] = e as u32;
-            fill[n as usize] += 1;
-        }
-    }
+    let incidence = Incidence::new(elements, n_nodes);
     let mut colour = vec![u32::MAX; elements.len()];
     let mut used: Vec<u32> = Vec::new();
     for (e, el) in elements.iter().enumerate() {
         used.clear();
         for &n in el {
-            for &o in &adj[start[n as usize] as usize..start[n as usize + 1] as usize] {
-                if colour[o as usize] != u32::MAX {
-                    used.push(colour[o as usize]);
+            for (o, _) in incidence.at(n as usize) {
+                if colour[o] != u32::MAX {
+                    used.push(colour[o]);
                 }
             }
         }

@@ -20,6 +20,7 @@
 
 mod boundaries;
 mod colouring;
+mod incidence;
 mod mass;
 mod spectrum;
 mod stiffness;

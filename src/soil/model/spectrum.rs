@@ -9,7 +9,8 @@
 use rayon::prelude::*;
 
 use super::ElementStiffness;
-use crate::soil::element::{DOFS, NODES, Nodes};
+use super::incidence::Incidence;
+use crate::soil::element::{DOFS, Nodes};
 
 /// Nodes per rayon task of the product, and dofs per partial sum of a dot product.
 const CHUNK: usize = 4096;
@@ -35,9 +36,8 @@ pub(super) struct Operator<'a> {
     conn: &'a [Nodes],
     stiffness_of: &'a [u32],
     matrices: &'a [ElementStiffness],
-    /// CSR of the (element, local node) pairs at each node, `8 e + a`, in element order.
-    offsets: Vec<usize>,
-    incidence: Vec<u32>,
+    /// The (element, local node) pairs at each node, in element order.
+    incidence: Incidence,
     /// 1/sqrt(m) per dof, node-major; 0 on constrained and massless dofs.
     scale: Vec<f64>,
 }
@@ -61,23 +61,6 @@ impl<'a> Operator<'a> {
         free: impl Fn(usize) -> bool,
     ) -> Self {
         let n = mass.len();
-        let mut offsets = vec![0usize; n + 1];
-        for el in conn {
-            for &node in el {
-                offsets[node as usize + 1] += 1;
-            }
-        }
-        for i in 0..n {
-            offsets[i + 1] += offsets[i];
-        }
-        let mut fill = offsets[..n].to_vec();
-        let mut incidence = vec![0u32; offsets[n]];
-        for (e, el) in conn.iter().enumerate() {
-            for (a, &node) in el.iter().enumerate() {
-                incidence[fill[node as usize]] = (NODES * e + a) as u32;
-                fill[node as usize] += 1;
-            }
-        }
         let scale = (0..3 * n)
             .map(|i| {
                 let (node, c) = (i / 3, i % 3);
@@ -93,8 +76,7 @@ impl<'a> Operator<'a> {
             conn,
             stiffness_of,
             matrices,
-            offsets,
-            incidence,
+            incidence: Incidence::new(conn, n),
             scale,
         }
     }
@@ -106,8 +88,7 @@ impl<'a> Operator<'a> {
             for (i, yi) in ys.chunks_exact_mut(3).enumerate() {
                 let node = t * CHUNK + i;
                 let mut acc = [0.0f64; 3];
-                for &ea in &self.incidence[self.offsets[node]..self.offsets[node + 1]] {
-                    let (e, a) = (ea as usize / NODES, ea as usize % NODES);
+                for (e, a) in self.incidence.at(node) {
                     let k = &self.matrices[self.stiffness_of[e] as usize];
                     let w = weight(k);
                     if w == 0.0 {
