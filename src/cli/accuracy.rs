@@ -99,8 +99,8 @@ pub fn dispersion() {
     }
 }
 
-/// Runs Lamb's problem at each element size with each rule and prints the table.
-pub fn lamb_table(sizes: &[f64]) -> anyhow::Result<()> {
+/// The header of the Lamb tables.
+fn lamb_header() {
     println!(
         "Lamb's problem vs Pekeris (f0 = 8 Hz, shortest S wavelength {} m), worst normalised L2 \
          error of v_z at {:?} m; CPU, {} threads",
@@ -109,23 +109,55 @@ pub fn lamb_table(sizes: &[f64]) -> anyhow::Result<()> {
         rayon::current_num_threads()
     );
     println!(
-        "{:<20} {:>6} {:>6} {:>9} {:>6} {:>9} {:>9} {:>28}",
-        "rule", "h m", "N", "elements", "steps", "worst %", "loop s", "errors % at 4, 6, 8 m"
+        "{:<20} {:>6} {:>6} {:>9} {:>9} {:>6} {:>9} {:>9} {:>10} {:>28}",
+        "family", "h m", "N", "elements", "points", "steps", "worst %", "loop s", "Mpt-st/s/c", "errors % at 4, 6, 8 m"
     );
+}
+
+/// One row of the Lamb tables: point-steps per second per core beside the errors.
+fn lamb_row(family: &str, r: &lamb::LambRun) {
+    let per_core = (r.points * r.steps) as f64 / r.seconds / rayon::current_num_threads() as f64;
+    println!(
+        "{:<20} {:>6.3} {:>6.1} {:>9} {:>9} {:>6} {:>9.3} {:>9.2} {:>10.2} {:>28}",
+        family,
+        r.h,
+        lamb::SHORTEST_WAVELENGTH / r.h,
+        r.elements,
+        r.points,
+        r.steps,
+        100.0 * r.worst(),
+        r.seconds,
+        per_core / 1e6,
+        format!("{:.3?}", r.errors.map(|e| 100.0 * e))
+    );
+}
+
+/// Runs Lamb's problem at each element size with each rule and prints the table.
+pub fn lamb_table(sizes: &[f64]) -> anyhow::Result<()> {
+    lamb_header();
     for &h in sizes {
         for rule in StiffnessRule::ALL {
             let r = lamb::run(h, rule).map_err(|e| anyhow::anyhow!(e))?;
-            println!(
-                "{:<20} {:>6.3} {:>6.1} {:>9} {:>6} {:>9.3} {:>9.2} {:>28}",
-                rule.name(),
-                h,
-                lamb::SHORTEST_WAVELENGTH / h,
-                r.elements,
-                r.steps,
-                100.0 * r.worst(),
-                r.seconds,
-                format!("{:.3?}", r.errors.map(|e| 100.0 * e))
-            );
+            lamb_row(rule.name(), &r);
+        }
+    }
+    Ok(())
+}
+
+/// Runs Lamb's problem on spectral elements of each order at each element size and prints
+/// the table (N in the table is elements, not points, per shortest S wavelength).
+pub fn lamb_spectral_table(
+    sizes: &[f64],
+    orders: &[usize],
+    margin: Option<f64>,
+) -> anyhow::Result<()> {
+    let margin = margin.unwrap_or(lamb::MARGIN);
+    lamb_header();
+    println!("margin between the region of interest and the dashpots: {margin} m");
+    for &h in sizes {
+        for &order in orders {
+            let r = lamb::run_spectral_with_margin(h, order, margin).map_err(|e| anyhow::anyhow!(e))?;
+            lamb_row(&format!("spectral N = {order}"), &r);
         }
     }
     Ok(())

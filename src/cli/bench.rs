@@ -41,6 +41,17 @@ pub struct BenchArgs {
     /// element sizes (m, comma separated), errors and time loop wall times.
     #[arg(long, value_delimiter = ',')]
     pub lamb: Vec<f64>,
+    /// Instead of timing: Lamb's problem on spectral elements of each of `--orders` at these
+    /// element sizes (m, comma separated), errors and time loop wall times.
+    #[arg(long, value_delimiter = ',')]
+    pub lamb_sem: Vec<f64>,
+    /// Spectral orders N of `--lamb-sem` (2..6).
+    #[arg(long, value_delimiter = ',', default_values_t = [4usize])]
+    pub orders: Vec<usize>,
+    /// Margin (m) between the region of interest and the dashpots in `--lamb-sem` (default
+    /// the test case's 10 m): how much of the error the boundary's reflections make.
+    #[arg(long)]
+    pub margin: Option<f64>,
 }
 
 /// One measurement.
@@ -85,7 +96,10 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     if !args.lamb.is_empty() {
         super::accuracy::lamb_table(&args.lamb)?;
     }
-    if args.dispersion || !args.lamb.is_empty() {
+    if !args.lamb_sem.is_empty() {
+        super::accuracy::lamb_spectral_table(&args.lamb_sem, &args.orders, args.margin)?;
+    }
+    if args.dispersion || !args.lamb.is_empty() || !args.lamb_sem.is_empty() {
         return Ok(());
     }
     let mut devices = Vec::new();

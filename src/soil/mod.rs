@@ -7,3 +7,4 @@ pub mod material;
 pub mod mesh;
 pub mod model;
 pub mod receivers;
+pub mod spectral;

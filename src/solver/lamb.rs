@@ -8,10 +8,13 @@ use std::time::Instant;
 use crate::soil::element::StiffnessRule;
 use crate::soil::loads::{LoadSet, TimeFunction};
 use crate::soil::material::Material;
+use crate::soil::mesh::Mesh;
 use crate::soil::mesh::structured::{Layer, MeshSpec, generate};
 use crate::soil::model::{ModelOptions, SoilModel};
 use crate::soil::receivers::Receiver;
-use crate::solver::cpu;
+use crate::soil::spectral::{SpectralModel, SpectralOptions};
+use crate::solver::spectral::{self, PointLoad, SpectralReceiver};
+use crate::solver::{Traces, cpu};
 
 const CS: f64 = 100.0;
 const RHO: f64 = 2000.0;
@@ -97,6 +100,8 @@ pub struct LambRun {
     /// Element size in the region of interest (m).
     pub h: f64,
     pub elements: usize,
+    /// Nodes (hex8) or GLL points (spectral): a third of the unknowns.
+    pub points: usize,
     pub steps: usize,
     /// Normalised L2 error of the vertical velocity at each of [`DISTANCES`].
     pub errors: [f64; 3],
@@ -111,14 +116,17 @@ impl LambRun {
     }
 }
 
-/// Runs Lamb's problem with element size `h` (graded to 2h over a 10 m margin beyond the
-/// 10 m x 10 m x 6 m region of interest) and the stiffness `rule`, on the CPU.
-pub fn run(
-    h: f64,
-    rule: StiffnessRule,
-) -> Result<LambRun, Box<dyn std::error::Error + Send + Sync>> {
-    let mat = Material::from_wave_speed("soil", CS, 0.25, RHO);
-    let absorbing = 10.0;
+/// The half-space's material.
+fn material() -> Material {
+    Material::from_wave_speed("soil", CS, 0.25, RHO)
+}
+
+/// Width of the graded margin between the region of interest and the dashpots (m).
+pub const MARGIN: f64 = 10.0;
+
+/// The quarter model's mesh: element size `h` (graded to 2h over a margin of `absorbing`
+/// beyond the 10 m x 10 m x 6 m region of interest).
+fn mesh(h: f64, absorbing: f64) -> Result<Mesh, Box<dyn std::error::Error + Send + Sync>> {
     let roi = 10.0;
     let spec = MeshSpec {
         half_model: true,
@@ -135,7 +143,51 @@ pub fn run(
         elements_per_wavelength: 10.0,
         frequency_max: None,
     };
-    let mesh = generate(&spec, &[Layer::homogeneous("soil")], None)?;
+    Ok(generate(&spec, &[Layer::homogeneous("soil")], None)?)
+}
+
+/// Receiver positions on the surface, at [`DISTANCES`] along azimuth 20 degrees.
+fn receiver_positions() -> [[f64; 3]; 3] {
+    let theta = 20f64.to_radians();
+    DISTANCES.map(|r| [r * theta.cos(), r * theta.sin(), 0.0])
+}
+
+/// The load on the quarter model: a quarter of the force, downward, Ricker in time.
+fn load() -> ([f64; 3], TimeFunction) {
+    (
+        [0.0, 0.0, -0.25 * P],
+        TimeFunction::Ricker {
+            f0: F0,
+            t0: T0,
+            amplitude: 1.0,
+        },
+    )
+}
+
+/// Steps to the end of the window (the Rayleigh wave past the farthest receiver) at `dt`.
+fn steps(dt: f64) -> usize {
+    let t_end = T0 + pekeris::gamma() * DISTANCES[2] / CS + 1.2 / F0;
+    (t_end / dt).ceil() as usize
+}
+
+/// Normalised L2 error of the vertical velocity of each receiver's trace against Pekeris.
+fn errors(traces: &Traces) -> [f64; 3] {
+    std::array::from_fn(|i| {
+        let r = DISTANCES[i];
+        let fe = traces.component(i, 2);
+        let ex: Vec<f64> = traces.time.iter().map(|&t| exact_velocity(r, t)).collect();
+        let num: f64 = fe.iter().zip(&ex).map(|(a, b)| (a - b).powi(2)).sum();
+        let den: f64 = ex.iter().map(|b| b * b).sum();
+        (num / den).sqrt()
+    })
+}
+
+/// Runs Lamb's problem with element size `h` and the stiffness `rule`, hex8 on the CPU.
+pub fn run(
+    h: f64,
+    rule: StiffnessRule,
+) -> Result<LambRun, Box<dyn std::error::Error + Send + Sync>> {
+    let mesh = mesh(h, MARGIN)?;
     let opts = ModelOptions {
         dashpots: true,
         // Dashpots only: the Rayleigh wave reaches about one wavelength (11 m at f0) deep, so
@@ -146,49 +198,69 @@ pub fn run(
         safety: 0.9,
         stiffness_rule: rule,
     };
-    let model = SoilModel::assemble(&mesh, &[mat], &opts)?;
-    let theta = 20f64.to_radians();
-    let receivers = DISTANCES
+    let model = SoilModel::assemble(&mesh, &[material()], &opts)?;
+    let receivers = receiver_positions()
         .iter()
-        .map(|&r| Receiver::on_surface(&model, &format!("r{r}"), r * theta.cos(), r * theta.sin()))
+        .zip(DISTANCES)
+        .map(|(x, r)| Receiver::on_surface(&model, &format!("r{r}"), x[0], x[1]))
         .collect::<Result<Vec<_>, _>>()?;
     let mut loads = LoadSet::default();
-    // A quarter of the force acts on the quarter model.
-    loads.add_point(
-        &model,
-        [0.0, 0.0, 0.0],
-        [0.0, 0.0, -0.25 * P],
-        TimeFunction::Ricker {
-            f0: F0,
-            t0: T0,
-            amplitude: 1.0,
-        },
-        "load",
-    )?;
-    let t_end = T0 + pekeris::gamma() * DISTANCES[2] / CS + 1.2 / F0;
-    let n_steps = (t_end / model.dt).ceil() as usize;
+    let (force, function) = load();
+    loads.add_point(&model, [0.0, 0.0, 0.0], force, function, "load")?;
+    let n_steps = steps(model.dt);
     loads.resample(model.dt, n_steps);
     let start = Instant::now();
     let out = cpu::run(&model, &loads, &receivers, n_steps, None)?;
     let seconds = start.elapsed().as_secs_f64();
-    let errors = std::array::from_fn(|i| {
-        let r = DISTANCES[i];
-        let fe = out.traces.component(i, 2);
-        let ex: Vec<f64> = out
-            .traces
-            .time
-            .iter()
-            .map(|&t| exact_velocity(r, t))
-            .collect();
-        let num: f64 = fe.iter().zip(&ex).map(|(a, b)| (a - b).powi(2)).sum();
-        let den: f64 = ex.iter().map(|b| b * b).sum();
-        (num / den).sqrt()
-    });
     Ok(LambRun {
         h,
         elements: model.connectivity.len(),
+        points: model.n_nodes,
         steps: n_steps,
-        errors,
+        errors: errors(&out.traces),
+        seconds,
+    })
+}
+
+/// Runs the same case (mesh of element size `h`, receivers, load, window, error measure)
+/// on spectral elements of order `order` on the CPU, with dashpots by GLL face quadrature.
+pub fn run_spectral(
+    h: f64,
+    order: usize,
+) -> Result<LambRun, Box<dyn std::error::Error + Send + Sync>> {
+    run_spectral_with_margin(h, order, MARGIN)
+}
+
+/// [`run_spectral`] with a margin of `margin` (m) in place of [`MARGIN`] between the region
+/// of interest and the dashpots: how much of the error the boundary's reflections make.
+pub fn run_spectral_with_margin(
+    h: f64,
+    order: usize,
+    margin: f64,
+) -> Result<LambRun, Box<dyn std::error::Error + Send + Sync>> {
+    let mesh = mesh(h, margin)?;
+    let opts = SpectralOptions {
+        order,
+        ..SpectralOptions::default()
+    };
+    let model = SpectralModel::assemble(&mesh, &[material()], &opts)?;
+    let receivers = receiver_positions()
+        .iter()
+        .zip(DISTANCES)
+        .map(|(&x, r)| SpectralReceiver::at(&model, &format!("r{r}"), x))
+        .collect::<Result<Vec<_>, _>>()?;
+    let (force, function) = load();
+    let loads = [PointLoad::nearest(&model, [0.0; 3], force, function)];
+    let n_steps = steps(model.dt);
+    let start = Instant::now();
+    let traces = spectral::run(&model, &loads, &receivers, n_steps)?;
+    let seconds = start.elapsed().as_secs_f64();
+    Ok(LambRun {
+        h,
+        elements: mesh.elements.len(),
+        points: model.n_points,
+        steps: n_steps,
+        errors: errors(&traces),
         seconds,
     })
 }

@@ -28,6 +28,7 @@ pub mod benchmark;
 pub mod cpu;
 pub mod gpu;
 pub mod lamb;
+pub mod spectral;
 
 use rayon::prelude::*;
 

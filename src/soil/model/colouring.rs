@@ -7,7 +7,7 @@ use crate::soil::element::Nodes;
 use crate::soil::mesh::Mesh;
 
 /// The model's element order.
-pub(super) struct Order {
+pub(crate) struct Order {
     /// Mesh index of each model element.
     pub elements: Vec<u32>,
     /// Model element range of each colour.
@@ -17,7 +17,7 @@ pub(super) struct Order {
 }
 
 /// Colours the mesh, then orders its elements by (colour, stiffness, mesh index).
-pub(super) fn order(mesh: &Mesh, stiffness_of: &[u32]) -> Order {
+pub(crate) fn order(mesh: &Mesh, stiffness_of: &[u32]) -> Order {
     let n_el = mesh.elements.len();
     let colour = greedy_colouring(&mesh.elements, mesh.nodes.len());
     let mut elements: Vec<u32> = (0..n_el as u32).collect();

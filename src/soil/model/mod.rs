@@ -19,10 +19,10 @@
 //! which the assembled limit never falls below.
 
 mod boundaries;
-mod colouring;
+pub(crate) mod colouring;
 mod mass;
 mod spectrum;
-mod stiffness;
+pub(crate) mod stiffness;
 mod time_step;
 
 pub use time_step::{StepLimit, box_step};
@@ -196,22 +196,7 @@ impl SoilModel {
         if !(opts.safety > 0.0 && opts.safety <= 1.0) {
             return Err(ModelError::Safety(opts.safety));
         }
-        let region_material: Vec<u16> = mesh
-            .regions
-            .iter()
-            .map(|r| {
-                materials
-                    .iter()
-                    .position(|m| &m.name == r)
-                    .map(|i| i as u16)
-                    .ok_or_else(|| ModelError::UnknownMaterial(r.clone()))
-            })
-            .collect::<Result<_, _>>()?;
-        let element_material: Vec<u16> = mesh
-            .element_region
-            .iter()
-            .map(|&r| region_material[r as usize])
-            .collect();
+        let element_material = element_materials(mesh, materials)?;
         let n_nodes = mesh.nodes.len();
         let n_el = mesh.elements.len();
         let bounds = bounding_box(&mesh.nodes);
@@ -305,12 +290,7 @@ impl SoilModel {
         self.dt = dt;
         for i in 0..3 * self.n_nodes {
             let (m, d) = (self.mass[i % self.n_nodes] as f64, self.damping[i] as f64);
-            let (a, b, c) = if d.is_nan() || m == 0.0 {
-                (0.0, 0.0, 0.0)
-            } else {
-                let den = m + 0.5 * d * dt;
-                (2.0 * m / den, (m - 0.5 * d * dt) / den, dt * dt / den)
-            };
+            let (a, b, c) = central_difference(m, d, dt);
             self.update_a[i] = a as f32;
             self.update_b[i] = b as f32;
             self.update_c[i] = c as f32;
@@ -370,7 +350,44 @@ pub struct Resolution {
     pub centroid: [f64; 3],
 }
 
-fn bounding_box(nodes: &[[f64; 3]]) -> ([f64; 3], [f64; 3]) {
+/// The coefficients (a, b, c) of the explicit central-difference update of one dof with
+/// mass `m` and diagonal damping `d` (NaN: constrained) at step `dt`:
+/// u_{n+1} = a u_n - b u_{n-1} + c (f_ext - f_int), from
+/// m (u_{n+1} - 2 u_n + u_{n-1}) / dt^2 + d (u_{n+1} - u_{n-1}) / (2 dt) = f_ext - f_int.
+/// A constrained or massless dof stays at rest: (0, 0, 0).
+pub(crate) fn central_difference(m: f64, d: f64, dt: f64) -> (f64, f64, f64) {
+    if d.is_nan() || m == 0.0 {
+        (0.0, 0.0, 0.0)
+    } else {
+        let den = m + 0.5 * d * dt;
+        (2.0 * m / den, (m - 0.5 * d * dt) / den, dt * dt / den)
+    }
+}
+
+/// The material index of each mesh element, its region matched to `materials` by name.
+pub(crate) fn element_materials(
+    mesh: &Mesh,
+    materials: &[Material],
+) -> Result<Vec<u16>, ModelError> {
+    let region_material: Vec<u16> = mesh
+        .regions
+        .iter()
+        .map(|r| {
+            materials
+                .iter()
+                .position(|m| &m.name == r)
+                .map(|i| i as u16)
+                .ok_or_else(|| ModelError::UnknownMaterial(r.clone()))
+        })
+        .collect::<Result<_, _>>()?;
+    Ok(mesh
+        .element_region
+        .iter()
+        .map(|&r| region_material[r as usize])
+        .collect())
+}
+
+pub(crate) fn bounding_box(nodes: &[[f64; 3]]) -> ([f64; 3], [f64; 3]) {
     let mut lo = [f64::INFINITY; 3];
     let mut hi = [f64::NEG_INFINITY; 3];
     for p in nodes {

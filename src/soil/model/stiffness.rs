@@ -3,7 +3,7 @@
 use std::collections::HashMap;
 
 use super::{ElementStiffness, ModelError};
-use crate::soil::element::{self, DOFS, MATRIX_LEN, NODES, StiffnessRule};
+use crate::soil::element::{self, Coords, DOFS, MATRIX_LEN, NODES, StiffnessRule};
 use crate::soil::material::Material;
 use crate::soil::mesh::Mesh;
 
@@ -26,22 +26,16 @@ pub(super) fn deduplicate(
     (lo, hi): ([f64; 3], [f64; 3]),
     rule: StiffnessRule,
 ) -> Result<Stiffnesses, ModelError> {
-    const KEY: usize = 3 * (NODES - 1);
     let mut index_of: HashMap<([i64; KEY], u16), u32> = HashMap::new();
     let mut out = Stiffnesses {
         matrices: Vec::new(),
         volume_shares: Vec::new(),
         of_element: vec![0; mesh.elements.len()],
     };
-    let quantum = 1e-7 * (0..3).map(|i| hi[i] - lo[i]).fold(0.0, f64::max);
+    let quantum = shape_quantum((lo, hi));
     for (e, &mat) in element_material.iter().enumerate() {
         let x = mesh.element_coords(e);
-        let mut key = [0i64; KEY];
-        for a in 1..NODES {
-            for i in 0..3 {
-                key[3 * (a - 1) + i] = ((x[a][i] - x[0][i]) / quantum).round() as i64;
-            }
-        }
+        let key = shape_key(&x, quantum);
         let next = out.matrices.len() as u32;
         let k = *index_of.entry((key, mat)).or_insert(next);
         if k == next {
@@ -70,6 +64,27 @@ pub(super) fn deduplicate(
         out.of_element[e] = k;
     }
     Ok(out)
+}
+
+/// Length of a [`shape_key`].
+pub(crate) const KEY: usize = 3 * (NODES - 1);
+
+/// The geometry of an element up to translation: its nodes relative to node 0 in units of
+/// `quantum` (elements with equal keys share their element integrals).
+pub(crate) fn shape_key(x: &Coords, quantum: f64) -> [i64; KEY] {
+    let mut key = [0i64; KEY];
+    for a in 1..NODES {
+        for i in 0..3 {
+            key[3 * (a - 1) + i] = ((x[a][i] - x[0][i]) / quantum).round() as i64;
+        }
+    }
+    key
+}
+
+/// The quantum of [`shape_key`] for a mesh with bounding box (`lo`, `hi`): 1e-7 of its
+/// largest extent.
+pub(crate) fn shape_quantum((lo, hi): ([f64; 3], [f64; 3])) -> f64 {
+    1e-7 * (0..3).map(|i| hi[i] - lo[i]).fold(0.0, f64::max)
 }
 
 /// K = lambda K_lambda + mu K_mu of `material`.

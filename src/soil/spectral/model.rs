@@ -1,0 +1,409 @@
+//! The assembled spectral-element soil model: GLL points, per-shape geometric factors, the
+//! diagonal GLL mass, Lysmer dashpots by GLL face quadrature, symmetry constraints, the
+//! element colours, and the stable step of the assembled operator.
+
+use std::collections::HashMap;
+
+use super::forces::{self, Ctx, Kernel, Shape};
+use super::gll::{Gll, MAX_ORDER, MIN_ORDER};
+use super::numbering::{GllMesh, local_index};
+use crate::soil::element::{self, Coords};
+use crate::soil::material::Material;
+use crate::soil::mesh::{FaceKind, Mesh};
+use crate::soil::model::colouring;
+use crate::soil::model::stiffness::{shape_key, shape_quantum};
+use crate::soil::model::{ModelError, bounding_box, central_difference, element_materials};
+
+/// How to assemble a spectral model.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpectralOptions {
+    /// Polynomial order N, in [`MIN_ORDER`, `MAX_ORDER`].
+    pub order: usize,
+    /// Lysmer-Kuhlemeyer dashpots on faces tagged `Absorbing`.
+    pub dashpots: bool,
+    /// User time step (s); refused when above the stability limit. None: safety * limit.
+    pub dt: Option<f64>,
+    /// Fraction of the stability limit used when `dt` is None.
+    pub safety: f64,
+}
+
+impl Default for SpectralOptions {
+    fn default() -> Self {
+        SpectralOptions {
+            order: 4,
+            dashpots: true,
+            dt: None,
+            safety: 0.9,
+        }
+    }
+}
+
+/// Why a spectral model cannot be assembled.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SpectralError {
+    #[error(transparent)]
+    Model(#[from] ModelError),
+    #[error("spectral order {0}: must be in [{MIN_ORDER}, {MAX_ORDER}]")]
+    Order(usize),
+    #[error(
+        "soil material '{0}': stiffness-proportional damping (beta > 0) is not implemented for spectral elements yet"
+    )]
+    StiffnessDamping(String),
+    #[error("mesh element {element}: non-positive Jacobian {det:e} at a GLL point")]
+    Degenerate { element: usize, det: f64 },
+}
+
+/// One GLL point of an element face: its local index, w_s w_t |x_s x x_t| (m^2) and the
+/// unit outward normal.
+#[derive(Debug, Clone, Copy)]
+pub struct FacePoint {
+    pub local: usize,
+    pub area: f64,
+    pub normal: [f64; 3],
+}
+
+/// The GLL points of local face `face` (hex8 order: xi-, xi+, eta-, eta+, zeta-, zeta+) of
+/// the element with corners `x`, with their face-quadrature weights: the rule that makes
+/// the dashpot matrix diagonal, as the GLL volume rule does the mass.
+pub fn face_points(gll: &Gll, x: &Coords, face: usize) -> Vec<FacePoint> {
+    let (axis, p) = (face / 2, gll.len());
+    let end = if face % 2 == 0 { 0 } else { p - 1 };
+    let sign = if face % 2 == 0 { -1.0 } else { 1.0 };
+    let (a1, a2) = ((axis + 1) % 3, (axis + 2) % 3);
+    let mut out = Vec::with_capacity(p * p);
+    for t in 0..p {
+        for s in 0..p {
+            let mut ijk = [0; 3];
+            ijk[axis] = end;
+            ijk[a1] = s;
+            ijk[a2] = t;
+            let j = element::jacobian_at(x, ijk.map(|c| gll.points[c]));
+            let (u, v) = ([0, 1, 2].map(|i| j[i][a1]), [0, 1, 2].map(|i| j[i][a2]));
+            // (a1, a2) is the cyclic successor pair of `axis`: u x v points along +xi_axis
+            // for a positively oriented element.
+            let n = [
+                u[1] * v[2] - u[2] * v[1],
+                u[2] * v[0] - u[0] * v[2],
+                u[0] * v[1] - u[1] * v[0],
+            ];
+            let a = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+            out.push(FacePoint {
+                local: local_index(p, ijk),
+                area: gll.weights[s] * gll.weights[t] * a,
+                normal: n.map(|c| sign * c / a),
+            });
+        }
+    }
+    out
+}
+
+/// The assembled spectral model.
+pub struct SpectralModel {
+    pub mesh: GllMesh,
+    pub n_points: usize,
+    /// Hex8 corner coordinates of each element (the geometry; receivers are located by it).
+    pub corners: Vec<Coords>,
+    pub element_shape: Vec<u32>,
+    pub shapes: Vec<Shape>,
+    /// Elements of each colour (no two share a point), in schedule order.
+    pub colours: Vec<Vec<u32>>,
+    /// Diagonal GLL mass per point (kg).
+    pub mass: Vec<f64>,
+    /// Diagonal damping per dof, component-major (N s/m); NaN marks a constrained dof.
+    pub damping: Vec<f64>,
+    pub update_a: Vec<f32>,
+    pub update_b: Vec<f32>,
+    pub update_c: Vec<f32>,
+    /// Time step (s).
+    pub dt: f64,
+    /// Stability limit 2 / sqrt(lambda_max(M^-1 K)) over the free dofs (s).
+    pub dt_limit: f64,
+    /// Power iterations the limit took.
+    pub iterations: usize,
+    kernel: Kernel,
+    derivative: Vec<f32>,
+}
+
+/// Power iterations on M^-1/2 K M^-1/2 for the stable step.
+const POWER_ITERATIONS: usize = 60;
+/// Relative margin added to the power iteration's estimate of lambda_max, which approaches
+/// it from below (see [`SpectralModel::stable_limit`]).
+const POWER_MARGIN: f64 = 0.02;
+
+impl SpectralModel {
+    /// Assembles `mesh` (hex8) as spectral elements of order `opts.order` with `materials`.
+    pub fn assemble(
+        mesh: &Mesh,
+        materials: &[Material],
+        opts: &SpectralOptions,
+    ) -> Result<Self, SpectralError> {
+        if !(MIN_ORDER..=MAX_ORDER).contains(&opts.order) {
+            return Err(SpectralError::Order(opts.order));
+        }
+        if mesh.elements.is_empty() {
+            return Err(ModelError::Empty.into());
+        }
+        if !(opts.safety > 0.0 && opts.safety <= 1.0) {
+            return Err(ModelError::Safety(opts.safety).into());
+        }
+        if let Some(m) = materials.iter().find(|m| m.beta > 0.0) {
+            return Err(SpectralError::StiffnessDamping(m.name.clone()));
+        }
+        let element_material = element_materials(mesh, materials)?;
+        let gll_mesh = GllMesh::new(mesh, opts.order);
+        let gll = gll_mesh.gll.clone();
+        let n_points = gll_mesh.points.len();
+        let corners: Vec<Coords> = (0..mesh.elements.len())
+            .map(|e| mesh.element_coords(e))
+            .collect();
+
+        // Geometric factors once per shape (geometry up to translation x material).
+        let quantum = shape_quantum(bounding_box(&mesh.nodes));
+        let mut index_of: HashMap<(_, u16), u32> = HashMap::new();
+        let mut shapes = Vec::new();
+        let mut weighted_volume: Vec<Vec<f64>> = Vec::new();
+        let mut element_shape = vec![0u32; mesh.elements.len()];
+        for (e, x) in corners.iter().enumerate() {
+            let mat = element_material[e];
+            let next = shapes.len() as u32;
+            let s = *index_of.entry((shape_key(x, quantum), mat)).or_insert(next);
+            if s == next {
+                let (geometry, wdet) = geometric_factors(&gll, x)
+                    .map_err(|det| SpectralError::Degenerate { element: e, det })?;
+                let m = &materials[mat as usize];
+                shapes.push(Shape {
+                    geometry,
+                    lambda: m.lambda() as f32,
+                    mu: m.mu() as f32,
+                });
+                weighted_volume.push(wdet);
+            }
+            element_shape[e] = s;
+        }
+
+        // GLL mass: rho w det J at each point, summed over the elements sharing it. The
+        // rule is exact to degree 2N - 1, so the lumped mass is the consistent mass's
+        // quadrature, with no loss of the element's accuracy (unlike row-sum lumping of
+        // higher-order Lagrange elements on other nodes).
+        let mut mass = vec![0.0f64; n_points];
+        let mut damping = vec![0.0f64; 3 * n_points];
+        for (e, &s) in element_shape.iter().enumerate() {
+            let m = &materials[element_material[e] as usize];
+            for (q, &g) in gll_mesh.element(e).iter().enumerate() {
+                let mq = m.density * weighted_volume[s as usize][q];
+                mass[g as usize] += mq;
+                for c in 0..3 {
+                    damping[c * n_points + g as usize] += m.alpha * mq;
+                }
+            }
+        }
+
+        // Boundaries: the same faces and coefficients as the hex8 model
+        // (`model::boundaries`), integrated by the face's GLL rule.
+        let mut fixed = vec![false; 3 * n_points];
+        for bf in &mesh.boundary {
+            let e = bf.element as usize;
+            let pts = face_points(&gll, &corners[e], bf.face as usize);
+            let nodes = gll_mesh.element(e);
+            match bf.kind {
+                FaceKind::Absorbing if opts.dashpots => {
+                    let m = &materials[element_material[e] as usize];
+                    let (zp, zs) = (m.density * m.cp(), m.density * m.cs());
+                    for fp in &pts {
+                        for c in 0..3 {
+                            // Diagonal Lysmer dashpot: rho c_p along the normal, rho c_s
+                            // across it (exact for axis-aligned faces).
+                            let nn = fp.normal[c] * fp.normal[c];
+                            damping[c * n_points + nodes[fp.local] as usize] +=
+                                fp.area * (zs + (zp - zs) * nn);
+                        }
+                    }
+                }
+                FaceKind::Symmetry => {
+                    // The normal displacement is fixed on the whole face: its dominant
+                    // normal component (the generator's symmetry faces are planes x = 0
+                    // or y = 0).
+                    let n = pts[pts.len() / 2].normal;
+                    let c = (0..3)
+                        .max_by(|&i, &j| n[i].abs().total_cmp(&n[j].abs()))
+                        .unwrap();
+                    for fp in &pts {
+                        fixed[c * n_points + nodes[fp.local] as usize] = true;
+                    }
+                }
+                _ => {}
+            }
+        }
+        for (d, fixed) in damping.iter_mut().zip(fixed) {
+            if fixed {
+                *d = f64::NAN;
+            }
+        }
+
+        // Elements sharing a GLL point share a hex8 vertex: the hex8 colouring serves.
+        let order = colouring::order(mesh, &element_shape);
+        let colours = order
+            .colour_ranges
+            .iter()
+            .map(|r| order.elements[r.start as usize..r.end as usize].to_vec())
+            .collect();
+        let derivative = gll
+            .derivative
+            .iter()
+            .flat_map(|row| row.iter().map(|&v| v as f32))
+            .collect();
+        let mut model = SpectralModel {
+            kernel: forces::select(opts.order),
+            derivative,
+            mesh: gll_mesh,
+            n_points,
+            corners,
+            element_shape,
+            shapes,
+            colours,
+            mass,
+            damping,
+            update_a: vec![0.0; 3 * n_points],
+            update_b: vec![0.0; 3 * n_points],
+            update_c: vec![0.0; 3 * n_points],
+            dt: 0.0,
+            dt_limit: 0.0,
+            iterations: 0,
+        };
+        let (limit, iterations) = model.stable_limit();
+        model.dt_limit = limit;
+        model.iterations = iterations;
+        let dt = match opts.dt {
+            Some(dt) if dt > limit => {
+                return Err(ModelError::StepAboveLimit { dt, limit }.into());
+            }
+            Some(dt) => dt,
+            None => opts.safety * limit,
+        };
+        model.set_step(dt);
+        Ok(model)
+    }
+
+    /// Sets the step and the per-dof central-difference coefficients (the hex8 model's).
+    pub fn set_step(&mut self, dt: f64) {
+        self.dt = dt;
+        for i in 0..3 * self.n_points {
+            let (a, b, c) = central_difference(self.mass[i % self.n_points], self.damping[i], dt);
+            self.update_a[i] = a as f32;
+            self.update_b[i] = b as f32;
+            self.update_c[i] = c as f32;
+        }
+    }
+
+    /// Polynomial order N.
+    pub fn order(&self) -> usize {
+        self.mesh.gll.order
+    }
+
+    /// out = K x (component-major, f32), matrix-free; constrained dofs are not excluded.
+    pub fn apply_stiffness(&self, x: &[f32], out: &mut [f32]) {
+        assert!(x.len() == 3 * self.n_points && out.len() == 3 * self.n_points);
+        out.fill(0.0);
+        let ctx = Ctx {
+            conn: &self.mesh.conn,
+            element_shape: &self.element_shape,
+            shapes: &self.shapes,
+            derivative: &self.derivative,
+            x: x.as_ptr(),
+            f: out.as_mut_ptr(),
+            n_points: self.n_points,
+        };
+        // SAFETY: both slices hold 3 n_points values (checked above), the connectivity's
+        // points are < n_points by construction, the colours share no point, and the
+        // kernel was selected for this CPU.
+        unsafe { forces::apply(&ctx, &self.colours, self.kernel) }
+    }
+
+    /// The stability limit of central differences, 2 / sqrt(lambda_max), lambda_max the
+    /// largest eigenvalue of M^-1 K over the free dofs, by power iteration on the symmetric
+    /// M^-1/2 K M^-1/2 with the Rayleigh quotient. The quotient approaches lambda_max from
+    /// below (its error falls as (lambda_2 / lambda_max)^(2k)); on a mesh with many nearly
+    /// equal largest modes that is slow, so [`POWER_MARGIN`] is added on top; the run's
+    /// safety factor (0.9) covers the rest. The dashpots and mass damping only raise the
+    /// limit of this explicit scheme, so the undamped limit is kept. The start vector is a
+    /// fixed pseudo-random sequence (deterministic).
+    fn stable_limit(&self) -> (f64, usize) {
+        let n3 = 3 * self.n_points;
+        let scale: Vec<f64> = (0..n3)
+            .map(|i| {
+                let m = self.mass[i % self.n_points];
+                if self.damping[i].is_nan() || m == 0.0 {
+                    0.0
+                } else {
+                    1.0 / m.sqrt()
+                }
+            })
+            .collect();
+        let mut state = 0x9E37_79B9_7F4A_7C15u64;
+        let mut v: Vec<f64> = scale
+            .iter()
+            .map(|&s| {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                if s == 0.0 {
+                    0.0
+                } else {
+                    (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+                }
+            })
+            .collect();
+        let mut x = vec![0.0f32; n3];
+        let mut y = vec![0.0f32; n3];
+        let mut lambda = 0.0;
+        for _ in 0..POWER_ITERATIONS {
+            let norm = v.iter().map(|a| a * a).sum::<f64>().sqrt();
+            for ((xi, vi), s) in x.iter_mut().zip(&v).zip(&scale) {
+                *xi = (vi / norm * s) as f32;
+            }
+            self.apply_stiffness(&x, &mut y);
+            // v <- A v / |v|, lambda = v^T A v / v^T v for the normalised v.
+            let mut rq = 0.0;
+            for i in 0..n3 {
+                let a = y[i] as f64 * scale[i];
+                rq += a * v[i] / norm;
+                v[i] = a;
+            }
+            lambda = rq;
+        }
+        (
+            2.0 / (lambda * (1.0 + POWER_MARGIN)).sqrt(),
+            POWER_ITERATIONS,
+        )
+    }
+}
+
+/// dxi_r/dx_b and w det J at every GLL point (local order) of the element with corners
+/// `x`; the f64 w det J (for the mass) beside; Err(det) where det J <= 0.
+fn geometric_factors(gll: &Gll, x: &Coords) -> Result<(Vec<[f32; 10]>, Vec<f64>), f64> {
+    let p = gll.len();
+    let mut geometry = vec![[0.0f32; 10]; p * p * p];
+    let mut wdet = vec![0.0f64; p * p * p];
+    for k in 0..p {
+        for j in 0..p {
+            for i in 0..p {
+                let q = local_index(p, [i, j, k]);
+                let jac = element::jacobian_at(x, [gll.points[i], gll.points[j], gll.points[k]]);
+                let det = element::det3(&jac);
+                if !(det > 0.0) {
+                    return Err(det);
+                }
+                let inv = element::inv3(&jac, det);
+                let w = gll.weights[i] * gll.weights[j] * gll.weights[k] * det;
+                for r in 0..3 {
+                    for b in 0..3 {
+                        geometry[q][3 * r + b] = inv[r][b] as f32;
+                    }
+                }
+                geometry[q][9] = w as f32;
+                wdet[q] = w;
+            }
+        }
+    }
+    Ok((geometry, wdet))
+}

@@ -1,0 +1,218 @@
+//! The CPU time loop of the spectral-element model (`soil::spectral`): explicit central
+//! differences in the form of the hex8 solver (u_{n+1} = a u_n - b u_{n-1} - c (K u_n -
+//! f_ext), the coefficients folding in the diagonal damping), point loads on GLL points,
+//! receivers interpolated with the element's Lagrange basis. Deterministic: the internal
+//! forces sum in colour order (see `soil::spectral::forces`), everything else is per dof.
+
+use rayon::prelude::*;
+
+use crate::soil::element;
+use crate::soil::loads::TimeFunction;
+use crate::soil::spectral::{SpectralModel, local_index};
+use crate::solver::{SolverError, Traces, blown_up};
+
+/// Dofs per rayon task of the update.
+const DOFS_PER_TASK: usize = 16 * 1024;
+/// Displacements below this (m) are set to zero, as in the hex8 update: ahead of a wave
+/// front the scheme leaves values decaying toward f32 subnormals, whose arithmetic is
+/// ~100x slower on x86.
+const FLUSH: f32 = 1.0e-30;
+/// Steps between checks for a non-finite or exploding solution.
+const CHECK_EVERY: usize = 64;
+
+/// A force on one GLL point: `force` (N) times `function(t)`.
+#[derive(Debug, Clone)]
+pub struct PointLoad {
+    pub point: u32,
+    pub force: [f64; 3],
+    pub function: TimeFunction,
+}
+
+impl PointLoad {
+    /// The load on the GLL point nearest `x` (the generator's meshes have a vertex where a
+    /// point source is meant to be).
+    pub fn nearest(model: &SpectralModel, x: [f64; 3], force: [f64; 3], function: TimeFunction) -> Self {
+        let d2 = |p: &[f64; 3]| (0..3).map(|i| (p[i] - x[i]).powi(2)).sum::<f64>();
+        let point = (0..model.n_points)
+            .min_by(|&a, &b| d2(&model.mesh.points[a]).total_cmp(&d2(&model.mesh.points[b])))
+            .unwrap() as u32;
+        PointLoad {
+            point,
+            force,
+            function,
+        }
+    }
+}
+
+/// A receiver: the element holding it and the Lagrange weights of its points there.
+#[derive(Debug, Clone)]
+pub struct SpectralReceiver {
+    pub name: String,
+    pub element: u32,
+    /// l_i(xi) l_j(eta) l_k(zeta), local order.
+    pub weights: Vec<f32>,
+}
+
+/// A receiver position outside every element.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("receiver '{name}' at {x:?} lies in no element of the mesh")]
+pub struct OutsideMesh {
+    pub name: String,
+    pub x: [f64; 3],
+}
+
+impl SpectralReceiver {
+    /// The receiver at physical point `x`: the first element whose trilinear map holds it,
+    /// the weights from the reference coordinates there.
+    pub fn at(model: &SpectralModel, name: &str, x: [f64; 3]) -> Result<Self, OutsideMesh> {
+        const TOL: f64 = 1e-9;
+        for (e, c) in model.corners.iter().enumerate() {
+            let Some(r) = element::inverse_map(c, x) else {
+                continue;
+            };
+            if r.iter().all(|v| v.abs() <= 1.0 + TOL) {
+                let gll = &model.mesh.gll;
+                let l = r.map(|v| gll.lagrange(v.clamp(-1.0, 1.0)));
+                let p = gll.len();
+                let mut weights = vec![0.0f32; p * p * p];
+                for k in 0..p {
+                    for j in 0..p {
+                        for i in 0..p {
+                            weights[local_index(p, [i, j, k])] = (l[0][i] * l[1][j] * l[2][k]) as f32;
+                        }
+                    }
+                }
+                return Ok(SpectralReceiver {
+                    name: name.into(),
+                    element: e as u32,
+                    weights,
+                });
+            }
+        }
+        Err(OutsideMesh {
+            name: name.into(),
+            x,
+        })
+    }
+}
+
+/// The state of a spectral run.
+pub struct SpectralSolver<'a> {
+    model: &'a SpectralModel,
+    /// u_n, component-major.
+    u: Vec<f32>,
+    /// u_{n-1}.
+    u_prev: Vec<f32>,
+    /// K u_n - f_ext.
+    f: Vec<f32>,
+    step: usize,
+}
+
+impl<'a> SpectralSolver<'a> {
+    /// A solver at rest.
+    pub fn new(model: &'a SpectralModel) -> Self {
+        let n3 = 3 * model.n_points;
+        SpectralSolver {
+            model,
+            u: vec![0.0; n3],
+            u_prev: vec![0.0; n3],
+            f: vec![0.0; n3],
+            step: 0,
+        }
+    }
+
+    /// Sets u_n and u_{n-1} (component-major).
+    pub fn set_state(&mut self, u: &[f32], u_prev: &[f32]) {
+        self.u.copy_from_slice(u);
+        self.u_prev.copy_from_slice(u_prev);
+    }
+
+    /// u_n (component-major).
+    pub fn displacement(&self) -> &[f32] {
+        &self.u
+    }
+
+    /// One step with the loads at t_n = n dt.
+    pub fn step(&mut self, loads: &[PointLoad]) {
+        let m = self.model;
+        m.apply_stiffness(&self.u, &mut self.f);
+        let t = self.step as f64 * m.dt;
+        for l in loads {
+            let s = l.function.value(t);
+            for c in 0..3 {
+                self.f[c * m.n_points + l.point as usize] -= (l.force[c] * s) as f32;
+            }
+        }
+        let (u, f) = (&self.u, &self.f);
+        self.u_prev
+            .par_chunks_mut(DOFS_PER_TASK)
+            .enumerate()
+            .for_each(|(ti, up)| {
+                let o = ti * DOFS_PER_TASK;
+                for (d, p) in up.iter_mut().enumerate() {
+                    let i = o + d;
+                    let next = m.update_a[i] * u[i] - m.update_b[i] * *p - m.update_c[i] * f[i];
+                    *p = if next.abs() < FLUSH { 0.0 } else { next };
+                }
+            });
+        std::mem::swap(&mut self.u, &mut self.u_prev);
+        self.step += 1;
+    }
+
+    /// The discrete energy after a step with no external load, staggered in time:
+    /// E_{n+1/2} = 1/2 v^T M v + 1/2 u_{n+1}^T K u_n, v = (u_{n+1} - u_n) / dt. For
+    /// undamped central differences it is exactly conserved (it equals
+    /// 1/2 v^T (M - dt^2 K / 4) v + 1/2 ubar^T K ubar, ubar the mid-step mean, positive
+    /// below the stability limit), so its drift measures round-off alone.
+    pub fn staggered_energy(&self) -> f64 {
+        let m = self.model;
+        let n = m.n_points;
+        let mut e = 0.0;
+        for i in 0..3 * n {
+            let v = (self.u[i] as f64 - self.u_prev[i] as f64) / m.dt;
+            e += 0.5 * m.mass[i % n] * v * v + 0.5 * self.u[i] as f64 * self.f[i] as f64;
+        }
+        e
+    }
+
+    /// Velocity (u_{n+1} - u_n) / dt at a receiver after the step.
+    fn velocity(&self, r: &SpectralReceiver) -> [f32; 3] {
+        let m = self.model;
+        let n = m.n_points;
+        let inv_dt = (1.0 / m.dt) as f32;
+        let mut v = [0.0f32; 3];
+        for (w, &p) in r.weights.iter().zip(m.mesh.element(r.element as usize)) {
+            for c in 0..3 {
+                let i = c * n + p as usize;
+                v[c] += w * (self.u[i] - self.u_prev[i]) * inv_dt;
+            }
+        }
+        v
+    }
+}
+
+/// Runs `n_steps` steps from rest and returns the receivers' velocity traces (at
+/// (n + 1/2) dt, as the hex8 solver records them).
+pub fn run(
+    model: &SpectralModel,
+    loads: &[PointLoad],
+    receivers: &[SpectralReceiver],
+    n_steps: usize,
+) -> Result<Traces, SolverError> {
+    let mut s = SpectralSolver::new(model);
+    let mut data = Vec::with_capacity(n_steps * receivers.len());
+    for step in 0..n_steps {
+        s.step(loads);
+        data.extend(receivers.iter().map(|r| s.velocity(r)));
+        if (step + 1) % CHECK_EVERY == 0 || step + 1 == n_steps {
+            if blown_up(&s.u) {
+                return Err(SolverError::unstable(step + 1, model.dt));
+            }
+        }
+    }
+    Ok(Traces {
+        names: receivers.iter().map(|r| r.name.clone()).collect(),
+        time: (0..n_steps).map(|s| (s as f64 + 0.5) * model.dt).collect(),
+        data,
+    })
+}
