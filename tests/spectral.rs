@@ -11,23 +11,10 @@ use railvib::soil::spectral::{
 use railvib::solver::lamb;
 use railvib::solver::spectral::SpectralSolver;
 
-/// A free box of n x n x n elements of size h (x, z: n h; y: [-n h / 2, n h / 2]).
+/// A free box of elements of size h: x, z n h long, y over [-n h / 2, n h / 2].
 fn box_mesh(n: usize, h: f64) -> Mesh {
-    let spec = MeshSpec {
-        half_model: false,
-        x_symmetry: false,
-        length: n as f64 * h,
-        width: 0.5 * n as f64 * h,
-        depth: n as f64 * h,
-        element_size: h,
-        max_element_size: None,
-        grading: 1.0,
-        roi_length: None,
-        roi_width: None,
-        roi_depth: None,
-        elements_per_wavelength: 10.0,
-        frequency_max: None,
-    };
+    let l = n as f64 * h;
+    let spec = MeshSpec::uniform_box(l, 0.5 * l, l, h);
     generate(&spec, &[Layer::homogeneous("soil")], None).unwrap()
 }
 
@@ -46,7 +33,8 @@ fn noise(seed: u64) -> impl FnMut() -> f64 {
 /// still positively oriented, trilinear elements.
 fn distorted_box(n: usize, h: f64) -> Mesh {
     let mut mesh = box_mesh(n, h);
-    let (lo, hi) = bounds(&mesh);
+    let ext = mesh.extent();
+    let (lo, hi) = (ext.lo, ext.hi);
     let mut r = noise(7);
     for p in &mut mesh.nodes {
         let inside = (0..3).all(|i| p[i] > lo[i] + 1e-9 && p[i] < hi[i] - 1e-9);
@@ -57,18 +45,6 @@ fn distorted_box(n: usize, h: f64) -> Mesh {
         }
     }
     mesh
-}
-
-fn bounds(mesh: &Mesh) -> ([f64; 3], [f64; 3]) {
-    let mut lo = [f64::INFINITY; 3];
-    let mut hi = [f64::NEG_INFINITY; 3];
-    for p in &mesh.nodes {
-        for i in 0..3 {
-            lo[i] = lo[i].min(p[i]);
-            hi[i] = hi[i].max(p[i]);
-        }
-    }
-    (lo, hi)
 }
 
 fn soil() -> Material {
@@ -95,7 +71,11 @@ fn gll_rule_is_exact_to_degree_2n_minus_1() {
         assert_eq!(g.len(), n + 1);
         assert_eq!((g.points[0], g.points[n]), (-1.0, 1.0));
         for k in 0..=2 * n {
-            let exact = if k % 2 == 0 { 2.0 / (k + 1) as f64 } else { 0.0 };
+            let exact = if k % 2 == 0 {
+                2.0 / (k + 1) as f64
+            } else {
+                0.0
+            };
             let q: f64 = g
                 .points
                 .iter()
@@ -122,13 +102,23 @@ fn derivative_matrix_and_basis_are_exact_to_degree_n() {
             let f: Vec<f64> = g.points.iter().map(|x| x.powi(k as i32)).collect();
             for (i, x) in g.points.iter().enumerate() {
                 let d: f64 = (0..=n).map(|j| g.derivative[i][j] * f[j]).sum();
-                let exact = if k == 0 { 0.0 } else { k as f64 * x.powi(k as i32 - 1) };
-                assert!((d - exact).abs() < 1e-12, "N = {n}, x^{k} at {x}: {d} vs {exact}");
+                let exact = if k == 0 {
+                    0.0
+                } else {
+                    k as f64 * x.powi(k as i32 - 1)
+                };
+                assert!(
+                    (d - exact).abs() < 1e-12,
+                    "N = {n}, x^{k} at {x}: {d} vs {exact}"
+                );
             }
             for x in [-0.93, -0.31, 0.17, 0.77] {
                 let l = g.lagrange(x);
                 let v: f64 = l.iter().zip(&f).map(|(l, f)| l * f).sum();
-                assert!((v - x.powi(k as i32)).abs() < 1e-13, "N = {n}, x^{k} at {x}");
+                assert!(
+                    (v - x.powi(k as i32)).abs() < 1e-13,
+                    "N = {n}, x^{k} at {x}"
+                );
             }
         }
     }
@@ -137,7 +127,11 @@ fn derivative_matrix_and_basis_are_exact_to_degree_n() {
 /// Elements along each axis of the (undistorted) box.
 fn elements_along(mesh: &Mesh) -> [usize; 3] {
     [0, 1, 2].map(|i| {
-        let mut c: Vec<i64> = mesh.nodes.iter().map(|p| (p[i] * 1e6).round() as i64).collect();
+        let mut c: Vec<i64> = mesh
+            .nodes
+            .iter()
+            .map(|p| (p[i] * 1e6).round() as i64)
+            .collect();
         c.sort_unstable();
         c.dedup();
         c.len() - 1
@@ -184,7 +178,11 @@ fn uniform_strain_is_in_equilibrium_and_matches_the_boundary_traction() {
     let mesh = distorted_box(3, 1.0);
     let m = soil();
     let (lam, mu) = (m.lambda(), m.mu());
-    let a = [[1.0e-3, 2.0e-4, -3.0e-4], [5.0e-4, -7.0e-4, 1.0e-4], [-2.0e-4, 4.0e-4, 6.0e-4]];
+    let a = [
+        [1.0e-3, 2.0e-4, -3.0e-4],
+        [5.0e-4, -7.0e-4, 1.0e-4],
+        [-2.0e-4, 4.0e-4, 6.0e-4],
+    ];
     let eps = |i: usize, j: usize| 0.5 * (a[i][j] + a[j][i]);
     let div = eps(0, 0) + eps(1, 1) + eps(2, 2);
     let sigma = |i: usize, j: usize| 2.0 * mu * eps(i, j) + if i == j { lam * div } else { 0.0 };
@@ -217,7 +215,10 @@ fn uniform_strain_is_in_equilibrium_and_matches_the_boundary_traction() {
         let worst = (0..3 * n)
             .map(|i| (f[i] as f64 - traction[i]).abs())
             .fold(0.0, f64::max);
-        println!("N = {order}: worst |f - traction| / max |traction| = {:.2e}", worst / scale);
+        println!(
+            "N = {order}: worst |f - traction| / max |traction| = {:.2e}",
+            worst / scale
+        );
         assert!(on_boundary.iter().any(|b| !b), "no interior point");
         assert!(worst <= 2e-5 * scale, "N = {order}: {worst:e} vs {scale:e}");
     }
@@ -235,7 +236,9 @@ fn undamped_energy_is_conserved_for_every_order() {
     for order in MIN_ORDER..=MAX_ORDER {
         let model = free_model(&mesh, order);
         let mut r = noise(order as u64);
-        let u0: Vec<f32> = (0..3 * model.n_points).map(|_| (1e-3 * r()) as f32).collect();
+        let u0: Vec<f32> = (0..3 * model.n_points)
+            .map(|_| (1e-3 * r()) as f32)
+            .collect();
         let mut s = SpectralSolver::new(&model);
         s.set_state(&u0, &u0);
         s.step(&[]);
@@ -254,7 +257,9 @@ fn undamped_energy_is_conserved_for_every_order() {
 fn free_growth(model: &mut SpectralModel, dt: f64, steps: usize) -> f64 {
     model.set_step(dt);
     let mut r = noise(3);
-    let u0: Vec<f32> = (0..3 * model.n_points).map(|_| (1e-3 * r()) as f32).collect();
+    let u0: Vec<f32> = (0..3 * model.n_points)
+        .map(|_| (1e-3 * r()) as f32)
+        .collect();
     let mut s = SpectralSolver::new(model);
     s.set_state(&u0, &u0);
     for _ in 0..steps {
@@ -285,7 +290,7 @@ fn the_power_iteration_limit_brackets_the_true_stable_step() {
     let above = free_growth(&mut model, 1.1 * limit, 3000);
     println!("growth at the limit {at:.3e}, at 1.1 x {above:.3e}");
     assert!(at < 50.0, "at the limit: {at}");
-    assert!(!(above < 1e3), "at 1.1 x the limit: {above}");
+    assert!(above >= 1e3, "at 1.1 x the limit: {above}");
 }
 
 /// The internal forces are bit-identical on 1 and 2 threads (colour-ordered scatter).
@@ -296,11 +301,92 @@ fn internal_forces_are_bit_identical_for_any_thread_count() {
     let mut r = noise(11);
     let u: Vec<f32> = (0..3 * model.n_points).map(|_| r() as f32).collect();
     let run = |threads: usize| {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
         let mut f = vec![0.0f32; u.len()];
         pool.install(|| model.apply_stiffness(&u, &mut f));
         f
     };
     let (one, two) = (run(1), run(2));
-    assert!(one.iter().zip(&two).all(|(a, b)| a.to_bits() == b.to_bits()));
+    assert!(
+        one.iter()
+            .zip(&two)
+            .all(|(a, b)| a.to_bits() == b.to_bits())
+    );
+}
+
+/// Lamb's problem (`solver::lamb`, the hex8 case's mesh, receivers, window and error) on
+/// spectral elements, convergence in N at h = 2.5 m (2 elements per shortest S wavelength):
+/// measured worst normalised L2 error 23.3 % (N = 2), 2.03 % (N = 3), 1.06 % (N = 4). The
+/// bound: at every distance each order below the previous one, the worst error at most 0.6
+/// times the previous order's (measured 0.087 and 0.52), and N = 4 below 1.5 %. N = 4 sits at the floor the dashpots 10 m beyond the region of interest
+/// set (about 1 %, see `lamb_spectral_floor_is_the_dashpots`), so no further order is
+/// asked to gain.
+#[test]
+fn lamb_spectral_converges_in_the_order() {
+    let runs: Vec<_> = (2..=4)
+        .map(|n| lamb::run_spectral(2.5, n).unwrap())
+        .collect();
+    for (n, r) in (2..).zip(&runs) {
+        println!(
+            "Lamb h = 2.5 m, N = {n}: errors {:.4?}, {} steps",
+            r.errors, r.steps
+        );
+    }
+    for w in runs.windows(2) {
+        for (fine, coarse) in w[1].errors.iter().zip(&w[0].errors) {
+            assert!(fine < coarse, "{:?} vs {:?}", w[1].errors, w[0].errors);
+        }
+        assert!(
+            w[1].worst() < 0.6 * w[0].worst(),
+            "{:?} vs {:?}",
+            w[1].errors,
+            w[0].errors
+        );
+    }
+    assert!(runs[2].worst() < 0.015, "{:?}", runs[2].errors);
+}
+
+/// Convergence in h at N = 2: h = 2 m -> 1 m (2.5 -> 5 elements per shortest S
+/// wavelength), measured worst error 13.0 % -> 1.69 % (7.7 x; the order-2N dispersion
+/// error alone would fall 16 x, the dashpots' floor near 1 % takes the rest): bound, at
+/// every distance the fine error below a quarter of the coarse one, and below 2.5 %.
+#[test]
+fn lamb_spectral_converges_in_the_element_size() {
+    let coarse = lamb::run_spectral(2.0, 2).unwrap();
+    let fine = lamb::run_spectral(1.0, 2).unwrap();
+    println!(
+        "Lamb N = 2: h = 2 m {:.4?}, h = 1 m {:.4?}",
+        coarse.errors, fine.errors
+    );
+    for (f, c) in fine.errors.iter().zip(&coarse.errors) {
+        assert!(*f < 0.25 * c, "{:?} vs {:?}", fine.errors, coarse.errors);
+    }
+    assert!(fine.worst() < 0.025, "{:?}", fine.errors);
+}
+
+/// What stops the order from gaining below 1 % is the boundary, not the elements: with the
+/// dashpots 20 m in place of 10 m beyond the region of interest, N = 4 at h = 2.5 m falls
+/// from 1.06 % to 0.34 % (measured; N = 5: 0.14 %, N = 6: 0.075 %). At 10 m the P wave
+/// reflected by the bottom dashpots (16 m down; Lysmer's dashpot absorbs it fully only at
+/// normal incidence) reaches the 8 m receiver inside the window; at 20 m most of it
+/// arrives after the window. Bound: the wider margin halves the worst error, and it is
+/// below 0.5 %.
+#[test]
+fn lamb_spectral_floor_is_the_dashpots() {
+    let near = lamb::run_spectral(2.5, 4).unwrap();
+    let far = lamb::run_spectral_with_margin(2.5, 4, 20.0).unwrap();
+    println!(
+        "Lamb h = 2.5 m, N = 4: margin 10 m {:.4?}, 20 m {:.4?}",
+        near.errors, far.errors
+    );
+    assert!(
+        far.worst() < 0.5 * near.worst(),
+        "{:?} vs {:?}",
+        far.errors,
+        near.errors
+    );
+    assert!(far.worst() < 0.005, "{:?}", far.errors);
 }

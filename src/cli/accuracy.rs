@@ -110,7 +110,16 @@ fn lamb_header() {
     );
     println!(
         "{:<20} {:>6} {:>6} {:>9} {:>9} {:>6} {:>9} {:>9} {:>10} {:>28}",
-        "family", "h m", "N", "elements", "points", "steps", "worst %", "loop s", "Mpt-st/s/c", "errors % at 4, 6, 8 m"
+        "family",
+        "h m",
+        "N",
+        "elements",
+        "points",
+        "steps",
+        "worst %",
+        "loop s",
+        "Mpt-st/s/c",
+        "errors % at 4, 6, 8 m"
     );
 }
 
@@ -156,7 +165,8 @@ pub fn lamb_spectral_table(
     println!("margin between the region of interest and the dashpots: {margin} m");
     for &h in sizes {
         for &order in orders {
-            let r = lamb::run_spectral_with_margin(h, order, margin).map_err(|e| anyhow::anyhow!(e))?;
+            let r =
+                lamb::run_spectral_with_margin(h, order, margin).map_err(|e| anyhow::anyhow!(e))?;
             lamb_row(&format!("spectral N = {order}"), &r);
         }
     }

@@ -31,7 +31,12 @@ pub struct PointLoad {
 impl PointLoad {
     /// The load on the GLL point nearest `x` (the generator's meshes have a vertex where a
     /// point source is meant to be).
-    pub fn nearest(model: &SpectralModel, x: [f64; 3], force: [f64; 3], function: TimeFunction) -> Self {
+    pub fn nearest(
+        model: &SpectralModel,
+        x: [f64; 3],
+        force: [f64; 3],
+        function: TimeFunction,
+    ) -> Self {
         let d2 = |p: &[f64; 3]| (0..3).map(|i| (p[i] - x[i]).powi(2)).sum::<f64>();
         let point = (0..model.n_points)
             .min_by(|&a, &b| d2(&model.mesh.points[a]).total_cmp(&d2(&model.mesh.points[b])))
@@ -78,7 +83,8 @@ impl SpectralReceiver {
                 for k in 0..p {
                     for j in 0..p {
                         for i in 0..p {
-                            weights[local_index(p, [i, j, k])] = (l[0][i] * l[1][j] * l[2][k]) as f32;
+                            weights[local_index(p, [i, j, k])] =
+                                (l[0][i] * l[1][j] * l[2][k]) as f32;
                         }
                     }
                 }
@@ -182,9 +188,9 @@ impl<'a> SpectralSolver<'a> {
         let inv_dt = (1.0 / m.dt) as f32;
         let mut v = [0.0f32; 3];
         for (w, &p) in r.weights.iter().zip(m.mesh.element(r.element as usize)) {
-            for c in 0..3 {
+            for (c, vc) in v.iter_mut().enumerate() {
                 let i = c * n + p as usize;
-                v[c] += w * (self.u[i] - self.u_prev[i]) * inv_dt;
+                *vc += w * (self.u[i] - self.u_prev[i]) * inv_dt;
             }
         }
         v
@@ -204,10 +210,9 @@ pub fn run(
     for step in 0..n_steps {
         s.step(loads);
         data.extend(receivers.iter().map(|r| s.velocity(r)));
-        if (step + 1) % CHECK_EVERY == 0 || step + 1 == n_steps {
-            if blown_up(&s.u) {
-                return Err(SolverError::unstable(step + 1, model.dt));
-            }
+        let check = (step + 1).is_multiple_of(CHECK_EVERY) || step + 1 == n_steps;
+        if check && blown_up(&s.u) {
+            return Err(SolverError::unstable(step + 1, model.dt));
         }
     }
     Ok(Traces {

@@ -73,6 +73,26 @@ pub struct MeshSpec {
 }
 
 impl MeshSpec {
+    /// A uniform box of elements of size `h`, no grading, no region of interest, full model
+    /// (x in [-length/2, length/2], y in [-width, width]).
+    pub fn uniform_box(length: f64, width: f64, depth: f64, h: f64) -> Self {
+        MeshSpec {
+            half_model: false,
+            x_symmetry: false,
+            length,
+            width,
+            depth,
+            element_size: h,
+            max_element_size: None,
+            grading: 1.0,
+            roi_length: None,
+            roi_width: None,
+            roi_depth: None,
+            elements_per_wavelength: default_per_wavelength(),
+            frequency_max: None,
+        }
+    }
+
     /// Whether point `c` lies in the region of interest (the embankment counts as inside).
     pub fn in_region_of_interest(&self, c: [f64; 3]) -> bool {
         let lx = self.roi_length.unwrap_or(self.length);

@@ -101,7 +101,12 @@ fn fma<const FMA: bool>(a: f32, b: f32, c: f32) -> f32 {
 
 /// One point's weighted stress F_{c r} from its reference gradient g[c][r] = du_c/dxi_r.
 #[inline(always)]
-fn weighted_stress<const FMA: bool>(g: [[f32; 3]; 3], geo: &[f32; 10], lam: f32, mu: f32) -> [[f32; 3]; 3] {
+fn weighted_stress<const FMA: bool>(
+    g: [[f32; 3]; 3],
+    geo: &[f32; 10],
+    lam: f32,
+    mu: f32,
+) -> [[f32; 3]; 3] {
     // du_c/dx_b = sum_r du_c/dxi_r dxi_r/dx_b.
     let mut grad = [[0.0f32; 3]; 3];
     for c in 0..3 {
@@ -139,6 +144,9 @@ fn weighted_stress<const FMA: bool>(g: [[f32; 3]; 3], geo: &[f32; 10], lam: f32,
 ///
 /// # Safety
 /// See [`apply`].
+// The sweeps index several arrays by the same tensor indices (i, j, k, m): index loops are
+// the clearest form of the sums.
+#[allow(clippy::needless_range_loop)]
 #[inline(always)]
 unsafe fn elements_body<const P: usize, const FMA: bool>(ctx: &Ctx, elements: &[u32]) {
     let n = ctx.n_points;
@@ -156,7 +164,10 @@ unsafe fn elements_body<const P: usize, const FMA: bool>(ctx: &Ctx, elements: &[
     for &e in elements {
         let e = e as usize;
         let conn = unsafe { ctx.conn.get_unchecked(e * P * P * P..(e + 1) * P * P * P) };
-        let shape = unsafe { ctx.shapes.get_unchecked(*ctx.element_shape.get_unchecked(e) as usize) };
+        let shape = unsafe {
+            ctx.shapes
+                .get_unchecked(*ctx.element_shape.get_unchecked(e) as usize)
+        };
         for k in 0..P {
             for j in 0..P {
                 for i in 0..P {

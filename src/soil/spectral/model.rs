@@ -67,8 +67,8 @@ pub struct FacePoint {
 /// the dashpot matrix diagonal, as the GLL volume rule does the mass.
 pub fn face_points(gll: &Gll, x: &Coords, face: usize) -> Vec<FacePoint> {
     let (axis, p) = (face / 2, gll.len());
-    let end = if face % 2 == 0 { 0 } else { p - 1 };
-    let sign = if face % 2 == 0 { -1.0 } else { 1.0 };
+    let end = if face.is_multiple_of(2) { 0 } else { p - 1 };
+    let sign = if face.is_multiple_of(2) { -1.0 } else { 1.0 };
     let (a1, a2) = ((axis + 1) % 3, (axis + 2) % 3);
     let mut out = Vec::with_capacity(p * p);
     for t in 0..p {
@@ -390,7 +390,7 @@ fn geometric_factors(gll: &Gll, x: &Coords) -> Result<(Vec<[f32; 10]>, Vec<f64>)
                 let q = local_index(p, [i, j, k]);
                 let jac = element::jacobian_at(x, [gll.points[i], gll.points[j], gll.points[k]]);
                 let det = element::det3(&jac);
-                if !(det > 0.0) {
+                if det.is_nan() || det <= 0.0 {
                     return Err(det);
                 }
                 let inv = element::inv3(&jac, det);
