@@ -19,20 +19,11 @@ const ESTIMATE_TOLERANCE: f64 = 6.2e-3;
 /// A box of `n x n/2 x n` cubes of edge `h`; `symmetric`: a quarter model (symmetry
 /// constraints on x = 0 and y = 0).
 fn box_mesh(n: usize, h: f64, symmetric: bool, layers: &[Layer]) -> Mesh {
+    let l = n as f64 * h;
     let spec = MeshSpec {
         half_model: symmetric,
         x_symmetry: symmetric,
-        length: n as f64 * h,
-        width: (n / 2) as f64 * h,
-        depth: n as f64 * h,
-        element_size: h,
-        max_element_size: None,
-        grading: 1.0,
-        roi_length: None,
-        roi_width: None,
-        roi_depth: None,
-        elements_per_wavelength: 10.0,
-        frequency_max: None,
+        ..MeshSpec::uniform_box(l, (n / 2) as f64 * h, l, h)
     };
     generate(&spec, layers, None).unwrap()
 }

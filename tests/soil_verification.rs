@@ -11,21 +11,8 @@ use railvib::soil::receivers::Receiver;
 use railvib::solver::cpu::{self, CpuSolver};
 
 fn box_mesh(n: usize, h: f64) -> Mesh {
-    let spec = MeshSpec {
-        half_model: false,
-        x_symmetry: false,
-        length: n as f64 * h,
-        width: 0.5 * n as f64 * h,
-        depth: n as f64 * h,
-        element_size: h,
-        max_element_size: None,
-        grading: 1.0,
-        roi_length: None,
-        roi_width: None,
-        roi_depth: None,
-        elements_per_wavelength: 10.0,
-        frequency_max: None,
-    };
+    let l = n as f64 * h;
+    let spec = MeshSpec::uniform_box(l, 0.5 * l, l, h);
     generate(&spec, &[Layer::homogeneous("soil")], None).unwrap()
 }
 
