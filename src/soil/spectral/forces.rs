@@ -5,6 +5,9 @@
 //! the weighted stress:
 //!   f_{a c} = sum_q w_q det J_q sigma_{cb}(q) dphi_a/dx_b(q)
 //!           = sum_q sum_r F_{c r}(q) dphi_a/dxi_r(q),  F_{c r} = w det J sigma_{cb} dxi_r/dx_b.
+//! The kernel takes [`LANES`] elements at once, the inner loops over them, so the sweeps
+//! vectorise for every order (the (N + 1)-long lines of one element are too short: the
+//! per-element version ran 2-3 x slower).
 //! Deterministic: elements of one colour share no GLL point (elements sharing a point
 //! share a hex8 vertex, and the colouring separates those), so each colour's scatter is
 //! free of conflicts and every point sums its elements' contributions in colour order,
@@ -12,8 +15,8 @@
 
 use rayon::prelude::*;
 
-/// Elements per rayon task.
-const CHUNK: usize = 16;
+/// Elements per rayon task (a few groups of [`LANES`]).
+const CHUNK: usize = 32;
 
 /// The geometry and material of a set of congruent elements (equal up to translation),
 /// per GLL point in local order: dxi_r/dx_b row-major (r, b) and w det J.
@@ -99,48 +102,13 @@ fn fma<const FMA: bool>(a: f32, b: f32, c: f32) -> f32 {
     if FMA { a.mul_add(b, c) } else { a * b + c }
 }
 
-/// One point's weighted stress F_{c r} from its reference gradient g[c][r] = du_c/dxi_r.
-#[inline(always)]
-fn weighted_stress<const FMA: bool>(
-    g: [[f32; 3]; 3],
-    geo: &[f32; 10],
-    lam: f32,
-    mu: f32,
-) -> [[f32; 3]; 3] {
-    // du_c/dx_b = sum_r du_c/dxi_r dxi_r/dx_b.
-    let mut grad = [[0.0f32; 3]; 3];
-    for c in 0..3 {
-        for b in 0..3 {
-            let mut s = 0.0;
-            for r in 0..3 {
-                s = fma::<FMA>(g[c][r], geo[3 * r + b], s);
-            }
-            grad[c][b] = s;
-        }
-    }
-    let div = grad[0][0] + grad[1][1] + grad[2][2];
-    let mut sigma = [[0.0f32; 3]; 3];
-    for c in 0..3 {
-        for b in 0..3 {
-            sigma[c][b] = mu * (grad[c][b] + grad[b][c]);
-        }
-        sigma[c][c] += lam * div;
-    }
-    let w = geo[9];
-    let mut out = [[0.0f32; 3]; 3];
-    for c in 0..3 {
-        for r in 0..3 {
-            let mut s = 0.0;
-            for b in 0..3 {
-                s = fma::<FMA>(sigma[c][b], geo[3 * r + b], s);
-            }
-            out[c][r] = w * s;
-        }
-    }
-    out
-}
+/// Elements processed together: the sweeps run with the inner loop over these lanes
+/// (8 f32: one AVX2 register), so they vectorise whatever the order.
+pub const LANES: usize = 8;
 
-/// Gather x, f = K_e x_e by sum factorisation, scatter-add into f, for each element.
+/// Gather x, f = K_e x_e by sum factorisation, scatter-add into f, `LANES` elements at a
+/// time. Each lane's arithmetic is the same sequence of operations whatever its position,
+/// so the result of an element does not depend on its neighbours in the group.
 ///
 /// # Safety
 /// See [`apply`].
@@ -149,6 +117,7 @@ fn weighted_stress<const FMA: bool>(
 #[allow(clippy::needless_range_loop)]
 #[inline(always)]
 unsafe fn elements_body<const P: usize, const FMA: bool>(ctx: &Ctx, elements: &[u32]) {
+    const L: usize = LANES;
     let n = ctx.n_points;
     let mut d = [[0.0f32; P]; P];
     for i in 0..P {
@@ -156,24 +125,39 @@ unsafe fn elements_body<const P: usize, const FMA: bool>(ctx: &Ctx, elements: &[
             d[i][j] = ctx.derivative[i * P + j];
         }
     }
-    // Local arrays indexed [component][k][j][i].
-    let mut u = [[[[0.0f32; P]; P]; P]; 3];
+    // Local arrays indexed [component][k][j][i][lane].
+    let mut u = [[[[[0.0f32; L]; P]; P]; P]; 3];
     // Reference gradient du_c/dxi_r, then (in place) the weighted stress F_{c r}.
-    let mut g = [[[[[0.0f32; P]; P]; P]; 3]; 3];
-    let mut out = [[[[0.0f32; P]; P]; P]; 3];
-    for &e in elements {
-        let e = e as usize;
-        let conn = unsafe { ctx.conn.get_unchecked(e * P * P * P..(e + 1) * P * P * P) };
-        let shape = unsafe {
-            ctx.shapes
-                .get_unchecked(*ctx.element_shape.get_unchecked(e) as usize)
-        };
+    let mut g = [[[[[[0.0f32; L]; P]; P]; P]; 3]; 3];
+    let mut out = [[[[[0.0f32; L]; P]; P]; P]; 3];
+    for group in elements.chunks(L) {
+        let len = group.len();
+        // Padding lanes repeat the first element's shape with zero displacement; their
+        // forces are not scattered.
+        let mut shape = [0usize; L];
+        let mut lam = [0.0f32; L];
+        let mut mu = [0.0f32; L];
+        for l in 0..L {
+            let e = group[l.min(len - 1)] as usize;
+            shape[l] = unsafe { *ctx.element_shape.get_unchecked(e) } as usize;
+            let sh = unsafe { ctx.shapes.get_unchecked(shape[l]) };
+            lam[l] = sh.lambda;
+            mu[l] = sh.mu;
+        }
         for k in 0..P {
             for j in 0..P {
                 for i in 0..P {
-                    let p = conn[i + P * (j + P * k)] as usize;
-                    for (c, uc) in u.iter_mut().enumerate() {
-                        uc[k][j][i] = unsafe { *ctx.x.add(c * n + p) };
+                    let q = i + P * (j + P * k);
+                    for l in 0..L {
+                        for c in 0..3 {
+                            u[c][k][j][i][l] = if l < len {
+                                let e = group[l] as usize;
+                                let p = unsafe { *ctx.conn.get_unchecked(e * P * P * P + q) };
+                                unsafe { *ctx.x.add(c * n + p as usize) }
+                            } else {
+                                0.0
+                            };
+                        }
                     }
                 }
             }
@@ -183,11 +167,13 @@ unsafe fn elements_body<const P: usize, const FMA: bool>(ctx: &Ctx, elements: &[
             for k in 0..P {
                 for j in 0..P {
                     for i in 0..P {
-                        let (mut s0, mut s1, mut s2) = (0.0f32, 0.0f32, 0.0f32);
+                        let (mut s0, mut s1, mut s2) = ([0.0f32; L], [0.0f32; L], [0.0f32; L]);
                         for m in 0..P {
-                            s0 = fma::<FMA>(d[i][m], u[c][k][j][m], s0);
-                            s1 = fma::<FMA>(d[j][m], u[c][k][m][i], s1);
-                            s2 = fma::<FMA>(d[k][m], u[c][m][j][i], s2);
+                            for l in 0..L {
+                                s0[l] = fma::<FMA>(d[i][m], u[c][k][j][m][l], s0[l]);
+                                s1[l] = fma::<FMA>(d[j][m], u[c][k][m][i][l], s1[l]);
+                                s2[l] = fma::<FMA>(d[k][m], u[c][m][j][i][l], s2[l]);
+                            }
                         }
                         g[c][0][k][j][i] = s0;
                         g[c][1][k][j][i] = s1;
@@ -196,21 +182,55 @@ unsafe fn elements_body<const P: usize, const FMA: bool>(ctx: &Ctx, elements: &[
                 }
             }
         }
-        // Pointwise stress.
+        // Pointwise stress, each lane with its own geometry.
         for k in 0..P {
             for j in 0..P {
                 for i in 0..P {
-                    let geo = unsafe { shape.geometry.get_unchecked(i + P * (j + P * k)) };
-                    let mut gp = [[0.0f32; 3]; 3];
-                    for c in 0..3 {
-                        for r in 0..3 {
-                            gp[c][r] = g[c][r][k][j][i];
+                    let q = i + P * (j + P * k);
+                    let mut geo = [[0.0f32; L]; 10];
+                    for l in 0..L {
+                        let gq =
+                            unsafe { ctx.shapes.get_unchecked(shape[l]).geometry.get_unchecked(q) };
+                        for a in 0..10 {
+                            geo[a][l] = gq[a];
                         }
                     }
-                    let fp = weighted_stress::<FMA>(gp, geo, shape.lambda, shape.mu);
+                    // du_c/dx_b = sum_r du_c/dxi_r dxi_r/dx_b.
+                    let mut grad = [[[0.0f32; L]; 3]; 3];
+                    for c in 0..3 {
+                        for b in 0..3 {
+                            for r in 0..3 {
+                                for l in 0..L {
+                                    grad[c][b][l] = fma::<FMA>(
+                                        g[c][r][k][j][i][l],
+                                        geo[3 * r + b][l],
+                                        grad[c][b][l],
+                                    );
+                                }
+                            }
+                        }
+                    }
+                    let mut sigma = [[[0.0f32; L]; 3]; 3];
+                    for l in 0..L {
+                        let div = grad[0][0][l] + grad[1][1][l] + grad[2][2][l];
+                        for c in 0..3 {
+                            for b in 0..3 {
+                                sigma[c][b][l] = mu[l] * (grad[c][b][l] + grad[b][c][l]);
+                            }
+                            sigma[c][c][l] += lam[l] * div;
+                        }
+                    }
                     for c in 0..3 {
                         for r in 0..3 {
-                            g[c][r][k][j][i] = fp[c][r];
+                            let mut s = [0.0f32; L];
+                            for b in 0..3 {
+                                for l in 0..L {
+                                    s[l] = fma::<FMA>(sigma[c][b][l], geo[3 * r + b][l], s[l]);
+                                }
+                            }
+                            for l in 0..L {
+                                g[c][r][k][j][i][l] = geo[9][l] * s[l];
+                            }
                         }
                     }
                 }
@@ -222,23 +242,31 @@ unsafe fn elements_body<const P: usize, const FMA: bool>(ctx: &Ctx, elements: &[
             for k in 0..P {
                 for j in 0..P {
                     for i in 0..P {
-                        let mut s = 0.0f32;
+                        let mut s = [0.0f32; L];
                         for m in 0..P {
-                            s = fma::<FMA>(d[m][i], g[c][0][k][j][m], s);
-                            s = fma::<FMA>(d[m][j], g[c][1][k][m][i], s);
-                            s = fma::<FMA>(d[m][k], g[c][2][m][j][i], s);
+                            for l in 0..L {
+                                s[l] = fma::<FMA>(d[m][i], g[c][0][k][j][m][l], s[l]);
+                                s[l] = fma::<FMA>(d[m][j], g[c][1][k][m][i][l], s[l]);
+                                s[l] = fma::<FMA>(d[m][k], g[c][2][m][j][i][l], s[l]);
+                            }
                         }
                         out[c][k][j][i] = s;
                     }
                 }
             }
         }
-        for k in 0..P {
-            for j in 0..P {
-                for i in 0..P {
-                    let p = conn[i + P * (j + P * k)] as usize;
-                    for (c, oc) in out.iter().enumerate() {
-                        unsafe { *ctx.f.add(c * n + p) += oc[k][j][i] };
+        for (l, &e) in group.iter().enumerate() {
+            let conn = unsafe {
+                ctx.conn
+                    .get_unchecked(e as usize * P * P * P..(e as usize + 1) * P * P * P)
+            };
+            for k in 0..P {
+                for j in 0..P {
+                    for i in 0..P {
+                        let p = conn[i + P * (j + P * k)] as usize;
+                        for (c, oc) in out.iter().enumerate() {
+                            unsafe { *ctx.f.add(c * n + p) += oc[k][j][i][l] };
+                        }
                     }
                 }
             }
