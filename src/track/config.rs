@@ -267,6 +267,8 @@ pub struct TrackConfig {
     pub ballast_stiffness: f64,
     /// Ballast damping in N s/m. Default 55e3.
     pub ballast_damping: f64,
+    /// linear (default) | tensionless: the ballast's force law (see [`BallastLaw`]).
+    pub ballast: BallastLaw,
     /// Rail beam elements per sleeper bay. Default 3.
     pub elements_per_bay: usize,
     /// Position of one sleeper along x in m (sleepers at this + k * spacing). Default 0.3:
@@ -304,6 +306,7 @@ impl Default for TrackConfig {
             railpad_damping: 68e3,
             ballast_stiffness: 361e6,
             ballast_damping: 55e3,
+            ballast: BallastLaw::Linear,
             elements_per_bay: 3,
             sleeper_origin: 0.3,
             foundation: FoundationConfig::default(),
@@ -370,6 +373,33 @@ impl TrackConfig {
         positive("track.output_interval", self.output_interval)?;
         self.foundation.validate()?;
         self.contact.validate()
+    }
+}
+
+/// The force law of the ballast (the spring and damper between each sleeper and its
+/// foundation mass).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum BallastLaw {
+    /// Linear Kelvin-Voigt spring and damper: it pulls on a sleeper that rises past the
+    /// point where the track's self-weight and the wheel loads are taken off (the paper's
+    /// track model).
+    #[default]
+    Linear,
+    /// Compression only: the total force (the self-weight of rail and sleeper, the wheel
+    /// loads and the dynamic part) never becomes tensile. Where the linear law would pull,
+    /// the sleeper leaves the ballast, whose surface relaxes through its own spring and
+    /// damper, and takes load again when it comes back down onto that surface.
+    Tensionless,
+}
+
+impl BallastLaw {
+    /// The name used in scenario files ("tensionless").
+    pub fn name(self) -> &'static str {
+        match self {
+            BallastLaw::Linear => "linear",
+            BallastLaw::Tensionless => "tensionless",
+        }
     }
 }
 

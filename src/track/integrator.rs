@@ -17,6 +17,8 @@ use faer::sparse::{SparseColMat, Triplet};
 use faer::{Conj, MatMut, Par, Side};
 
 use super::TrackError;
+use super::ballast::{self, LiftOff, Tensionless};
+use super::config::BallastLaw;
 use super::contact::Hertz;
 use super::defects::SeenProfile;
 use super::track::{RailPoint, Track, Triplets};
@@ -81,7 +83,7 @@ impl Csr {
 }
 
 /// A symmetric positive definite matrix factorised by faer (symbolic step kept for reuse).
-struct Factor {
+pub(super) struct Factor {
     symbolic: SymbolicCholesky<usize>,
     values: Vec<f64>,
     scratch: MemBuffer,
@@ -127,7 +129,7 @@ impl Factor {
         Ok(())
     }
 
-    fn solve(&mut self, x: &mut [f64]) {
+    pub(super) fn solve(&mut self, x: &mut [f64]) {
         let n = x.len();
         LltRef::new(&self.symbolic, &self.values).solve_in_place_with_conj(
             Conj::No,
@@ -229,6 +231,9 @@ pub struct History {
     pub final_rail: Vec<f64>,
     /// Static ballast force per recorded sleeper (N, per rail).
     pub static_ballast: Vec<f64>,
+    /// Where the total ballast force went tensile (linear law) or to zero (tensionless),
+    /// over every sleeper of the track and every step.
+    pub lift_off: LiftOff,
     /// Most contact iterations needed in a step.
     pub max_iterations: usize,
     /// Hertz energy not accounted for by the trapezoidal rule, relative to the contact work.
@@ -330,6 +335,9 @@ impl Passage<'_> {
                 // A lifted wheel keeps a tiny spring so the matrix stays definite.
                 pt.add_stiffness(kc.max(1e-6 * k0), &mut kt);
             }
+            if self.track.ballast_law == BallastLaw::Tensionless {
+                ballast::static_terms(self.track, &u, &mut r, &mut kt);
+            }
             let res = r.iter().fold(0.0f64, |a, b| a.max(b.abs()));
             if iter > 0 && res <= 1e-9 * scale {
                 let forces = points
@@ -375,6 +383,8 @@ impl Passage<'_> {
         let mut factor = Factor::new(n, &keff)?;
         let mc = Csr::new(n, m, c);
         let local = LocalResponse::new(self, &mut factor);
+        let mut tensionless = (self.track.ballast_law == BallastLaw::Tensionless)
+            .then(|| Tensionless::new(self.track, dt, &u));
 
         let nw = self.vehicle.wheels.len();
         let points0 = self.contact_points(0.0);
@@ -396,14 +406,15 @@ impl Passage<'_> {
             static_ballast: self
                 .sleepers
                 .iter()
-                .map(|&s| self.track.ballast_force(s, &u, &v))
+                .map(|&s| self.ballast_force(s, &u, &v, tensionless.as_ref()))
                 .collect(),
+            lift_off: LiftOff::new(self.track.sleeper.len()),
             max_iterations: 0,
             ..Default::default()
         };
         let mut forces = static_forces;
         let mut compressions = h.static_compression.clone();
-        self.record(&mut h, 0.0, [&u, &v, &a], &forces);
+        self.record(&mut h, 0.0, [&u, &v, &a], &forces, tensionless.as_ref());
         let (mut energy_error, mut energy_flow) = (0.0, 0.0);
         let bar = if self.progress {
             indicatif::ProgressBar::new(self.steps as u64).with_style(
@@ -446,6 +457,9 @@ impl Passage<'_> {
                 free[j] = points[j].0.compression(&u1, points[j].1);
                 applied[j] = 0.0;
             }
+            if let Some(b) = tensionless.as_mut() {
+                b.begin_step(&u, &v);
+            }
             let mut iterations = 0;
             loop {
                 iterations += 1;
@@ -454,23 +468,30 @@ impl Passage<'_> {
                     local.add(j, &points[j].0, f - applied[j], &mut u1);
                     applied[j] = f;
                 }
+                // The tensionless ballast in the same Gauss-Seidel loop: converged when a
+                // sweep moves no sleeper's correction force by more than the contacts'
+                // tolerance.
+                let ballast_change = match tensionless.as_mut() {
+                    Some(b) => b.sweep(&mut u1, &mut factor),
+                    None => 0.0,
+                };
                 let mut worst: f64 = 0.0;
                 for j in 0..nw {
                     let delta = points[j].0.compression(&u1, points[j].1);
                     worst = worst.max((applied[j] - self.hertz.force(delta)).abs());
                     free[j] = delta + comp[j] * applied[j];
                 }
-                if !worst.is_finite() {
+                if !(worst.is_finite() && ballast_change.is_finite()) {
                     return Err(TrackError::Unstable { time: t });
                 }
-                if worst <= 1e-7 * weight_scale {
+                if worst <= 1e-7 * weight_scale && ballast_change <= 1e-7 * weight_scale {
                     break;
                 }
                 if iterations >= MAX_ITERATIONS {
                     return Err(TrackError::NoConvergence {
                         time: t,
                         what: format!(
-                            "wheel/rail contact (force residual {worst:.3e} N); reduce track.time_step"
+                            "wheel/rail contact (force residual {worst:.3e} N, tensionless ballast change {ballast_change:.3e} N); reduce track.time_step"
                         ),
                     });
                 }
@@ -482,6 +503,18 @@ impl Passage<'_> {
                 *vi += 0.5 * dt * (*ai + an);
                 *ai = an;
                 *ui = *u1i;
+            }
+            if let Some(b) = tensionless.as_mut() {
+                b.end_step();
+            }
+            for k in 0..self.track.sleeper.len() {
+                let total =
+                    self.track.preload[k] + self.ballast_force(k, &u, &v, tensionless.as_ref());
+                let unloaded = match tensionless.as_ref() {
+                    Some(b) => b.is_off(k),
+                    None => total < 0.0,
+                };
+                h.lift_off.step(k, unloaded, total);
             }
             for j in 0..nw {
                 let delta = points[j].0.compression(&u, points[j].1);
@@ -504,7 +537,7 @@ impl Passage<'_> {
                 if u.iter().any(|x| !x.is_finite()) {
                     return Err(TrackError::Unstable { time: t });
                 }
-                self.record(&mut h, t, [&u, &v, &a], &forces);
+                self.record(&mut h, t, [&u, &v, &a], &forces, tensionless.as_ref());
             }
             if step % 2000 == 0 {
                 bar.set_position(step as u64);
@@ -520,12 +553,29 @@ impl Passage<'_> {
         Ok(h)
     }
 
+    /// Force sleeper `k`'s ballast transmits beyond the self-weight (N per rail, down): the
+    /// linear one, plus the tensionless law's correction where it applies.
+    fn ballast_force(&self, k: usize, u: &[f64], v: &[f64], b: Option<&Tensionless>) -> f64 {
+        let linear = self.track.ballast_force(k, u, v);
+        match b {
+            Some(b) => linear + b.correction(k),
+            None => linear,
+        }
+    }
+
     /// Appends one output sample; `state` = displacement, velocity, acceleration.
-    fn record(&self, h: &mut History, t: f64, state: [&[f64]; 3], forces: &[f64]) {
+    fn record(
+        &self,
+        h: &mut History,
+        t: f64,
+        state: [&[f64]; 3],
+        forces: &[f64],
+        b: Option<&Tensionless>,
+    ) {
         let [u, v, a] = state;
         h.times.push(t);
         for (series, &s) in h.ballast.iter_mut().zip(&self.sleepers) {
-            series.push(self.track.ballast_force(s, u, v));
+            series.push(self.ballast_force(s, u, v, b));
         }
         for (series, f) in h.contact.iter_mut().zip(forces) {
             series.push(*f);

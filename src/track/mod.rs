@@ -7,6 +7,7 @@
 //! equilibrium under the train's weight. Entry points: [`run`], [`static_state`],
 //! [`moving_load`].
 
+mod ballast;
 pub mod config;
 pub mod contact;
 pub mod defects;
@@ -20,7 +21,7 @@ pub mod vehicle;
 use std::time::Instant;
 
 pub use config::{
-    CarConfig, ContactConfig, DefectConfig, DefectSpec, FoundationConfig, FoundationDerivation,
+    BallastLaw, CarConfig, ContactConfig, DefectConfig, DefectSpec, FoundationConfig, FoundationDerivation,
     MAX_DEFECT_CHORD, MAX_DEFECT_HEIGHT, MAX_SPEED_KMH, TrackConfig, TrainConfig, TrainPreset,
 };
 pub use loads::SleeperLoads;
@@ -148,6 +149,16 @@ pub struct StageSummary {
     pub max_contact_iterations: usize,
     /// Hertz energy error of the trapezoidal rule relative to the contact work.
     pub contact_energy_error: f64,
+    /// The ballast's force law.
+    pub ballast: BallastLaw,
+    /// Sleepers of the whole track whose total ballast force (self-weight included) went
+    /// tensile (linear law) or to zero, lifted off (tensionless), at some step.
+    pub ballast_unloaded_sleepers: usize,
+    /// Longest continuous time any one sleeper spent so (s).
+    pub ballast_longest_unloaded_s: f64,
+    /// Smallest total ballast force of any sleeper at any step (N, per rail, self-weight
+    /// included; negative: the ballast pulls).
+    pub ballast_min_total_force_n: f64,
     /// Wall-clock time of the integration in s.
     pub wall_seconds: f64,
 }
@@ -580,6 +591,10 @@ fn output(setup: &Setup, h: History, steps: usize, wall: f64) -> StageOutput {
         train_weight: setup.vehicle.weight,
         max_contact_iterations: h.max_iterations,
         contact_energy_error: h.contact_energy_error,
+        ballast: setup.track.ballast_law,
+        ballast_unloaded_sleepers: h.lift_off.sleepers,
+        ballast_longest_unloaded_s: h.lift_off.longest_steps as f64 * setup.dt,
+        ballast_min_total_force_n: h.lift_off.min_force,
         wall_seconds: wall,
     };
     StageOutput {

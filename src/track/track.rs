@@ -2,7 +2,7 @@
 //! railpad (k, c) -> sleeper mass -> ballast (k, c) -> foundation mass at every sleeper, the
 //! foundation masses tied to a fixed base and to their neighbours (coupled lumped masses).
 
-use super::config::{FoundationConfig, TrackConfig};
+use super::config::{BallastLaw, FoundationConfig, GRAVITY, TrackConfig};
 
 /// Coupled lumped-mass foundation values per rail and sleeper.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
@@ -86,6 +86,12 @@ pub struct Track {
     pub found: Foundation,
     /// Ballast stiffness and damping (N/m, N s/m).
     pub ballast: (f64, f64),
+    /// The ballast's force law.
+    pub ballast_law: BallastLaw,
+    /// Compression each sleeper's ballast carries from the track's own weight (rail over the
+    /// sleeper's half bays and the sleeper itself, N per rail): left out of the matrices (it
+    /// never moves), it is what a tensionless ballast has in hand before it would pull.
+    pub preload: Vec<f64>,
     config: TrackConfig,
 }
 
@@ -109,6 +115,13 @@ impl Track {
                 next += 2;
             }
         }
+        let last = sleeper.len() - 1;
+        let preload = (0..sleeper.len())
+            .map(|k| {
+                let bays = if k == 0 || k == last { 0.5 } else { 1.0 };
+                GRAVITY * (config.rail_mass * bays * s + config.sleeper_mass)
+            })
+            .collect();
         Self {
             x0: config.sleeper_origin + k0 as f64 * s,
             h: s / per_bay as f64,
@@ -120,6 +133,8 @@ impl Track {
             dofs: next,
             found: Foundation::from_config(&config.foundation),
             ballast: (config.ballast_stiffness, config.ballast_damping),
+            ballast_law: config.ballast,
+            preload,
             config: config.clone(),
         }
     }
@@ -212,7 +227,8 @@ impl Track {
         (m, d, k)
     }
 
-    /// Force the ballast of sleeper `k` transmits to the foundation, per rail, positive down.
+    /// Force the linear ballast of sleeper `k` transmits to the foundation beyond the track's
+    /// self-weight ([`Track::preload`]), per rail, positive down.
     pub fn ballast_force(&self, k: usize, u: &[f64], v: &[f64]) -> f64 {
         let (s, g) = (self.sleeper[k], self.foundation[k]);
         self.ballast.0 * (u[g] - u[s]) + self.ballast.1 * (v[g] - v[s])
