@@ -229,7 +229,11 @@ impl Tensionless {
         for i in 0..self.sleeper.len() {
             self.surface[i] = if self.off[i] {
                 let z = -self.h_surface[i] / self.beta;
-                let rate = if self.c > 0.0 { -self.k * z / self.c } else { 0.0 };
+                let rate = if self.c > 0.0 {
+                    -self.k * z / self.c
+                } else {
+                    0.0
+                };
                 Surface::Free { z, rate }
             } else {
                 Surface::Attached
@@ -246,5 +250,146 @@ impl Tensionless {
     /// Whether sleeper k is off the ballast after this step.
     pub fn is_off(&self, k: usize) -> bool {
         self.off[k]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::track::config::{FoundationConfig, TrackConfig};
+
+    /// Free oscillation on the ballast from x = 0 with upward velocity `v0`, then free
+    /// flight under the self-weight: the closed-form separation time, launch state and
+    /// landing time on the relaxing surface.
+    fn closed_form(k: f64, c: f64, m: f64, p0: f64, v0: f64) -> (f64, f64, f64) {
+        let omega = (k / m).sqrt();
+        let zeta = c / (2.0 * (k * m).sqrt());
+        let wd = omega * (1.0 - zeta * zeta).sqrt();
+        let x = |t: f64| v0 / wd * (-zeta * omega * t).exp() * (wd * t).sin();
+        let xd = |t: f64| {
+            v0 / wd
+                * (-zeta * omega * t).exp()
+                * (wd * (wd * t).cos() - zeta * omega * (wd * t).sin())
+        };
+        // The total force P0 - k x - c x' first reaches zero.
+        let force = |t: f64| p0 - k * x(t) - c * xd(t);
+        let root = |f: &dyn Fn(f64) -> f64, mut a: f64, mut b: f64| {
+            for _ in 0..200 {
+                let mid = 0.5 * (a + b);
+                if (f(mid) > 0.0) == (f(a) > 0.0) {
+                    a = mid
+                } else {
+                    b = mid
+                }
+            }
+            0.5 * (a + b)
+        };
+        let scan = |f: &dyn Fn(f64) -> f64, from: f64| {
+            let h = 1e-7;
+            let mut t = from + h;
+            while f(t) > 0.0 {
+                t += h;
+            }
+            root(f, t - h, t)
+        };
+        let t1 = scan(&force, 0.0);
+        let (x1, v1) = (x(t1), xd(t1));
+        // Flight: the gap between the surface (compression z1 e^{-k tau / c}) and the
+        // sleeper (compression delta0 - x) closes again.
+        let (g, delta0) = (p0 / m, p0 / k);
+        let z1 = delta0 - x1;
+        let gap =
+            |tau: f64| z1 * (-k * tau / c).exp() - delta0 + x1 + v1 * tau - 0.5 * g * tau * tau;
+        let landing = t1 + scan(&gap, 1e-5);
+        (t1, landing, x1 + v1 * v1 / (2.0 * g))
+    }
+
+    /// One sleeper on the ballast over a rigid foundation, free of its rail (a railpad of
+    /// 1e-6 N/m, a rail of 1e-6 kg/m), thrown upward at 2 cm/s: it rides the ballast's spring
+    /// and damper until their force P0 - k x - c x' reaches zero, flies under its own weight
+    /// P0 and lands when it meets the ballast surface again; the Newmark steps with the
+    /// tensionless sweep give the closed form's separation and landing times to two steps
+    /// and the flight's height to 1 %.
+    #[test]
+    fn thrown_sleeper_separates_flies_and_lands_as_in_closed_form() {
+        let config = TrackConfig {
+            rail_mass: 1e-6,
+            railpad_stiffness: 1e-6,
+            railpad_damping: 0.0,
+            foundation: FoundationConfig {
+                mass: Some(1e9),
+                stiffness: Some(1e18),
+                damping: Some(0.0),
+                coupling_stiffness: Some(0.0),
+                coupling_damping: Some(0.0),
+                ..Default::default()
+            },
+            ..Default::default()
+        };
+        let track = Track::new(&config, 0.0, 0.6);
+        let (m_t, c_t, k_t) = track.matrices();
+        let n = track.dofs;
+        let dt = 1e-5;
+        let (a0, a1) = (4.0 / (dt * dt), 2.0 / dt);
+        let dense = |t: &super::super::track::Triplets| {
+            let mut d = vec![vec![0.0; n]; n];
+            for &(i, j, v) in t {
+                d[i][j] += v;
+            }
+            d
+        };
+        let (m, c) = (dense(&m_t), dense(&c_t));
+        let mut keff = k_t.clone();
+        keff.extend(c_t.iter().map(|&(i, j, x)| (i, j, a1 * x)));
+        keff.extend(m_t.iter().map(|&(i, j, x)| (i, j, a0 * x)));
+        let mut factor = Factor::new(n, &keff).unwrap();
+        let s = track.sleeper[0];
+        let (kb, cb) = track.ballast;
+        let (ms, p0) = (config.sleeper_mass, track.preload[0]);
+        let v0 = 0.02;
+        let (mut u, mut v, mut a) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        v[s] = v0;
+        a[s] = -cb * v0 / ms;
+        let mut b = Tensionless::new(&track, dt, &u);
+        let (mut lift, mut landing, mut top) = (None, None, 0.0f64);
+        for step in 1..=2000 {
+            let mut u1: Vec<f64> = (0..n)
+                .map(|i| {
+                    (0..n)
+                        .map(|j| {
+                            m[i][j] * (a0 * u[j] + 2.0 * a1 * v[j] + a[j])
+                                + c[i][j] * (a1 * u[j] + v[j])
+                        })
+                        .sum()
+                })
+                .collect();
+            factor.solve(&mut u1);
+            b.begin_step(&u, &v);
+            while b.sweep(&mut u1, &mut factor) > 1e-9 * p0 {}
+            for i in 0..n {
+                let an = a0 * (u1[i] - u[i]) - 2.0 * a1 * v[i] - a[i];
+                v[i] += 0.5 * dt * (a[i] + an);
+                a[i] = an;
+                u[i] = u1[i];
+            }
+            b.end_step();
+            let t = step as f64 * dt;
+            match (b.is_off(0), lift, landing) {
+                (true, None, _) => lift = Some(t),
+                (false, Some(_), None) => landing = Some(t),
+                _ => {}
+            }
+            if lift.is_some() && landing.is_none() {
+                top = top.max(u[s]);
+            }
+        }
+        let (t1, t2, height) = closed_form(kb, cb, ms, p0, v0);
+        let (lift, landing) = (lift.unwrap(), landing.unwrap());
+        eprintln!(
+            "lift-off {lift:.5} s (closed form {t1:.5}), landing {landing:.5} ({t2:.5}), top {top:.4e} m ({height:.4e})"
+        );
+        assert!((lift - t1).abs() <= 2.0 * dt, "{lift} vs {t1}");
+        assert!((landing - t2).abs() <= 2.0 * dt, "{landing} vs {t2}");
+        assert!((top - height).abs() <= 0.01 * height, "{top} vs {height}");
     }
 }

@@ -90,7 +90,7 @@ pub(super) struct Factor {
 }
 
 impl Factor {
-    fn new(n: usize, t: &Triplets) -> Result<Self, TrackError> {
+    pub(super) fn new(n: usize, t: &Triplets) -> Result<Self, TrackError> {
         let entries: Vec<_> = t.iter().map(|&(r, c, v)| Triplet::new(r, c, v)).collect();
         let a = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &entries)
             .map_err(|e| TrackError::Solver(format!("matrix assembly: {e:?}")))?;

@@ -21,8 +21,9 @@ pub mod vehicle;
 use std::time::Instant;
 
 pub use config::{
-    BallastLaw, CarConfig, ContactConfig, DefectConfig, DefectSpec, FoundationConfig, FoundationDerivation,
-    MAX_DEFECT_CHORD, MAX_DEFECT_HEIGHT, MAX_SPEED_KMH, TrackConfig, TrainConfig, TrainPreset,
+    BallastLaw, CarConfig, ContactConfig, DefectConfig, DefectSpec, FoundationConfig,
+    FoundationDerivation, MAX_DEFECT_CHORD, MAX_DEFECT_HEIGHT, MAX_SPEED_KMH, TrackConfig,
+    TrainConfig, TrainPreset,
 };
 pub use loads::SleeperLoads;
 pub use track::Foundation;
