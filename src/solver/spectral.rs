@@ -4,19 +4,12 @@
 //! receivers interpolated with the element's Lagrange basis. Deterministic: the internal
 //! forces sum in colour order (see `soil::spectral::forces`), everything else is per dof.
 
-use rayon::prelude::*;
-
 use crate::soil::element;
 use crate::soil::loads::TimeFunction;
 use crate::soil::spectral::{SpectralModel, local_index};
+use crate::solver::cpu::central_difference;
 use crate::solver::{SolverError, Traces, blown_up};
 
-/// Dofs per rayon task of the update.
-const DOFS_PER_TASK: usize = 16 * 1024;
-/// Displacements below this (m) are set to zero, as in the hex8 update: ahead of a wave
-/// front the scheme leaves values decaying toward f32 subnormals, whose arithmetic is
-/// ~100x slower on x86.
-const FLUSH: f32 = 1.0e-30;
 /// Steps between checks for a non-finite or exploding solution.
 const CHECK_EVERY: usize = 64;
 
@@ -149,18 +142,12 @@ impl<'a> SpectralSolver<'a> {
                 self.f[c * m.n_points + l.point as usize] -= (l.force[c] * s) as f32;
             }
         }
-        let (u, f) = (&self.u, &self.f);
-        self.u_prev
-            .par_chunks_mut(DOFS_PER_TASK)
-            .enumerate()
-            .for_each(|(ti, up)| {
-                let o = ti * DOFS_PER_TASK;
-                for (d, p) in up.iter_mut().enumerate() {
-                    let i = o + d;
-                    let next = m.update_a[i] * u[i] - m.update_b[i] * *p - m.update_c[i] * f[i];
-                    *p = if next.abs() < FLUSH { 0.0 } else { next };
-                }
-            });
+        central_difference(
+            &self.u,
+            &mut self.u_prev,
+            &self.f,
+            [&m.update_a, &m.update_b, &m.update_c],
+        );
         std::mem::swap(&mut self.u, &mut self.u_prev);
         self.step += 1;
     }

@@ -11,6 +11,8 @@ mod record_receivers;
 mod schedule;
 mod update;
 
+pub(crate) use update::central_difference;
+
 use indicatif::ProgressBar;
 
 pub use internal_forces::LANES;
