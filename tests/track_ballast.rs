@@ -16,9 +16,12 @@ fn one_car() -> TrainConfig {
     }
 }
 
+/// The same track model for both laws: the whole travel (the tensionless ballast always
+/// has it; the linear one would otherwise take the moving window).
 fn track(ballast: BallastLaw) -> TrackConfig {
     TrackConfig {
         ballast,
+        moving_window: false,
         export_from: -3.0,
         export_to: 3.0,
         lead_in: 1.0,

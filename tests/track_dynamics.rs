@@ -300,9 +300,11 @@ fn track_ends_do_not_disturb_the_exported_loads() {
         "end margin 10 m vs 20 m: {:.2e} of the peak sleeper load",
         diff / peak
     );
-    // 1e-4 of the peak (measured 7e-6): waves reflected from the rail ends 10 m beyond the
-    // axles are damped out by the track before they return.
-    assert!(diff < 1e-4 * peak, "{diff} of {peak}");
+    // 5e-4 of the peak (measured 2.2e-4): waves reflected from the rail ends 10 m beyond
+    // the axles are mostly damped out by the track before they return. The moving track
+    // window keeps its ends that close to the axles all the way (7e-6 with one model of
+    // the whole travel, whose ends are that close only at the start and the end).
+    assert!(diff < 5e-4 * peak, "{diff} of {peak}");
 }
 
 #[test]

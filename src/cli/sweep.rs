@@ -52,7 +52,9 @@ fn base_scenario(spec: &SweepSpec, sweep_file: &Path) -> anyhow::Result<Scenario
 }
 
 /// The base scenario with the case's defect (at the base's first defect position, or x = 0)
-/// and speed; one passage, no field series (the study needs the indicators only).
+/// and speed; one passage, no field series (the study needs the indicators only), and the
+/// surface PPV map only for the reference-size cases at the reference speed, the ones the
+/// study shows (the map is most of a case's convolution).
 pub fn case_scenario(base: &Scenario, case: &Case) -> Scenario {
     let mut s = base.clone();
     s.resolve_train_tables();
@@ -92,6 +94,7 @@ pub fn case_scenario(base: &Scenario, case: &Case) -> Scenario {
         f.snapshots = false;
         f.vtu_interval = 0.0;
     }
+    s.output.ppv_map &= case.is_reference_size && case.is_reference_speed;
     s
 }
 

@@ -519,12 +519,17 @@ fn print_model(built: &Built, what: &str) {
     let model = &built.model;
     eprintln!("{what}: {}", model.stats);
     eprintln!("{what}: resolves {}", built.describe_resolution());
+    let l = &model.dt_limit;
+    let reused = if l.reused {
+        ", reused: the same model was built before"
+    } else {
+        ""
+    };
     eprintln!(
-        "{what}: time step {:.4e} s (stability limit {}; {} Lanczos products in {:.2} s), {} steps, {:.2} s simulated",
+        "{what}: time step {:.4e} s (stability limit {l}; {} Lanczos products in {:.2} s{reused}), {} steps, {:.2} s simulated",
         model.dt,
-        model.dt_limit,
-        model.dt_limit.products,
-        model.dt_limit.seconds,
+        l.products,
+        l.seconds,
         built.n_steps,
         built.n_steps as f64 * model.dt
     );
@@ -626,8 +631,9 @@ pub fn prepare_transfer(
     opts: &PredictOptions,
 ) -> Result<PreparedTransfer, PredictionError> {
     let mut cfg = s.transfer.clone().unwrap_or_default();
-    let fields = s.fields.clone().unwrap_or_default();
-    let with_map = s.output.ppv_map || fields.snapshots || fields.vtu_interval > 0.0;
+    // The surface grid is recorded whether or not this run writes surface fields, so that
+    // the impulse model (and its cache key) does not depend on the outputs asked for.
+    let with_map = cfg.map_length > 0.0;
     let footprint = [coupling.footprint_length, coupling.footprint_width];
     let plan = TransferPlan::new(
         s,
@@ -814,7 +820,9 @@ fn transfer_stage(
         ));
     }
     let names: Vec<String> = s.receivers.iter().map(|r| r.name.clone()).collect();
-    let responses = transfer::convolution::respond(&shares, dt, window, &frame_steps, &names);
+    // The surface grid is most of the convolution: only when an output needs it.
+    let map = s.output.ppv_map || fields.snapshots || fields.vtu_interval > 0.0;
+    let responses = transfer::convolution::respond(&shares, dt, window, &frame_steps, &names, map);
     drop(shares);
     times.push((
         "soil: convolution".to_string(),
@@ -828,15 +836,18 @@ fn transfer_stage(
         })
     };
     let nx = plan.map.x.len();
-    let surface = SurfaceSamples {
-        points: plan
-            .map
-            .taps
-            .iter()
-            .enumerate()
-            .map(|(i, taps)| [plan.map.x[i % nx], plan.map.y[i / nx], z_of(taps)])
-            .collect(),
-        quads: plan.map.quads(),
+    let surface = match map {
+        false => SurfaceSamples::default(),
+        true => SurfaceSamples {
+            points: plan
+                .map
+                .taps
+                .iter()
+                .enumerate()
+                .map(|(i, taps)| [plan.map.x[i % nx], plan.map.y[i / nx], z_of(taps)])
+                .collect(),
+            quads: plan.map.quads(),
+        },
     };
     let mut built = impulse.built;
     let quarter = built.extent;

@@ -142,16 +142,20 @@ fn write_passage(
         "indicators per receiver (also .json, bands.csv, spectra.csv)",
     );
 
-    // ParaView: the PPV map and the surface velocity series on the surface quads.
+    // ParaView: the PPV map and the surface velocity series on the surface quads (a
+    // transfer run computes the map only when an output needs it).
     let (points, quads) = (&surface.points, &surface.quads);
-    let grid = Grid::quads_of(points, quads).point("ppv_vector_m_s", Values::ScalarF32(&r.ppv_map));
-    folder.write_with(&format!("fields/{dir}_ppv_map.vtu"), |f| {
-        crate::io::vtu::save_vtu(&grid, Encoding::Base64, f)
-    })?;
-    add(
-        format!("fields/{dir}_ppv_map.vtu"),
-        "surface PPV map for ParaView",
-    );
+    if !r.ppv_map.is_empty() {
+        let grid =
+            Grid::quads_of(points, quads).point("ppv_vector_m_s", Values::ScalarF32(&r.ppv_map));
+        folder.write_with(&format!("fields/{dir}_ppv_map.vtu"), |f| {
+            crate::io::vtu::save_vtu(&grid, Encoding::Base64, f)
+        })?;
+        add(
+            format!("fields/{dir}_ppv_map.vtu"),
+            "surface PPV map for ParaView",
+        );
+    }
     let fields = p.built.resolved.fields.clone().unwrap_or_default();
     let series_steps = fields.series_steps(model.dt, p.built.n_steps);
     let surface: Vec<(f64, Grid)> = r
@@ -398,13 +402,15 @@ fn write_plots(
         contours: ppv_contours(),
     };
     let ppv = &p.passages[0].ppv_map;
-    let field = p.surface.field(|i| ppv[i] as f64);
-    plot(
-        folder,
-        "ppv_map.png",
-        "bird's-eye map of surface PPV (vector form)",
-        &|f| plots::surface_map(f, &ppv_map, &field),
-    )?;
+    if !ppv.is_empty() {
+        let field = p.surface.field(|i| ppv[i] as f64);
+        plot(
+            folder,
+            "ppv_map.png",
+            "bird's-eye map of surface PPV (vector form)",
+            &|f| plots::surface_map(f, &ppv_map, &field),
+        )?;
+    }
     let snaps: Vec<(f64, plots::SurfaceField)> = p
         .snapshot_times
         .iter()
@@ -707,9 +713,10 @@ fn passage_compliance(p: &Prediction) -> Vec<Vec<Compliance>> {
         .iter()
         .map(|r| {
             let points = surface_points(p, r);
+            let surface = (!points.is_empty()).then_some((&points[..], x_section));
             compliance::guideline_series(&r.indicators)
                 .iter()
-                .map(|g| compliance::compliance(g, &p.distances, Some((&points, x_section))))
+                .map(|g| compliance::compliance(g, &p.distances, surface))
                 .collect()
         })
         .collect()

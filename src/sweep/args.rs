@@ -4,7 +4,7 @@ use super::case::Shard;
 use super::runner::SweepOptions;
 use std::path::PathBuf;
 
-/// `railvib sweep <sweep.toml> [--out DIR] [--shard i/N | --collect DIR...] [--jobs N] [--quiet]`
+/// `railvib sweep <sweep.toml> [--out DIR] [--shard i/N | --collect DIR...] [--jobs N] [-q]`
 #[derive(Debug, Clone, clap::Args)]
 pub struct SweepArgs {
     /// Sweep file (TOML): base scenario, defect types and sizes [mm], speeds [km/h].
@@ -23,7 +23,7 @@ pub struct SweepArgs {
     #[arg(long, default_value_t = 1)]
     pub jobs: usize,
     /// No progress bar.
-    #[arg(long)]
+    #[arg(short, long)]
     pub quiet: bool,
 }
 

@@ -288,6 +288,13 @@ pub struct TrackConfig {
     /// Rail beyond the outermost axles at start and end (m, at least 5): ends far enough not
     /// to disturb the result. Default 20.
     pub end_margin: f64,
+    /// Model only the rail around the train (default true): a track model reaching
+    /// `end_margin` beyond the outermost axles moves with the train bay by bay, so a long
+    /// loaded stretch costs steps, not dofs. false: one model of the whole travel. With the
+    /// tensionless ballast the whole travel is always modelled: its sleepers lift off far
+    /// ahead of and behind the train (the rail's waves after an impact), which a window
+    /// would cut.
+    pub moving_window: bool,
     /// Time step in s; default: chosen from the contact dynamics and the defect lengths.
     pub time_step: Option<f64>,
     /// Interval of the recorded outputs in s (sleeper loads, contact forces, vehicle);
@@ -315,6 +322,7 @@ impl Default for TrackConfig {
             export_to: 15.0,
             lead_in: 10.0,
             end_margin: 20.0,
+            moving_window: true,
             time_step: None,
             output_interval: 1e-4,
         }
@@ -322,6 +330,11 @@ impl Default for TrackConfig {
 }
 
 impl TrackConfig {
+    /// The moving window's front margin (m), where the track model moves with the train.
+    pub fn window(&self) -> Option<f64> {
+        (self.moving_window && self.ballast == BallastLaw::Linear).then_some(self.end_margin)
+    }
+
     /// Checks every field; the error names the field and the valid range.
     pub fn validate(&self) -> Result<(), TrackError> {
         positive("track.rail_bending_stiffness", self.rail_bending_stiffness)?;

@@ -197,8 +197,16 @@ pub struct Simulation<'a> {
     pub steps: usize,
     /// Record every `stride` steps.
     pub stride: usize,
-    /// Sleepers whose ballast forces are recorded.
+    /// Sleepers whose ballast forces are recorded, numbered from the first sleeper of the
+    /// track at t = 0 (with a moving window, also sleepers beyond it).
     pub sleepers: Vec<usize>,
+    /// Moving track window: whenever the first axle comes within this distance (m) of the
+    /// track model's front end, the model moves one sleeper bay forward (the track is
+    /// periodic bay by bay, so the matrices stay as they are: the state shifts by one bay,
+    /// the rear bay is dropped and an undisturbed one enters at the front). `None`: the
+    /// track stays where it is. Linear ballast only (the tensionless one keeps its sleepers'
+    /// contact states, which the window does not carry).
+    pub window: Option<f64>,
     /// Show a progress bar.
     pub progress: bool,
 }
@@ -237,6 +245,8 @@ pub struct History {
     pub lift_off: LiftOff,
     /// Most contact iterations needed in a step.
     pub max_iterations: usize,
+    /// Bays the track model moved forward (`Simulation::window`).
+    pub moved_bays: usize,
     /// Hertz energy not accounted for by the trapezoidal rule, relative to the contact work.
     pub contact_energy_error: f64,
 }
@@ -271,14 +281,19 @@ impl Simulation<'_> {
         self.first_axle + self.vehicle.wheels[j].offset + self.speed * t
     }
 
-    fn contact_points(&self, t: f64) -> Vec<(ContactPoint, f64)> {
+    /// The rail point at `x` when the track model has moved `bays` bays forward.
+    fn locate(&self, x: f64, bays: usize) -> RailPoint {
+        self.track.locate(x - bays as f64 * self.track.spacing())
+    }
+
+    fn contact_points(&self, t: f64, bays: usize) -> Vec<(ContactPoint, f64)> {
         let off = self.track.dofs;
         (0..self.vehicle.wheels.len())
             .map(|j| {
                 let x = self.wheel_x(j, t);
                 let point = ContactPoint {
                     wheel: off + self.vehicle.wheels[j].dof,
-                    rail: self.track.locate(x),
+                    rail: self.locate(x, bays),
                 };
                 (point, self.profile.seen(j, x))
             })
@@ -286,14 +301,14 @@ impl Simulation<'_> {
     }
 
     /// Gravity on the vehicle plus the moving loads at time t.
-    fn external(&self, t: f64, out: &mut [f64]) {
+    fn external(&self, t: f64, bays: usize, out: &mut [f64]) {
         out.fill(0.0);
         let off = self.track.dofs;
         for (i, g) in self.vehicle.gravity.iter().enumerate() {
             out[off + i] = *g;
         }
         for &(x, p) in &self.loads {
-            let pt = self.track.locate(x + self.speed * t);
+            let pt = self.locate(x + self.speed * t, bays);
             for i in 0..4 {
                 out[pt.dofs[i]] -= p * pt.shape[i];
             }
@@ -303,9 +318,9 @@ impl Simulation<'_> {
     /// Static equilibrium at t = 0 (Newton on the Hertz contacts).
     fn static_state(&self, k: &Triplets) -> Result<(Vec<f64>, Vec<f64>), TrackError> {
         let n = self.n();
-        let points = self.contact_points(0.0);
+        let points = self.contact_points(0.0, 0);
         let mut f_ext = vec![0.0; n];
-        self.external(0.0, &mut f_ext);
+        self.external(0.0, 0, &mut f_ext);
         let scale = self
             .vehicle
             .weight
@@ -386,9 +401,19 @@ impl Simulation<'_> {
         let local = LocalResponse::new(self, &mut factor);
         let mut tensionless = (self.track.ballast_law == BallastLaw::Tensionless)
             .then(|| Tensionless::new(self.track, dt, &u));
+        assert!(
+            tensionless.is_none() || self.window.is_none(),
+            "the moving window carries no tensionless ballast state"
+        );
 
         let nw = self.vehicle.wheels.len();
-        let points0 = self.contact_points(0.0);
+        let points0 = self.contact_points(0.0, 0);
+        // Bays the track model has moved forward, and at most will.
+        let mut bays = 0;
+        let moves = self.window.map_or(0, |_| {
+            let travel = self.speed * self.steps as f64 * dt;
+            (travel / self.track.spacing()).ceil() as usize + 1
+        });
         let rail_w = |u: &[f64]| -> Vec<f64> { self.track.rail.iter().map(|&d| u[d]).collect() };
         let mut h = History {
             ballast: vec![Vec::new(); self.sleepers.len()],
@@ -407,15 +432,18 @@ impl Simulation<'_> {
             static_ballast: self
                 .sleepers
                 .iter()
-                .map(|&s| self.ballast_force(s, &u, &v, tensionless.as_ref()))
+                .map(|&g| {
+                    self.local_sleeper(g, 0)
+                        .map_or(0.0, |k| self.ballast_force(k, &u, &v, tensionless.as_ref()))
+                })
                 .collect(),
-            lift_off: LiftOff::new(self.track.sleeper.len()),
+            lift_off: LiftOff::new(self.track.sleeper.len() + moves),
             max_iterations: 0,
             ..Default::default()
         };
         let mut forces = static_forces;
         let mut compressions = h.static_compression.clone();
-        self.record(&mut h, 0.0, [&u, &v, &a], &forces, tensionless.as_ref());
+        self.record(&mut h, 0.0, [&u, &v, &a], &forces, tensionless.as_ref(), 0);
         let (mut energy_error, mut energy_flow) = (0.0, 0.0);
         let bar = if self.progress {
             indicatif::ProgressBar::new(self.steps as u64).with_style(
@@ -434,7 +462,7 @@ impl Simulation<'_> {
         for step in 1..=self.steps {
             let t = step as f64 * dt;
             // Newmark predictor: rhs = F + M (a0 u + a2 v + a) + C (a1 u + v).
-            self.external(t, &mut rhs);
+            self.external(t, bays, &mut rhs);
             for ((((wm, wc), ui), vi), ai) in work
                 .iter_mut()
                 .zip(work_c.iter_mut())
@@ -448,7 +476,7 @@ impl Simulation<'_> {
             mc.mul_add(&work, &work_c, &mut rhs);
             u1.copy_from_slice(&rhs);
             factor.solve(&mut u1);
-            let points = self.contact_points(t);
+            let points = self.contact_points(t, bays);
             let comp: Vec<f64> = points
                 .iter()
                 .enumerate()
@@ -515,7 +543,7 @@ impl Simulation<'_> {
                     Some(b) => b.is_off(k),
                     None => total < 0.0,
                 };
-                h.lift_off.step(k, unloaded, total);
+                h.lift_off.step(bays + k, unloaded, total);
             }
             for j in 0..nw {
                 let delta = points[j].0.compression(&u, points[j].1);
@@ -538,13 +566,21 @@ impl Simulation<'_> {
                 if u.iter().any(|x| !x.is_finite()) {
                     return Err(TrackError::Unstable { time: t });
                 }
-                self.record(&mut h, t, [&u, &v, &a], &forces, tensionless.as_ref());
+                self.record(&mut h, t, [&u, &v, &a], &forces, tensionless.as_ref(), bays);
+            }
+            if let Some(margin) = self.window {
+                let front = self.first_axle + self.speed * t;
+                while front + margin > self.locate_end(bays) {
+                    self.move_window([&mut u, &mut v, &mut a]);
+                    bays += 1;
+                }
             }
             if step % 2000 == 0 {
                 bar.set_position(step as u64);
             }
         }
         bar.finish_and_clear();
+        h.moved_bays = bays;
         h.final_rail = rail_w(&u);
         h.contact_energy_error = if energy_flow > 0.0 {
             energy_error / energy_flow
@@ -564,7 +600,32 @@ impl Simulation<'_> {
         }
     }
 
-    /// Appends one output sample; `state` = displacement, velocity, acceleration.
+    /// Index in the track model of sleeper `g` (numbered from the first of the model at
+    /// t = 0) when the model has moved `bays` bays forward; `None` outside it.
+    fn local_sleeper(&self, g: usize, bays: usize) -> Option<usize> {
+        g.checked_sub(bays)
+            .filter(|&k| k < self.track.sleeper.len())
+    }
+
+    /// x of the track model's front end when it has moved `bays` bays forward.
+    fn locate_end(&self, bays: usize) -> f64 {
+        self.track.end() + bays as f64 * self.track.spacing()
+    }
+
+    /// Moves the track model one bay forward: every track dof takes the value of the same
+    /// dof one bay ahead; the new front bay is undisturbed (at rest, no load beyond its own
+    /// weight), the rear bay leaves the model. The train's dofs stay.
+    fn move_window(&self, state: [&mut Vec<f64>; 3]) {
+        let (n, bay) = (self.track.dofs, self.track.bay_dofs());
+        for x in state {
+            x.copy_within(bay..n, 0);
+            x[n - bay..n].fill(0.0);
+        }
+    }
+
+    /// Appends one output sample; `state` = displacement, velocity, acceleration; the track
+    /// model has moved `bays` bays (a recorded sleeper outside it transmits nothing: it is
+    /// undisturbed ahead of it, and at rest long behind the train).
     fn record(
         &self,
         h: &mut History,
@@ -572,11 +633,13 @@ impl Simulation<'_> {
         state: [&[f64]; 3],
         forces: &[f64],
         b: Option<&Tensionless>,
+        bays: usize,
     ) {
         let [u, v, a] = state;
         h.times.push(t);
-        for (series, &s) in h.ballast.iter_mut().zip(&self.sleepers) {
-            series.push(self.ballast_force(s, u, v, b));
+        for (series, &g) in h.ballast.iter_mut().zip(&self.sleepers) {
+            let k = self.local_sleeper(g, bays);
+            series.push(k.map_or(0.0, |k| self.ballast_force(k, u, v, b)));
         }
         for (series, f) in h.contact.iter_mut().zip(forces) {
             series.push(*f);
@@ -650,7 +713,7 @@ impl LocalResponse {
             wheel_dof,
             mid,
             per_bay,
-            bay_dofs: 2 * per_bay + 2,
+            bay_dofs: p.track.bay_dofs(),
             vehicle_from: off,
         }
     }
@@ -720,6 +783,7 @@ mod tests {
             steps: 0,
             stride: 1,
             sleepers: Vec::new(),
+            window: None,
             progress: false,
         };
         let (m, c, k) = p.matrices();

@@ -134,10 +134,13 @@ pub struct StageSummary {
     pub time_step: f64,
     /// Number of steps.
     pub steps: usize,
-    /// Track extent in m.
+    /// Track extent in m: from the model's rear end at the start to its front end at the
+    /// end (with `track.moving_window` it covers less of this at any time).
     pub track_from: f64,
     /// Track extent in m.
     pub track_to: f64,
+    /// Length of track modelled at any one time (m).
+    pub track_model_length: f64,
     /// Total dofs (track + half-train).
     pub dofs: usize,
     /// Hertz constant in N/m^1.5.
@@ -272,6 +275,8 @@ struct Setup {
     duration: f64,
     dt: f64,
     sleepers: Vec<usize>,
+    /// The moving window's front margin (`track.moving_window`), if on.
+    window: Option<f64>,
 }
 
 /// Distance the first axle travels: from `lead_in` before the exported sleepers until the
@@ -326,18 +331,26 @@ impl Setup {
         let span = vehicle.axle_span;
         let first_axle = track.export_from - track.lead_in;
         let travel = travel(track, span);
+        // With the moving window the model reaches one bay more ahead of the first axle
+        // than `end_margin`: it moves when the axle comes within `end_margin` of its end.
+        let window = track.window();
+        let ahead = match window {
+            Some(_) => track.sleeper_spacing,
+            None => travel,
+        };
         let mesh = Track::new(
             track,
             first_axle - span - track.end_margin,
-            first_axle + travel + track.end_margin,
+            first_axle + ahead + track.end_margin,
         );
         let (profile, hertz, dt) = contact_and_step(train, track, defects, &vehicle);
+        // Sleepers numbered from the model's first at the start, beyond it if need be.
         let eps = 1e-9;
-        let sleepers = (0..mesh.sleeper.len())
-            .filter(|&k| {
-                let x = mesh.sleeper_x(k);
-                x >= track.export_from - eps && x <= track.export_to + eps
-            })
+        let at = |x: f64| (x - mesh.x0) / track.sleeper_spacing;
+        let first = at(track.export_from - eps).ceil().max(0.0) as usize;
+        let last = at(track.export_to + eps).floor();
+        let sleepers = (first..)
+            .take_while(|&k| k as f64 <= last)
             .collect::<Vec<_>>();
         if sleepers.is_empty() {
             return Err(TrackError::Field(crate::field::FieldError::new(
@@ -359,6 +372,7 @@ impl Setup {
             duration: travel / speed,
             dt,
             sleepers,
+            window,
         })
     }
 
@@ -375,6 +389,7 @@ impl Setup {
             steps,
             stride,
             sleepers: self.sleepers.clone(),
+            window: self.window,
             progress,
         }
     }
@@ -437,7 +452,12 @@ pub fn plan(
     let (_, _, dt) = contact_and_step(train, track, defects, &unit);
     let duration = travel / speed;
     let steps = (duration / dt).ceil();
-    let sleepers = ((travel + span + 2.0 * track.end_margin) / track.sleeper_spacing).ceil() + 2.0;
+    let modelled = match track.window() {
+        Some(_) => track.sleeper_spacing,
+        None => travel,
+    } + span
+        + 2.0 * track.end_margin;
+    let sleepers = (modelled / track.sleeper_spacing).ceil() + 2.0;
     let nodes = (sleepers - 1.0) * track.elements_per_bay as f64 + 1.0;
     Ok(PassagePlan {
         duration,
@@ -533,6 +553,7 @@ pub fn moving_load(
         steps,
         stride: steps.max(1),
         sleepers: Vec::new(),
+        window: None,
         progress: false,
     };
     let h = simulation.run()?;
@@ -585,7 +606,8 @@ fn output(setup: &Setup, h: History, steps: usize, wall: f64) -> StageOutput {
         time_step: setup.dt,
         steps,
         track_from: setup.track.x0,
-        track_to: setup.track.end(),
+        track_to: setup.track.end() + h.moved_bays as f64 * setup.track.spacing(),
+        track_model_length: setup.track.end() - setup.track.x0,
         dofs: setup.track.dofs + setup.vehicle.dofs(),
         hertz_constant: setup.hertz.constant,
         foundation: setup.track.found,

@@ -139,9 +139,20 @@ impl Track {
         }
     }
 
+    /// Sleeper spacing (m).
+    pub fn spacing(&self) -> f64 {
+        self.per_bay as f64 * self.h
+    }
+
     /// x of sleeper `k`.
     pub fn sleeper_x(&self, k: usize) -> f64 {
         self.x0 + (k * self.per_bay) as f64 * self.h
+    }
+
+    /// Dofs of one sleeper bay: its first rail node (w, theta), sleeper and foundation,
+    /// then the bay's inner rail nodes; bay k's dofs start at k times this.
+    pub fn bay_dofs(&self) -> usize {
+        2 * self.per_bay + 2
     }
 
     /// x of the track's last node.

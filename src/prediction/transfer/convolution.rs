@@ -80,8 +80,9 @@ impl Transforms {
         let mut buf: Spectrum = samples.map(|v| Complex::new(v, 0.0)).collect();
         buf.resize(self.size, Complex::default());
         self.forward.process(&mut buf);
-        buf.truncate(self.band + 1);
-        buf
+        // A copy of the band alone: truncating would keep the whole transform's capacity
+        // (size / (band + 1) times the bytes: 0.8 GB over the default's loads and map).
+        buf[..=self.band].to_vec()
     }
 
     /// The first `n` samples of the real signal whose bins 0..=band are `half`.
@@ -250,12 +251,14 @@ fn add_resampled(acc: &mut [f64], v: &[f64], ratio: f64) {
 /// share's response (the first share's plan gives the receivers and the map grid; every
 /// share's plan holds the same ones), with frames at `frame_steps` of the window (frame n
 /// is the velocity (u_n - u_{n-1}) / dt, as in a direct run). `names` are the receivers'.
+/// Without `map` the map fields are left empty (and no frames made).
 pub fn respond(
     shares: &[Share],
     dt: f64,
     window: std::ops::Range<usize>,
     frame_steps: &[usize],
     names: &[String],
+    map: bool,
 ) -> Vec<PassageResponse> {
     let prepared: Vec<Prepared> = shares.iter().map(Prepared::new).collect();
     let plan = shares[0].plan;
@@ -296,10 +299,10 @@ pub fn respond(
                     time: time.clone(),
                     data,
                 },
-                ppv: vec![0.0; plan.map.len()],
+                ppv: vec![0.0; if map { plan.map.len() } else { 0 }],
                 frames: frame_steps
                     .iter()
-                    .filter(|&&s| s >= 1 && s <= n_steps)
+                    .filter(|&&s| map && s >= 1 && s <= n_steps)
                     .map(|&s| FieldFrame {
                         step: s,
                         time: (s as f64 - 0.5) * dt,
@@ -313,7 +316,8 @@ pub fn respond(
 
     // Map: row by row, so each recorded point's spectra are made once per row and freed.
     let nx = plan.map.x.len();
-    let rows: Vec<Vec<RowFields>> = (0..plan.map.y.len())
+    let ny = if map { plan.map.y.len() } else { 0 };
+    let rows: Vec<Vec<RowFields>> = (0..ny)
         .into_par_iter()
         .map(|j| {
             let h: Vec<_> = prepared

@@ -12,7 +12,10 @@
 //! one beta) this holds for dt^2 lambda/4 + dt lambda_beta/2 <= 1 ([`step_limit`]); with
 //! several betas the radius itself at that step then lengthens it.
 
+use std::sync::Mutex;
 use std::time::Instant;
+
+use sha2::{Digest, Sha256};
 
 use super::spectrum::Operator;
 use super::stiffness::{Stiffnesses, combine};
@@ -38,6 +41,8 @@ pub struct StepLimit {
     /// Operator products the estimate took, and its wall time (s).
     pub products: usize,
     pub seconds: f64,
+    /// Taken from an earlier estimate of the same model in this process (see [`KNOWN`]).
+    pub reused: bool,
 }
 
 impl StepLimit {
@@ -95,7 +100,51 @@ pub(super) fn choose(
     Ok((dt, limit))
 }
 
+/// Limits this process has estimated, by the fingerprint of what they were estimated from
+/// (the estimate is a pure function of it): a sweep builds the same site's models for every
+/// case, and the Lanczos products are most of a build's time.
+static KNOWN: Mutex<Vec<([u8; 32], StepLimit)>> = Mutex::new(Vec::new());
+
+/// SHA-256 over everything [`estimate`] reads.
+fn fingerprint(model: &Assembled) -> [u8; 32] {
+    let mut h = Sha256::new();
+    let mut put = |bytes: &[u8]| {
+        h.update((bytes.len() as u64).to_le_bytes());
+        h.update(bytes);
+    };
+    put(bytemuck::cast_slice(model.coords));
+    put(bytemuck::cast_slice(model.conn));
+    put(bytemuck::cast_slice(&model.stiffness.of_element));
+    for k in &model.stiffness.matrices {
+        put(bytemuck::cast_slice(&k.matrix));
+        put(&k.beta.to_le_bytes());
+        put(&k.omega_max.to_le_bytes());
+    }
+    for a in [model.mass, model.damping, model.springs] {
+        put(bytemuck::cast_slice(a));
+    }
+    h.finalize().into()
+}
+
 fn limit(model: &Assembled) -> StepLimit {
+    let key = fingerprint(model);
+    let known = KNOWN.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some((_, l)) = known.iter().find(|(k, _)| *k == key) {
+        return StepLimit {
+            reused: true,
+            ..l.clone()
+        };
+    }
+    drop(known);
+    let l = estimate(model);
+    KNOWN
+        .lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .push((key, l.clone()));
+    l
+}
+
+fn estimate(model: &Assembled) -> StepLimit {
     let start = Instant::now();
     let matrices = &model.stiffness.matrices;
     // The boundary springs add at most max(k / m) to M^-1 K (Gershgorin on the diagonal
@@ -165,6 +214,7 @@ fn limit(model: &Assembled) -> StepLimit {
         assembled,
         products,
         seconds: start.elapsed().as_secs_f64(),
+        reused: false,
     }
 }
 
