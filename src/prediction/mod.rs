@@ -74,7 +74,8 @@ pub enum LoadsSource {
 /// Everything one passage produced.
 pub struct PassageResult {
     pub kind: PassageKind,
-    /// The vehicle/track stage's output (None when the loads were given).
+    /// The vehicle/track stage's output (None when the loads were given); its sleeper loads
+    /// are in `loads`.
     pub track: Option<StageOutput>,
     /// The sleeper loads of the vehicle/track stage (before the taper and the low-pass
     /// that condition them for the soil).
@@ -280,8 +281,10 @@ pub fn predict(
                 })
                 .collect();
             for ((kind, _), out) in kinds.iter().zip(runs) {
-                let out = out?;
-                let loads = out.sleeper_loads.clone();
+                let mut out = out?;
+                // The loads move out of the stage's output: a copy would hold them twice
+                // (63 MB a passage at +/-104 m).
+                let loads = std::mem::take(&mut out.sleeper_loads);
                 passages.push((*kind, Some(out), loads));
             }
         }

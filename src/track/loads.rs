@@ -7,7 +7,7 @@ use super::TrackError;
 
 /// Total vertical force (both rails) that the ballast under each sleeper transmits to the
 /// ground, in N, positive pushing the ground down; sampled at `times`.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct SleeperLoads {
     /// Sample times in s, uniformly spaced from 0.
     pub times: Vec<f64>,

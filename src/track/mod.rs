@@ -206,7 +206,9 @@ impl StageOutput {
                 self.summary.time_step
             ));
         }
-        let dt = self.sleeper_loads.time_step();
+        // The contact forces are sampled with the loads (which a prediction moves out).
+        let t = &self.contact.times;
+        let dt = if t.len() > 1 { t[1] - t[0] } else { 0.0 };
         if dt > 1.0 / 250.0 {
             w.push(format!(
                 "vehicle/track stage: track.output_interval = {dt:.3e} s samples the sleeper loads at {:.0} Hz, too coarse for the indicators' band (1-80 Hz; impacts vanish between samples): use at most 4e-3 s (default 5e-4 s)",
