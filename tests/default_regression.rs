@@ -109,13 +109,15 @@ fn the_default_scenario_on_a_coarse_mesh_gives_the_recorded_indicators() {
 /// block no longer sinks under the train); the far stretch (`transfer.far_length` = 104 m,
 /// here on a far model of 1.8 m elements) then moved the ramp's PPV by -0.5 % and its
 /// other values by under 0.3 %, the smooth passage's PPV by -44 % (no load appears or
-/// vanishes near the receivers) and its decay q from 0.841 to 1.016.
+/// vanishes near the receivers) and its decay q from 0.841 to 1.016; the longer impulse
+/// responses (`transfer.ring` 0.5 -> 0.7 s) then the ramp's PPV by -0.12 % (its other values
+/// by under 0.03 %), the smooth PPV by -3.4 % and its q to 1.099.
 const RECORDED: [f64; 7] = [
-    8.508939e-3,
-    3.995429,
-    3.406887e-1,
+    8.498398e-3,
+    3.996162,
+    3.406982e-1,
     92.83,
-    8.630684e-1,
-    1.066506e-4,
-    1.015778,
+    8.628462e-1,
+    1.030195e-4,
+    1.099404,
 ];
