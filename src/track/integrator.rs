@@ -570,7 +570,7 @@ impl Simulation<'_> {
             }
             if let Some(margin) = self.window {
                 let front = self.first_axle + self.speed * t;
-                while front + margin > self.locate_end(bays) {
+                while front + margin > self.front_end(bays) {
                     self.move_window([&mut u, &mut v, &mut a]);
                     bays += 1;
                 }
@@ -608,7 +608,7 @@ impl Simulation<'_> {
     }
 
     /// x of the track model's front end when it has moved `bays` bays forward.
-    fn locate_end(&self, bays: usize) -> f64 {
+    fn front_end(&self, bays: usize) -> f64 {
         self.track.end() + bays as f64 * self.track.spacing()
     }
 

@@ -17,14 +17,18 @@ pub struct SleeperLoads {
     pub force: Vec<Vec<f64>>,
 }
 
+/// Interval of uniformly spaced sample `times` (s); 0 for fewer than two.
+pub fn sampling_interval(times: &[f64]) -> f64 {
+    match times {
+        [t0, t1, ..] => t1 - t0,
+        _ => 0.0,
+    }
+}
+
 impl SleeperLoads {
     /// Sampling interval in s.
     pub fn time_step(&self) -> f64 {
-        if self.times.len() > 1 {
-            self.times[1] - self.times[0]
-        } else {
-            0.0
-        }
+        sampling_interval(&self.times)
     }
 
     /// Refuses loads whose sleepers are not on `track`'s sleeper grid (origin + k spacing,

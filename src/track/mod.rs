@@ -207,8 +207,7 @@ impl StageOutput {
             ));
         }
         // The contact forces are sampled with the loads (which a prediction moves out).
-        let t = &self.contact.times;
-        let dt = if t.len() > 1 { t[1] - t[0] } else { 0.0 };
+        let dt = loads::sampling_interval(&self.contact.times);
         if dt > 1.0 / 250.0 {
             w.push(format!(
                 "vehicle/track stage: track.output_interval = {dt:.3e} s samples the sleeper loads at {:.0} Hz, too coarse for the indicators' band (1-80 Hz; impacts vanish between samples): use at most 4e-3 s (default 5e-4 s)",
@@ -287,6 +286,16 @@ fn travel(track: &TrackConfig, span: f64) -> f64 {
     track.export_to - track.export_from + 2.0 * track.lead_in + span
 }
 
+/// How far ahead of the first axle's start the track model reaches, beyond `end_margin`:
+/// the whole `travel`, or with the moving window one bay (it moves when the axle comes
+/// within `end_margin` of its end).
+fn reach_ahead(track: &TrackConfig, travel: f64) -> f64 {
+    match track.window() {
+        Some(_) => track.sleeper_spacing,
+        None => travel,
+    }
+}
+
 /// The Hertz contact, the defect profile the wheels see and the integration step
 /// (`track.time_step` or the automatic one). `vehicle` is the whole consist or one unit of
 /// it: the lightest wheelset and the mean wheel load are the same.
@@ -333,17 +342,10 @@ impl Setup {
         let span = vehicle.axle_span;
         let first_axle = track.export_from - track.lead_in;
         let travel = travel(track, span);
-        // With the moving window the model reaches one bay more ahead of the first axle
-        // than `end_margin`: it moves when the axle comes within `end_margin` of its end.
-        let window = track.window();
-        let ahead = match window {
-            Some(_) => track.sleeper_spacing,
-            None => travel,
-        };
         let mesh = Track::new(
             track,
             first_axle - span - track.end_margin,
-            first_axle + ahead + track.end_margin,
+            first_axle + reach_ahead(track, travel) + track.end_margin,
         );
         let (profile, hertz, dt) = contact_and_step(train, track, defects, &vehicle);
         // Sleepers numbered from the model's first at the start, beyond it if need be.
@@ -374,7 +376,7 @@ impl Setup {
             duration: travel / speed,
             dt,
             sleepers,
-            window,
+            window: track.window(),
         })
     }
 
@@ -454,11 +456,7 @@ pub fn plan(
     let (_, _, dt) = contact_and_step(train, track, defects, &unit);
     let duration = travel / speed;
     let steps = (duration / dt).ceil();
-    let modelled = match track.window() {
-        Some(_) => track.sleeper_spacing,
-        None => travel,
-    } + span
-        + 2.0 * track.end_margin;
+    let modelled = reach_ahead(track, travel) + span + 2.0 * track.end_margin;
     let sleepers = (modelled / track.sleeper_spacing).ceil() + 2.0;
     let nodes = (sleepers - 1.0) * track.elements_per_bay as f64 + 1.0;
     Ok(PassagePlan {
