@@ -23,22 +23,6 @@ struct Batch {
 // beta / dt per stiffness matrix.
 @group(0) @binding(4) var<storage, read> stiffness_beta_dt: array<f32>;
 
-@group(1) @binding(0) var<storage, read> u_cur_x: array<f32>;
-@group(1) @binding(1) var<storage, read> u_cur_y: array<f32>;
-@group(1) @binding(2) var<storage, read> u_cur_z: array<f32>;
-@group(1) @binding(3) var<storage, read> u_prev_x: array<f32>;
-@group(1) @binding(4) var<storage, read> u_prev_y: array<f32>;
-@group(1) @binding(5) var<storage, read> u_prev_z: array<f32>;
-@group(1) @binding(6) var<storage, read_write> f_int_x: array<f32>;
-@group(1) @binding(7) var<storage, read_write> f_int_y: array<f32>;
-@group(1) @binding(8) var<storage, read_write> f_int_z: array<f32>;
-
-fn damped_input(node: u32, beta_dt: f32) -> vec3<f32> {
-    let un = vec3<f32>(u_cur_x[node], u_cur_y[node], u_cur_z[node]);
-    let up = vec3<f32>(u_prev_x[node], u_prev_y[node], u_prev_z[node]);
-    return un + beta_dt * (un - up);
-}
-
 fn add_force(node: u32, f: vec3<f32>) {
     f_int_x[node] += f.x;
     f_int_y[node] += f.y;

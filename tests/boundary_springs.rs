@@ -438,13 +438,14 @@ fn springs_conserve_energy_undamped() {
         u0[2 * np + k] = (1e-3 * blob(p)) as f32;
     }
     let run = |m: &SpectralModel| {
-        let mut s = SpectralSolver::new(m);
+        let none = LoadSet::default();
+        let mut s = SpectralSolver::new(m, &none, usize::MAX).unwrap();
         s.set_state(&u0, &u0);
-        s.step(&[]);
+        s.step();
         let e0 = s.staggered_energy();
         let mut drift = 0.0f64;
         for _ in 0..1000 {
-            s.step(&[]);
+            s.step();
             drift = drift.max((s.staggered_energy() - e0).abs() / e0);
         }
         (e0, drift)

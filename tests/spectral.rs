@@ -2,12 +2,14 @@
 //! numbering, the patch test and energy conservation for every order N = 2..6, the stable
 //! step, determinism, and Lamb's problem converging in h and in N against Pekeris.
 
+use railvib::soil::loads::LoadSet;
 use railvib::soil::material::Material;
 use railvib::soil::mesh::Mesh;
 use railvib::soil::mesh::structured::{Layer, MeshSpec, generate};
 use railvib::soil::spectral::{
     Gll, MAX_ORDER, MIN_ORDER, SpectralModel, SpectralOptions, face_points,
 };
+use railvib::solver::backend::Backend;
 use railvib::solver::lamb;
 use railvib::solver::spectral::SpectralSolver;
 
@@ -27,6 +29,12 @@ fn noise(seed: u64) -> impl FnMut() -> f64 {
         s ^= s << 17;
         (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
     }
+}
+
+/// A displacement state of `n_points` points: seeded, up to +-0.5 mm per component.
+fn random_state(n_points: usize, seed: u64) -> Vec<f32> {
+    let mut r = noise(seed);
+    (0..3 * n_points).map(|_| (1e-3 * r()) as f32).collect()
 }
 
 /// The box with its interior nodes moved by up to +-0.15 h along each axis: distorted,
@@ -235,17 +243,15 @@ fn undamped_energy_is_conserved_for_every_order() {
     let mesh = distorted_box(2, 1.0);
     for order in MIN_ORDER..=MAX_ORDER {
         let model = free_model(&mesh, order);
-        let mut r = noise(order as u64);
-        let u0: Vec<f32> = (0..3 * model.n_points)
-            .map(|_| (1e-3 * r()) as f32)
-            .collect();
-        let mut s = SpectralSolver::new(&model);
+        let u0 = random_state(model.n_points, order as u64);
+        let none = LoadSet::default();
+        let mut s = SpectralSolver::new(&model, &none, usize::MAX).unwrap();
         s.set_state(&u0, &u0);
-        s.step(&[]);
+        s.step();
         let e0 = s.staggered_energy();
         let mut drift = 0.0f64;
         for _ in 0..2000 {
-            s.step(&[]);
+            s.step();
             drift = drift.max((s.staggered_energy() - e0).abs() / e0);
         }
         println!("N = {order}: relative energy drift over 2000 steps {drift:.2e}");
@@ -253,17 +259,101 @@ fn undamped_energy_is_conserved_for_every_order() {
     }
 }
 
+/// 1/2 v^T M v + 1/2 u_new^T K u_old, v = (u_new - u_old) / dt: the staggered energy at the
+/// half step between u_old and u_new, in f64 from the f32 state.
+fn half_step_energy(model: &SpectralModel, u_new: &[f32], u_old: &[f32]) -> f64 {
+    let n = model.n_points;
+    let mut ku = vec![0.0f32; u_old.len()];
+    model.apply_stiffness(u_old, &mut ku);
+    (0..3 * n)
+        .map(|i| {
+            let v = (u_new[i] as f64 - u_old[i] as f64) / model.dt;
+            0.5 * model.mass[i % n] * v * v + 0.5 * u_new[i] as f64 * ku[i] as f64
+        })
+        .sum()
+}
+
+/// Stiffness-proportional damping, every N: the kernel's lagged input w = u_n + beta/dt
+/// (u_n - u_{n-1}) makes the scheme M (v+ - v-)/dt + K u_n + beta K v- = 0, whose staggered
+/// energy changes by exactly -(dt/2) beta v-^T K (v+ + v-) per step (v- and v+ the
+/// velocities before and after u_n). Free box, random state, beta = 0.1 dt of the
+/// undamped limit (the top modes' damping ratio about 0.1), 6 steps: the energy lost
+/// (between 10 and 90 % of it, measured 41-67 %) must equal the sum of those terms to 1e-4
+/// of the lost energy (f32 round-off of the state, about 1e-7 of the energy per step;
+/// measured below 1e-6). A wrong sign, factor or lag in the kernel's damping breaks it by
+/// order one. The damped step limit (0.905 x the undamped one here) is needed and enough:
+/// bounded over 3000 steps at it, blown up at the undamped limit.
+#[test]
+fn stiffness_damping_dissipates_what_the_lagged_scheme_says() {
+    let mesh = distorted_box(2, 1.0);
+    for order in MIN_ORDER..=MAX_ORDER {
+        let undamped = free_model(&mesh, order);
+        let mut material = soil();
+        material.beta = 0.1 * undamped.dt_limit;
+        let opts = SpectralOptions {
+            order,
+            dashpots: false,
+            ..SpectralOptions::default()
+        };
+        let mut model = SpectralModel::assemble(&mesh, &[material.clone()], &opts).unwrap();
+        assert!(model.dt_limit < 0.95 * undamped.dt_limit, "N = {order}");
+        let u0 = random_state(model.n_points, order as u64 + 20);
+        let none = LoadSet::default();
+        let mut s = SpectralSolver::new(&model, &none, usize::MAX).unwrap();
+        s.set_state(&u0, &u0);
+        s.step();
+        let (mut prev, mut cur) = (u0.clone(), s.displacement().to_vec());
+        let e0 = half_step_energy(&model, &cur, &prev);
+        let mut predicted = 0.0;
+        for _ in 0..6 {
+            s.step();
+            let next = s.displacement().to_vec();
+            // -(dt/2) beta v-^T K (v+ + v-) = -(beta / 2 dt) (u_n - u_{n-1})^T K (u_{n+1} - u_{n-1}).
+            let back: Vec<f32> = cur.iter().zip(&prev).map(|(a, b)| a - b).collect();
+            let mut k_back = vec![0.0f32; back.len()];
+            model.apply_stiffness(&back, &mut k_back);
+            let span: f64 = k_back
+                .iter()
+                .zip(next.iter().zip(&prev))
+                .map(|(k, (a, b))| *k as f64 * (*a as f64 - *b as f64))
+                .sum();
+            predicted -= material.beta / (2.0 * model.dt) * span;
+            (prev, cur) = (cur, next);
+        }
+        let lost = half_step_energy(&model, &cur, &prev) - e0;
+        let mismatch = (lost - predicted).abs() / lost.abs();
+        println!(
+            "N = {order}: energy {e0:.4e} J, change {lost:.4e} J, predicted {predicted:.4e} J, mismatch {mismatch:.2e}"
+        );
+        assert!(
+            lost < -0.1 * e0 && lost > -0.9 * e0,
+            "N = {order}: lost {lost:e} of {e0:e}"
+        );
+        assert!(mismatch < 1e-4, "N = {order}: mismatch {mismatch:e}");
+
+        let limit = model.dt_limit;
+        let at = free_growth(&mut model, limit, 3000);
+        let undamped_limit = free_growth(&mut model, undamped.dt_limit, 3000);
+        println!(
+            "N = {order}: growth at the damped limit {at:.3e}, at the undamped one {undamped_limit:.3e}"
+        );
+        assert!(at < 50.0, "N = {order}: at the damped limit {at}");
+        assert!(
+            undamped_limit >= 1e3,
+            "N = {order}: at the undamped limit {undamped_limit}"
+        );
+    }
+}
+
 /// The largest |u| after `steps` free steps at `dt` from a random displacement at rest.
 fn free_growth(model: &mut SpectralModel, dt: f64, steps: usize) -> f64 {
     model.set_step(dt);
-    let mut r = noise(3);
-    let u0: Vec<f32> = (0..3 * model.n_points)
-        .map(|_| (1e-3 * r()) as f32)
-        .collect();
-    let mut s = SpectralSolver::new(model);
+    let u0 = random_state(model.n_points, 3);
+    let none = LoadSet::default();
+    let mut s = SpectralSolver::new(model, &none, usize::MAX).unwrap();
     s.set_state(&u0, &u0);
     for _ in 0..steps {
-        s.step(&[]);
+        s.step();
     }
     // A NaN (a blown-up run) counts as infinite growth.
     s.displacement().iter().fold(0.0f64, |m, &v| {
@@ -377,7 +467,7 @@ fn lamb_spectral_converges_in_the_element_size() {
 #[test]
 fn lamb_spectral_floor_is_the_dashpots() {
     let near = lamb::run_spectral(2.5, 4).unwrap();
-    let far = lamb::run_spectral_with_margin(2.5, 4, 20.0).unwrap();
+    let far = lamb::run_spectral_with_margin(2.5, 4, 20.0, &Backend::Cpu).unwrap();
     println!(
         "Lamb h = 2.5 m, N = 4: margin 10 m {:.4?}, 20 m {:.4?}",
         near.errors, far.errors

@@ -6,6 +6,7 @@ use crate::soil::element::dispersion::{
     DIRECTIONS, Lattice, best_point, rayleigh_ratio, wedge_directions,
 };
 use crate::soil::material::Material;
+use crate::solver::backend::Backend;
 use crate::solver::lamb;
 
 /// Safety factor of the default step (`solver.safety`).
@@ -103,13 +104,13 @@ pub fn dispersion() {
 fn lamb_header() {
     println!(
         "Lamb's problem vs Pekeris (f0 = 8 Hz, shortest S wavelength {} m), worst normalised L2 \
-         error of v_z at {:?} m; CPU, {} threads",
+         error of v_z at {:?} m; the CPU on {} threads (Mpt-st/s per core), a GPU in all",
         lamb::SHORTEST_WAVELENGTH,
         lamb::DISTANCES,
         rayon::current_num_threads()
     );
     println!(
-        "{:<20} {:>6} {:>6} {:>9} {:>9} {:>6} {:>9} {:>9} {:>10} {:>28}",
+        "{:<20} {:>6} {:>6} {:>9} {:>9} {:>6} {:>9} {:>9} {:>10} {:>28}  backend",
         "family",
         "h m",
         "N",
@@ -118,16 +119,21 @@ fn lamb_header() {
         "steps",
         "worst %",
         "loop s",
-        "Mpt-st/s/c",
+        "Mpt-st/s",
         "errors % at 4, 6, 8 m"
     );
 }
 
-/// One row of the Lamb tables: point-steps per second per core beside the errors.
-fn lamb_row(family: &str, r: &lamb::LambRun) {
-    let per_core = (r.points * r.steps) as f64 / r.seconds / rayon::current_num_threads() as f64;
+/// One row of the Lamb tables: point-steps per second (per core on the CPU) beside the
+/// errors.
+fn lamb_row(family: &str, r: &lamb::LambRun, backend: &Backend) {
+    let cores = match backend {
+        Backend::Cpu => rayon::current_num_threads(),
+        Backend::Gpu(_) => 1,
+    };
+    let rate = (r.points * r.steps) as f64 / r.seconds / cores as f64;
     println!(
-        "{:<20} {:>6.3} {:>6.1} {:>9} {:>9} {:>6} {:>9.3} {:>9.2} {:>10.2} {:>28}",
+        "{:<20} {:>6.3} {:>6.1} {:>9} {:>9} {:>6} {:>9.3} {:>9.2} {:>10.2} {:>28}  {}",
         family,
         r.h,
         lamb::SHORTEST_WAVELENGTH / r.h,
@@ -136,8 +142,9 @@ fn lamb_row(family: &str, r: &lamb::LambRun) {
         r.steps,
         100.0 * r.worst(),
         r.seconds,
-        per_core / 1e6,
-        format!("{:.3?}", r.errors.map(|e| 100.0 * e))
+        rate / 1e6,
+        format!("{:.3?}", r.errors.map(|e| 100.0 * e)),
+        backend.record()
     );
 }
 
@@ -147,27 +154,31 @@ pub fn lamb_table(sizes: &[f64]) -> anyhow::Result<()> {
     for &h in sizes {
         for rule in StiffnessRule::ALL {
             let r = lamb::run(h, rule).map_err(|e| anyhow::anyhow!(e))?;
-            lamb_row(rule.name(), &r);
+            lamb_row(rule.name(), &r, &Backend::Cpu);
         }
     }
     Ok(())
 }
 
-/// Runs Lamb's problem on spectral elements of each order at each element size and prints
-/// the table (N in the table is elements, not points, per shortest S wavelength).
+/// Runs Lamb's problem on spectral elements of each order at each element size on each
+/// backend and prints the table (N in the table is elements, not points, per shortest S
+/// wavelength).
 pub fn lamb_spectral_table(
     sizes: &[f64],
     orders: &[usize],
     margin: Option<f64>,
+    backends: &[Backend],
 ) -> anyhow::Result<()> {
     let margin = margin.unwrap_or(lamb::MARGIN);
     lamb_header();
     println!("margin between the region of interest and the dashpots: {margin} m");
     for &h in sizes {
         for &order in orders {
-            let r =
-                lamb::run_spectral_with_margin(h, order, margin).map_err(|e| anyhow::anyhow!(e))?;
-            lamb_row(&format!("spectral N = {order}"), &r);
+            for backend in backends {
+                let r = lamb::run_spectral_with_margin(h, order, margin, backend)
+                    .map_err(|e| anyhow::anyhow!(e))?;
+                lamb_row(&format!("spectral N = {order}"), &r, backend);
+            }
         }
     }
     Ok(())

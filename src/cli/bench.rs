@@ -8,6 +8,7 @@ use std::time::Instant;
 use serde::Serialize;
 
 use crate::soil::model::SoilModel;
+use crate::solver::backend::Backend;
 use crate::solver::benchmark::BenchCase;
 use crate::solver::cpu::CpuSolver;
 use crate::solver::gpu::{AdapterRequest, GpuDevice, GpuOptions, GpuSolver, list_adapters};
@@ -42,7 +43,8 @@ pub struct BenchArgs {
     #[arg(long, value_delimiter = ',')]
     pub lamb: Vec<f64>,
     /// Instead of timing: Lamb's problem on spectral elements of each of `--orders` at these
-    /// element sizes (m, comma separated), errors and time loop wall times.
+    /// element sizes (m, comma separated), errors and time loop wall times, on the CPU and
+    /// on each GPU adapter (as for the timing: `--adapter`, `--cpu-only`).
     #[arg(long, value_delimiter = ',')]
     pub lamb_sem: Vec<f64>,
     /// Spectral orders N of `--lamb-sem` (2..6).
@@ -88,20 +90,8 @@ fn row(
     }
 }
 
-/// Runs the benchmark and prints the table (or JSON).
-pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
-    if args.dispersion {
-        super::accuracy::dispersion();
-    }
-    if !args.lamb.is_empty() {
-        super::accuracy::lamb_table(&args.lamb)?;
-    }
-    if !args.lamb_sem.is_empty() {
-        super::accuracy::lamb_spectral_table(&args.lamb_sem, &args.orders, args.margin)?;
-    }
-    if args.dispersion || !args.lamb.is_empty() || !args.lamb_sem.is_empty() {
-        return Ok(());
-    }
+/// The GPU adapters to time: `--adapter`'s, or every one wgpu finds; none with `--cpu-only`.
+fn devices(args: &BenchArgs) -> anyhow::Result<Vec<GpuDevice>> {
     let mut devices = Vec::new();
     if !args.cpu_only {
         let names: Vec<String> = match &args.adapter {
@@ -115,6 +105,30 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
             eprintln!("bench: wgpu found no adapter, CPU only (see `railvib adapters`)");
         }
     }
+    Ok(devices)
+}
+
+/// Runs the benchmark and prints the table (or JSON).
+pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
+    if args.dispersion {
+        super::accuracy::dispersion();
+    }
+    if !args.lamb.is_empty() {
+        super::accuracy::lamb_table(&args.lamb)?;
+    }
+    if !args.lamb_sem.is_empty() {
+        let mut backends = vec![Backend::Cpu];
+        backends.extend(
+            devices(args)?
+                .into_iter()
+                .map(|d| Backend::Gpu(Box::new(d))),
+        );
+        super::accuracy::lamb_spectral_table(&args.lamb_sem, &args.orders, args.margin, &backends)?;
+    }
+    if args.dispersion || !args.lamb.is_empty() || !args.lamb_sem.is_empty() {
+        return Ok(());
+    }
+    let devices = devices(args)?;
     let mut rows = Vec::new();
     let steps = args.steps.max(1);
     for &size in &args.sizes {

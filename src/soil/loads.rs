@@ -111,14 +111,8 @@ impl LoadSet {
             y: x[1],
             z: x[2],
         })?;
-        let n = shape(p);
-        let nodes = model.connectivity[e];
-        let load = self.functions.len() as u32;
-        for (&node, &w) in nodes.iter().zip(&n) {
-            self.push(model, node, load, w, direction);
-        }
-        self.functions.push(f);
-        Ok(load as usize)
+        let weights: Vec<(u32, f64)> = model.connectivity[e].into_iter().zip(shape(p)).collect();
+        Ok(self.add_nodal(model.n_nodes, &weights, direction, f))
     }
 
     /// A uniform traction over `fp` whose resultant is `direction` * f(t) (N): consistent nodal
@@ -158,12 +152,8 @@ impl LoadSet {
                 y: fp.y,
             });
         }
-        let load = self.functions.len() as u32;
-        for (node, w) in weights {
-            self.push(model, node, load, w / total, direction);
-        }
-        self.functions.push(f);
-        Ok(load as usize)
+        let weights: Vec<(u32, f64)> = weights.into_iter().map(|(n, w)| (n, w / total)).collect();
+        Ok(self.add_nodal(model.n_nodes, &weights, direction, f))
     }
 
     /// A uniform traction over the quads `faces` (node indices, as from
@@ -188,21 +178,35 @@ impl LoadSet {
             }
         }
         let total: f64 = weights.iter().map(|w| w.1).sum();
+        let weights: Vec<(u32, f64)> = weights.into_iter().map(|(n, w)| (n, w / total)).collect();
+        self.add_nodal(model.n_nodes, &weights, direction, f)
+    }
+
+    /// A load `direction` * f(t) spread over nodes with the given weights (a model of
+    /// `n_nodes` nodes, component-major dofs): what the other `add_` functions build, for a
+    /// model that places its own weights (the spectral elements' GLL points).
+    pub fn add_nodal(
+        &mut self,
+        n_nodes: usize,
+        weights: &[(u32, f64)],
+        direction: [f64; 3],
+        f: TimeFunction,
+    ) -> usize {
         let load = self.functions.len() as u32;
-        for (node, w) in weights {
-            self.push(model, node, load, w / total, direction);
+        for &(node, w) in weights {
+            self.push(n_nodes, node, load, w, direction);
         }
         self.functions.push(f);
         load as usize
     }
 
-    fn push(&mut self, model: &SoilModel, node: u32, load: u32, w: f64, direction: [f64; 3]) {
+    fn push(&mut self, n_nodes: usize, node: u32, load: u32, w: f64, direction: [f64; 3]) {
         for (c, d) in direction.iter().enumerate() {
             let weight = (w * d) as f32;
             if weight == 0.0 {
                 continue;
             }
-            let dof = (c * model.n_nodes) as u32 + node;
+            let dof = (c * n_nodes) as u32 + node;
             // This load's entries are the contiguous tail of the list.
             match self
                 .entries

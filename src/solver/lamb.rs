@@ -13,7 +13,8 @@ use crate::soil::mesh::structured::{Layer, MeshSpec, generate};
 use crate::soil::model::{ModelOptions, SoilModel};
 use crate::soil::receivers::Receiver;
 use crate::soil::spectral::{SpectralModel, SpectralOptions};
-use crate::solver::spectral::{self, PointLoad, SpectralReceiver};
+use crate::solver::backend::Backend;
+use crate::solver::spectral::{self, SpectralReceiver};
 use crate::solver::{Traces, cpu};
 
 const CS: f64 = 100.0;
@@ -230,15 +231,17 @@ pub fn run_spectral(
     h: f64,
     order: usize,
 ) -> Result<LambRun, Box<dyn std::error::Error + Send + Sync>> {
-    run_spectral_with_margin(h, order, MARGIN)
+    run_spectral_with_margin(h, order, MARGIN, &Backend::Cpu)
 }
 
 /// [`run_spectral`] with a margin of `margin` (m) in place of [`MARGIN`] between the region
-/// of interest and the dashpots: how much of the error the boundary's reflections make.
+/// of interest and the dashpots (how much of the error the boundary's reflections make), on
+/// `backend`.
 pub fn run_spectral_with_margin(
     h: f64,
     order: usize,
     margin: f64,
+    backend: &Backend,
 ) -> Result<LambRun, Box<dyn std::error::Error + Send + Sync>> {
     let mesh = mesh(h, margin)?;
     let opts = SpectralOptions {
@@ -252,10 +255,13 @@ pub fn run_spectral_with_margin(
         .map(|(&x, r)| SpectralReceiver::at(&model, &format!("r{r}"), x))
         .collect::<Result<Vec<_>, _>>()?;
     let (force, function) = load();
-    let loads = [PointLoad::nearest(&model, [0.0; 3], force, function)];
+    let mut loads = LoadSet::default();
+    let source = spectral::nearest_point(&model, [0.0; 3]);
+    loads.add_nodal(model.n_points, &[(source, 1.0)], force, function);
     let n_steps = steps(model.dt);
+    loads.resample(model.dt, n_steps);
     let start = Instant::now();
-    let traces = spectral::run(&model, &loads, &receivers, n_steps)?;
+    let traces = spectral::run_on(backend, &model, &loads, &receivers, n_steps)?;
     let seconds = start.elapsed().as_secs_f64();
     Ok(LambRun {
         h,

@@ -1,45 +1,28 @@
 //! The CPU time loop of the spectral-element model (`soil::spectral`): explicit central
-//! differences in the form of the hex8 solver (u_{n+1} = a u_n - b u_{n-1} - c (K u_n -
-//! f_ext), the coefficients folding in the diagonal damping), point loads on GLL points,
-//! receivers interpolated with the element's Lagrange basis. Deterministic: the internal
-//! forces sum in colour order (see `soil::spectral::forces`), everything else is per dof.
+//! differences in the form of the hex8 solver (u_{n+1} = a u_n - b u_{n-1} - c (f_int -
+//! f_ext), f_int = K (u_n + beta/dt (u_n - u_{n-1})), the coefficients folding in the
+//! diagonal damping), loads as the hex8 solver's [`LoadSet`] on GLL point dofs, receivers
+//! interpolated with the element's Lagrange basis. Deterministic: the internal forces sum in
+//! colour order (see `soil::spectral::forces`), everything else is per dof. The GPU twin is
+//! `solver::gpu::spectral`; [`run_on`] runs either.
 
 use crate::soil::element;
-use crate::soil::loads::TimeFunction;
+use crate::soil::loads::LoadSet;
 use crate::soil::spectral::{SpectralModel, local_index};
+use crate::solver::backend::{Backend, BackendError};
 use crate::solver::cpu::central_difference;
-use crate::solver::{SolverError, Traces, blown_up};
+use crate::solver::{SolverError, Traces, blown_up, check_histories};
 
 /// Steps between checks for a non-finite or exploding solution.
 const CHECK_EVERY: usize = 64;
 
-/// A force on one GLL point: `force` (N) times `function(t)`.
-#[derive(Debug, Clone)]
-pub struct PointLoad {
-    pub point: u32,
-    pub force: [f64; 3],
-    pub function: TimeFunction,
-}
-
-impl PointLoad {
-    /// The load on the GLL point nearest `x` (the generator's meshes have a vertex where a
-    /// point source is meant to be).
-    pub fn nearest(
-        model: &SpectralModel,
-        x: [f64; 3],
-        force: [f64; 3],
-        function: TimeFunction,
-    ) -> Self {
-        let d2 = |p: &[f64; 3]| (0..3).map(|i| (p[i] - x[i]).powi(2)).sum::<f64>();
-        let point = (0..model.n_points)
-            .min_by(|&a, &b| d2(&model.mesh.points[a]).total_cmp(&d2(&model.mesh.points[b])))
-            .unwrap() as u32;
-        PointLoad {
-            point,
-            force,
-            function,
-        }
-    }
+/// The GLL point nearest `x` (the generator's meshes have a vertex where a point source is
+/// meant to be); a point force there is `LoadSet::add_nodal` with weight 1.
+pub fn nearest_point(model: &SpectralModel, x: [f64; 3]) -> u32 {
+    let d2 = |p: &[f64; 3]| (0..3).map(|i| (p[i] - x[i]).powi(2)).sum::<f64>();
+    (0..model.n_points)
+        .min_by(|&a, &b| d2(&model.mesh.points[a]).total_cmp(&d2(&model.mesh.points[b])))
+        .unwrap() as u32
 }
 
 /// A receiver: the element holding it and the Lagrange weights of its points there.
@@ -98,26 +81,34 @@ impl SpectralReceiver {
 /// The state of a spectral run.
 pub struct SpectralSolver<'a> {
     model: &'a SpectralModel,
+    loads: &'a LoadSet,
     /// u_n, component-major.
     u: Vec<f32>,
     /// u_{n-1}.
     u_prev: Vec<f32>,
-    /// K u_n - f_ext.
+    /// f_int - f_ext.
     f: Vec<f32>,
     step: usize,
 }
 
 impl<'a> SpectralSolver<'a> {
-    /// A solver at rest.
-    pub fn new(model: &'a SpectralModel) -> Self {
+    /// A solver at rest for up to `n_steps` steps of `loads` (resampled at `model.dt`;
+    /// refused when their histories are shorter).
+    pub fn new(
+        model: &'a SpectralModel,
+        loads: &'a LoadSet,
+        n_steps: usize,
+    ) -> Result<Self, SolverError> {
+        check_histories(loads, n_steps)?;
         let n3 = 3 * model.n_points;
-        SpectralSolver {
+        Ok(SpectralSolver {
             model,
+            loads,
             u: vec![0.0; n3],
             u_prev: vec![0.0; n3],
             f: vec![0.0; n3],
             step: 0,
-        }
+        })
     }
 
     /// Sets u_n and u_{n-1} (component-major).
@@ -131,16 +122,20 @@ impl<'a> SpectralSolver<'a> {
         &self.u
     }
 
+    /// The internal forces of the current state, K (u_n + beta/dt (u_n - u_{n-1}))
+    /// (component-major; what the GPU's first pass leaves in f_int).
+    pub fn internal_forces(&self) -> Vec<f32> {
+        let mut f = vec![0.0; self.u.len()];
+        self.model.internal_forces(&self.u, &self.u_prev, &mut f);
+        f
+    }
+
     /// One step with the loads at t_n = n dt.
-    pub fn step(&mut self, loads: &[PointLoad]) {
+    pub fn step(&mut self) {
         let m = self.model;
-        m.apply_stiffness(&self.u, &mut self.f);
-        let t = self.step as f64 * m.dt;
-        for l in loads {
-            let s = l.function.value(t);
-            for c in 0..3 {
-                self.f[c * m.n_points + l.point as usize] -= (l.force[c] * s) as f32;
-            }
+        m.internal_forces(&self.u, &self.u_prev, &mut self.f);
+        for e in &self.loads.entries {
+            self.f[e.dof as usize] -= e.weight * self.loads.histories[e.load as usize][self.step];
         }
         central_difference(
             &self.u,
@@ -154,8 +149,8 @@ impl<'a> SpectralSolver<'a> {
 
     /// The discrete energy after a step with no external load, staggered in time:
     /// E_{n+1/2} = 1/2 v^T M v + 1/2 u_{n+1}^T K u_n, v = (u_{n+1} - u_n) / dt (K with the
-    /// boundary springs). For
-    /// undamped central differences it is exactly conserved (it equals
+    /// boundary springs; f holds K u_n only without damping: call it on undamped models).
+    /// For undamped central differences it is exactly conserved (it equals
     /// 1/2 v^T (M - dt^2 K / 4) v + 1/2 ubar^T K ubar, ubar the mid-step mean, positive
     /// below the stability limit), so its drift measures round-off alone.
     pub fn staggered_energy(&self) -> f64 {
@@ -191,23 +186,50 @@ impl<'a> SpectralSolver<'a> {
 /// (n + 1/2) dt, as the hex8 solver records them).
 pub fn run(
     model: &SpectralModel,
-    loads: &[PointLoad],
+    loads: &LoadSet,
     receivers: &[SpectralReceiver],
     n_steps: usize,
 ) -> Result<Traces, SolverError> {
-    let mut s = SpectralSolver::new(model);
+    let mut s = SpectralSolver::new(model, loads, n_steps)?;
     let mut data = Vec::with_capacity(n_steps * receivers.len());
     for step in 0..n_steps {
-        s.step(loads);
+        s.step();
         data.extend(receivers.iter().map(|r| s.velocity(r)));
         let check = (step + 1).is_multiple_of(CHECK_EVERY) || step + 1 == n_steps;
         if check && blown_up(&s.u) {
             return Err(SolverError::unstable(step + 1, model.dt));
         }
     }
-    Ok(Traces {
+    Ok(traces(model, receivers, n_steps, data))
+}
+
+/// [`run`] on `backend`: the CPU loop above or the WGSL passes of `solver::gpu::spectral`.
+pub fn run_on(
+    backend: &Backend,
+    model: &SpectralModel,
+    loads: &LoadSet,
+    receivers: &[SpectralReceiver],
+    n_steps: usize,
+) -> Result<Traces, BackendError> {
+    Ok(match backend {
+        Backend::Cpu => run(model, loads, receivers, n_steps)?,
+        Backend::Gpu(device) => crate::solver::gpu::spectral::SpectralGpuSolver::new(
+            device, model, loads, receivers, n_steps,
+        )?
+        .run()?,
+    })
+}
+
+/// The traces of a run from its step-major record.
+pub(crate) fn traces(
+    model: &SpectralModel,
+    receivers: &[SpectralReceiver],
+    n_steps: usize,
+    data: Vec<[f32; 3]>,
+) -> Traces {
+    Traces {
         names: receivers.iter().map(|r| r.name.clone()).collect(),
         time: (0..n_steps).map(|s| (s as f64 + 0.5) * model.dt).collect(),
         data,
-    })
+    }
 }

@@ -8,6 +8,9 @@
 //! The kernel takes [`LANES`] elements at once, the inner loops over them, so the sweeps
 //! vectorise for every order (the (N + 1)-long lines of one element are too short: the
 //! per-element version ran 2-3 x slower).
+//! Stiffness-proportional (Rayleigh beta) damping enters as the hex8 model's does, through
+//! the lagged velocity: the kernel takes w = u_n + (beta/dt)(u_n - u_{n-1}) per element, so
+//! K_beta costs no second sweep.
 //! Deterministic: elements of one colour share no GLL point (elements sharing a point
 //! share a hex8 vertex, and the colouring separates those), so each colour's scatter is
 //! free of conflicts and every point sums its elements' contributions in colour order,
@@ -25,6 +28,8 @@ pub struct Shape {
     pub geometry: Vec<[f32; 10]>,
     pub lambda: f32,
     pub mu: f32,
+    /// Stiffness-proportional damping coefficient (s).
+    pub beta: f32,
 }
 
 /// What the element kernel reads and writes.
@@ -35,10 +40,15 @@ pub(super) struct Ctx<'a> {
     /// derivative[i][j] = l_j'(x_i), row-major P x P.
     pub derivative: &'a [f32],
     pub x: *const f32,
+    /// u_{n-1} for the damping's lagged velocity; `x` itself for K x alone.
+    pub x_prev: *const f32,
+    /// 1 / dt for beta / dt.
+    pub inv_dt: f32,
     pub f: *mut f32,
     pub n_points: usize,
 }
-// SAFETY: tasks of one colour write disjoint entries of f (no shared points) and only read x.
+// SAFETY: tasks of one colour write disjoint entries of f (no shared points) and only read
+// x and x_prev.
 unsafe impl Send for Ctx<'_> {}
 unsafe impl Sync for Ctx<'_> {}
 
@@ -106,7 +116,7 @@ fn fma<const FMA: bool>(a: f32, b: f32, c: f32) -> f32 {
 /// (8 f32: one AVX2 register), so they vectorise whatever the order.
 pub const LANES: usize = 8;
 
-/// Gather x, f = K_e x_e by sum factorisation, scatter-add into f, `LANES` elements at a
+/// Gather w = x + (beta/dt)(x - x_prev), f = K_e w_e by sum factorisation, scatter-add into f, `LANES` elements at a
 /// time. Each lane's arithmetic is the same sequence of operations whatever its position,
 /// so the result of an element does not depend on its neighbours in the group.
 ///
@@ -137,12 +147,14 @@ unsafe fn elements_body<const P: usize, const FMA: bool>(ctx: &Ctx, elements: &[
         let mut shape = [0usize; L];
         let mut lam = [0.0f32; L];
         let mut mu = [0.0f32; L];
+        let mut beta_dt = [0.0f32; L];
         for l in 0..L {
             let e = group[l.min(len - 1)] as usize;
             shape[l] = unsafe { *ctx.element_shape.get_unchecked(e) } as usize;
             let sh = unsafe { ctx.shapes.get_unchecked(shape[l]) };
             lam[l] = sh.lambda;
             mu[l] = sh.mu;
+            beta_dt[l] = sh.beta * ctx.inv_dt;
         }
         for k in 0..P {
             for j in 0..P {
@@ -153,7 +165,10 @@ unsafe fn elements_body<const P: usize, const FMA: bool>(ctx: &Ctx, elements: &[
                             u[c][k][j][i][l] = if l < len {
                                 let e = group[l] as usize;
                                 let p = unsafe { *ctx.conn.get_unchecked(e * P * P * P + q) };
-                                unsafe { *ctx.x.add(c * n + p as usize) }
+                                let at = c * n + p as usize;
+                                let (x, xp) = unsafe { (*ctx.x.add(at), *ctx.x_prev.add(at)) };
+                                // x_prev = x (no damping input) leaves x's bits.
+                                x + beta_dt[l] * (x - xp)
                             } else {
                                 0.0
                             };

@@ -14,7 +14,7 @@ use crate::soil::model::colouring;
 use crate::soil::model::stiffness::{shape_key, shape_quantum};
 use crate::soil::model::{
     ModelError, SPRING_ALPHA_N, SPRING_ALPHA_T, SPRING_MIN_DISTANCE, SourceLine, bounding_box,
-    central_difference, element_materials,
+    central_difference, element_materials, step_limit,
 };
 
 /// How to assemble a spectral model.
@@ -52,10 +52,6 @@ pub enum SpectralError {
     Model(#[from] ModelError),
     #[error("spectral order {0}: must be in [{MIN_ORDER}, {MAX_ORDER}]")]
     Order(usize),
-    #[error(
-        "soil material '{0}': stiffness-proportional damping (beta > 0) is not implemented for spectral elements yet"
-    )]
-    StiffnessDamping(String),
     #[error("mesh element {element}: non-positive Jacobian {det:e} at a GLL point")]
     Degenerate { element: usize, det: f64 },
 }
@@ -125,7 +121,8 @@ pub struct SpectralModel {
     pub update_c: Vec<f32>,
     /// Time step (s).
     pub dt: f64,
-    /// Stability limit 2 / sqrt(lambda_max(M^-1 K)) over the free dofs (s).
+    /// Stability limit over the free dofs (s): 2 / sqrt(lambda_max(M^-1 K)) undamped, less
+    /// with stiffness-proportional damping (see [`SpectralModel::stable_limit`]).
     pub dt_limit: f64,
     /// Power iterations the limit took.
     pub iterations: usize,
@@ -155,9 +152,6 @@ impl SpectralModel {
         if !(opts.safety > 0.0 && opts.safety <= 1.0) {
             return Err(ModelError::Safety(opts.safety).into());
         }
-        if let Some(m) = materials.iter().find(|m| m.beta > 0.0) {
-            return Err(SpectralError::StiffnessDamping(m.name.clone()));
-        }
         let element_material = element_materials(mesh, materials)?;
         let gll_mesh = GllMesh::new(mesh, opts.order);
         let gll = gll_mesh.gll.clone();
@@ -184,6 +178,7 @@ impl SpectralModel {
                     geometry,
                     lambda: m.lambda() as f32,
                     mu: m.mu() as f32,
+                    beta: m.beta as f32,
                 });
                 weighted_volume.push(wdet);
             }
@@ -327,21 +322,49 @@ impl SpectralModel {
 
     /// out = K x (component-major, f32), matrix-free; constrained dofs are not excluded.
     pub fn apply_stiffness(&self, x: &[f32], out: &mut [f32]) {
-        assert!(x.len() == 3 * self.n_points && out.len() == 3 * self.n_points);
+        self.forces(x, x, 0.0, out);
+    }
+
+    /// The internal forces of central differences with lagged stiffness-proportional
+    /// damping, out = K u + K_beta (u - u_prev) / dt = sum_e K_e (u + beta_e/dt (u - u_prev))
+    /// (component-major, f32): the hex8 model's form.
+    pub fn internal_forces(&self, u: &[f32], u_prev: &[f32], out: &mut [f32]) {
+        self.forces(u, u_prev, (1.0 / self.dt) as f32, out);
+    }
+
+    /// out = sum_e K_e (u + beta_e inv_dt (u - u_prev)).
+    fn forces(&self, u: &[f32], u_prev: &[f32], inv_dt: f32, out: &mut [f32]) {
+        let n3 = 3 * self.n_points;
+        assert!(u.len() == n3 && u_prev.len() == n3 && out.len() == n3);
         out.fill(0.0);
         let ctx = Ctx {
             conn: &self.mesh.conn,
             element_shape: &self.element_shape,
             shapes: &self.shapes,
             derivative: &self.derivative,
-            x: x.as_ptr(),
+            x: u.as_ptr(),
+            x_prev: u_prev.as_ptr(),
+            inv_dt,
             f: out.as_mut_ptr(),
             n_points: self.n_points,
         };
-        // SAFETY: both slices hold 3 n_points values (checked above), the connectivity's
-        // points are < n_points by construction, the colours share no point, and the
-        // kernel was selected for this CPU.
+        // SAFETY: the three slices hold 3 n_points values (checked above), the
+        // connectivity's points are < n_points by construction, the colours share no point,
+        // and the kernel was selected for this CPU.
         unsafe { forces::apply(&ctx, &self.colours, self.kernel) }
+    }
+
+    /// The derivative matrix in f32, row-major: derivative[i * P + j] = l_j'(x_i).
+    pub fn derivative(&self) -> &[f32] {
+        &self.derivative
+    }
+
+    /// The largest stiffness-proportional damping coefficient of the model's materials (s).
+    pub fn beta_max(&self) -> f64 {
+        self.shapes
+            .iter()
+            .map(|s| s.beta as f64)
+            .fold(0.0, f64::max)
     }
 
     /// The stability limit of central differences, 2 / sqrt(lambda_max), lambda_max the
@@ -350,8 +373,11 @@ impl SpectralModel {
     /// below (its error falls as (lambda_2 / lambda_max)^(2k)); on a mesh with many nearly
     /// equal largest modes that is slow, so [`POWER_MARGIN`] is added on top; the run's
     /// safety factor (0.9) covers the rest. The dashpots and mass damping only raise the
-    /// limit of this explicit scheme, so the undamped limit is kept. The start vector is a
-    /// fixed pseudo-random sequence (deterministic).
+    /// limit of this explicit scheme. The lagged stiffness-proportional damping lowers it:
+    /// the scheme is stable while M^-1 (dt^2/4 K + dt/2 K_beta) has spectral radius <= 1
+    /// (`soil::model::time_step`), and K_beta = sum_e beta_e K_e <= beta_max K, so
+    /// lambda_beta <= beta_max lambda_max gives a safe limit (exact for one beta). The start
+    /// vector is a fixed pseudo-random sequence (deterministic).
     fn stable_limit(&self) -> (f64, usize) {
         let n3 = 3 * self.n_points;
         let scale: Vec<f64> = (0..n3)
@@ -397,8 +423,9 @@ impl SpectralModel {
             }
             lambda = rq;
         }
+        let lambda = lambda * (1.0 + POWER_MARGIN);
         (
-            2.0 / (lambda * (1.0 + POWER_MARGIN)).sqrt(),
+            step_limit(lambda, self.beta_max() * lambda),
             POWER_ITERATIONS,
         )
     }

@@ -208,6 +208,27 @@ impl GpuDevice {
         }
     }
 
+    /// Runs `f` inside out-of-memory and validation error scopes: an error wgpu reports
+    /// there is [`GpuError::Device`] `during` it.
+    pub(crate) fn checked<T>(
+        &self,
+        during: &'static str,
+        f: impl FnOnce() -> T,
+    ) -> Result<T, GpuError> {
+        let memory = self.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+        let validation = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let out = f();
+        for scope in [validation, memory] {
+            if let Some(e) = pollster::block_on(scope.pop()) {
+                return Err(GpuError::Device {
+                    during,
+                    detail: e.to_string(),
+                });
+            }
+        }
+        Ok(out)
+    }
+
     /// Copies each `(buffer, bytes)` prefix into a mapped staging buffer and returns the
     /// bytes: one submission and one wait for all of them.
     pub(crate) fn read(&self, parts: &[(&wgpu::Buffer, u64)]) -> Result<Vec<Vec<u8>>, GpuError> {

@@ -48,6 +48,92 @@ pub(crate) struct Layout {
     pub chunk_steps: usize,
 }
 
+/// Checks a run's arrays, passes and dispatches against an adapter's limits, each refusal
+/// naming what does not fit and the limit (both GPU solvers size their runs with it).
+pub(crate) struct Fit<'a> {
+    pub limits: &'a DeviceLimits,
+    pub adapter: &'a str,
+}
+
+impl Fit<'_> {
+    fn exceeds(&self, what: String, needed: u64, allowed: u64, limit: &'static str) -> GpuError {
+        GpuError::ExceedsLimit {
+            adapter: self.adapter.to_string(),
+            what,
+            needed,
+            allowed,
+            limit,
+        }
+    }
+
+    /// The widest pass `pass` binds `needed` storage buffers.
+    pub fn storage_buffers(&self, pass: &str, needed: u32) -> Result<(), GpuError> {
+        if self.limits.max_storage_per_stage < needed {
+            return Err(self.exceeds(
+                format!("the {pass} pass (storage buffers per shader stage)"),
+                needed as u64,
+                self.limits.max_storage_per_stage as u64,
+                "max_storage_buffers_per_shader_stage",
+            ));
+        }
+        Ok(())
+    }
+
+    /// One array of `bytes` bound whole.
+    pub fn binding(&self, what: &str, bytes: u64) -> Result<(), GpuError> {
+        if bytes > self.limits.max_binding {
+            return Err(self.exceeds(
+                format!("{what} ({bytes} bytes)"),
+                bytes,
+                self.limits.max_binding,
+                "max_storage_buffer_binding_size",
+            ));
+        }
+        Ok(())
+    }
+
+    /// One dispatch of `groups` workgroups (wrapped into a 2D grid).
+    pub fn workgroups(&self, what: &str, groups: u64) -> Result<(), GpuError> {
+        let max = self.limits.max_groups_per_dim as u64 * self.limits.max_groups_per_dim as u64;
+        if groups > max {
+            return Err(self.exceeds(
+                what.to_string(),
+                groups,
+                max,
+                "max_compute_workgroups_per_dimension squared",
+            ));
+        }
+        Ok(())
+    }
+
+    /// Steps per chunk, at most `wanted`: a chunk's receiver record (12 bytes per receiver
+    /// and step) and load history (4 bytes per load and step) must each fit one binding.
+    pub fn chunk_steps(
+        &self,
+        wanted: usize,
+        n_receivers: usize,
+        n_loads: usize,
+    ) -> Result<usize, GpuError> {
+        let max = self.limits.max_binding;
+        let mut chunk = wanted.max(1) as u64;
+        if n_receivers > 0 {
+            chunk = chunk.min(max / (12 * n_receivers as u64));
+        }
+        if n_loads > 0 {
+            chunk = chunk.min(max / (4 * n_loads as u64));
+        }
+        if chunk == 0 {
+            return Err(self.exceeds(
+                "one step of receiver record and load history".into(),
+                (12 * n_receivers + 4 * n_loads) as u64,
+                max,
+                "max_storage_buffer_binding_size",
+            ));
+        }
+        Ok(chunk as usize)
+    }
+}
+
 /// Sizes the run of `model` with `n_loads` load histories, `n_entries` load entries and
 /// `n_receivers` receivers on an adapter with `limits`; `chunk_steps` is the wanted chunk,
 /// `max_batch` an optional cap on elements per dispatch.
@@ -62,48 +148,22 @@ pub(crate) fn plan(
     limits: &DeviceLimits,
     adapter: &str,
 ) -> Result<Layout, GpuError> {
-    let too_big =
-        |what: String, needed: u64, allowed: u64, limit: &'static str| GpuError::ExceedsLimit {
-            adapter: adapter.to_string(),
-            what,
-            needed,
-            allowed,
-            limit,
-        };
-    if limits.max_storage_per_stage < STORAGE_BINDINGS_NEEDED {
-        return Err(too_big(
-            "the internal_forces pass (storage buffers per shader stage)".into(),
-            STORAGE_BINDINGS_NEEDED as u64,
-            limits.max_storage_per_stage as u64,
-            "max_storage_buffers_per_shader_stage",
-        ));
-    }
-    let fit = |what: &str, bytes: u64| {
-        if bytes > limits.max_binding {
-            Err(too_big(
-                format!("{what} ({bytes} bytes)"),
-                bytes,
-                limits.max_binding,
-                "max_storage_buffer_binding_size",
-            ))
-        } else {
-            Ok(())
-        }
-    };
-    fit(
+    let fit = Fit { limits, adapter };
+    fit.storage_buffers("internal_forces", STORAGE_BINDINGS_NEEDED)?;
+    fit.binding(
         "one displacement component (4 bytes per node)",
         4 * model.n_nodes as u64,
     )?;
-    fit(
+    fit.binding(
         &format!("the element stiffness matrices ({MATRIX_BYTES} bytes each)"),
         MATRIX_BYTES * model.stiffnesses.len() as u64,
     )?;
-    fit("the load entries (4 bytes per entry)", 4 * n_entries as u64)?;
-    fit(
+    fit.binding("the load entries (4 bytes per entry)", 4 * n_entries as u64)?;
+    fit.binding(
         "the receivers (32 bytes per receiver)",
         32 * n_receivers as u64,
     )?;
-    fit(
+    fit.binding(
         "the PPV map (4 bytes per surface node)",
         4 * model.surface_nodes.len() as u64,
     )?;
@@ -111,38 +171,11 @@ pub(crate) fn plan(
     let per_batch = (limits.max_binding / CONNECTIVITY_BYTES).min(u32::MAX as u64) as u32;
     let per_batch = max_batch.map_or(per_batch, |m| m.min(per_batch)).max(1);
     let batches = split_colours(&model.colour_ranges, per_batch);
-    let groups = |n: u64, wg: u64| n.div_ceil(wg);
-    let max_groups = limits.max_groups_per_dim as u64 * limits.max_groups_per_dim as u64;
     let widest = model.n_nodes.max(n_receivers).max(n_entries) as u64;
-    if groups(widest, 64) > max_groups {
-        return Err(too_big(
-            "one dispatch (workgroups)".into(),
-            groups(widest, 64),
-            max_groups,
-            "max_compute_workgroups_per_dimension squared",
-        ));
-    }
-
-    // A chunk's receiver record (12 bytes per receiver and step) and load history (4 bytes
-    // per load and step) must each fit one binding.
-    let mut chunk = chunk_steps.max(1) as u64;
-    if n_receivers > 0 {
-        chunk = chunk.min(limits.max_binding / (12 * n_receivers as u64));
-    }
-    if n_loads > 0 {
-        chunk = chunk.min(limits.max_binding / (4 * n_loads as u64));
-    }
-    if chunk == 0 {
-        return Err(too_big(
-            "one step of receiver record and load history".into(),
-            (12 * n_receivers + 4 * n_loads) as u64,
-            limits.max_binding,
-            "max_storage_buffer_binding_size",
-        ));
-    }
+    fit.workgroups("one dispatch (workgroups)", widest.div_ceil(64))?;
     Ok(Layout {
         batches,
-        chunk_steps: chunk as usize,
+        chunk_steps: fit.chunk_steps(chunk_steps, n_receivers, n_loads)?,
     })
 }
 

@@ -23,6 +23,7 @@ mod layout;
 mod passes;
 pub mod shaders;
 mod solver;
+pub mod spectral;
 
 pub use adapter::{
     AdapterDescription, AdapterRequest, GpuDevice, list_adapters, quiet_mesa_device_select,

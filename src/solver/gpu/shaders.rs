@@ -1,8 +1,10 @@
 //! WGSL sources of the soil time step: one file per pass in `shaders/`, with the shared
-//! pieces (`common.wgsl`, `node_velocity.wgsl`) concatenated in front, never copied.
+//! pieces (`common.wgsl`, `node_velocity.wgsl`, `element_state.wgsl`) concatenated in front,
+//! never copied.
 
 const COMMON: &str = include_str!("../../../shaders/common.wgsl");
 const NODE_VELOCITY: &str = include_str!("../../../shaders/node_velocity.wgsl");
+const ELEMENT_STATE: &str = include_str!("../../../shaders/element_state.wgsl");
 
 /// The compute passes of one soil time step, in execution order. The CPU backend has
 /// passes of the same names.
@@ -40,7 +42,7 @@ impl Pass {
     pub fn source(self) -> String {
         let (pieces, own): (&[&str], &str) = match self {
             Pass::InternalForces => (
-                &[COMMON],
+                &[COMMON, ELEMENT_STATE],
                 include_str!("../../../shaders/internal_forces.wgsl"),
             ),
             Pass::ApplyLoads => (&[COMMON], include_str!("../../../shaders/apply_loads.wgsl")),
@@ -55,6 +57,49 @@ impl Pass {
             ),
         };
         let mut source = pieces.join("\n");
+        source.push('\n');
+        source.push_str(own);
+        source
+    }
+}
+
+/// The passes of the spectral elements' step that differ from the hex8 step's (loads and
+/// update are shared), each built for one polynomial order.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SpectralPass {
+    Forces,
+    Receivers,
+}
+
+impl SpectralPass {
+    pub const ALL: [SpectralPass; 2] = [SpectralPass::Forces, SpectralPass::Receivers];
+
+    /// Name of the pass, its WGSL entry point and its file stem in `shaders/`.
+    pub fn name(self) -> &'static str {
+        match self {
+            SpectralPass::Forces => "spectral_forces",
+            SpectralPass::Receivers => "spectral_receivers",
+        }
+    }
+
+    /// The complete WGSL module for order `order`: the order's sizes, the shared pieces and
+    /// the pass file (WGSL workgroup arrays need constant sizes, so each order is its own
+    /// module).
+    pub fn source(self, order: usize) -> String {
+        let p = order + 1;
+        let sizes = format!("const P: u32 = {p}u;\nconst P3: u32 = {}u;\n", p * p * p);
+        let (pieces, own): (&[&str], &str) = match self {
+            SpectralPass::Forces => (
+                &[COMMON, ELEMENT_STATE],
+                include_str!("../../../shaders/spectral_forces.wgsl"),
+            ),
+            SpectralPass::Receivers => (
+                &[COMMON, NODE_VELOCITY],
+                include_str!("../../../shaders/spectral_receivers.wgsl"),
+            ),
+        };
+        let mut source = sizes;
+        source.push_str(&pieces.join("\n"));
         source.push('\n');
         source.push_str(own);
         source

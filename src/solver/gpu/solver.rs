@@ -55,8 +55,6 @@ pub struct GpuSolver<'a> {
     accumulate_ppv: AccumulatePpv,
     /// Two staging pairs (receiver record, PPV map): one per chunk in flight.
     staging: [[wgpu::Buffer; 2]; 2],
-    /// Scratch for one chunk of load history, step-major.
-    history_rows: Vec<f32>,
     /// Steps submitted to the device (ahead of `step`, the steps read back).
     submitted: usize,
     chunks_submitted: usize,
@@ -98,18 +96,9 @@ impl<'a> GpuSolver<'a> {
             &limits,
             &gpu.adapter().name,
         )?;
-        let memory = gpu.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
-        let validation = gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let solver = Self::upload(gpu, model, loads, receivers, n_steps, limits, plan);
-        for scope in [validation, memory] {
-            if let Some(e) = pollster::block_on(scope.pop()) {
-                return Err(GpuError::Device {
-                    during: "uploading the soil model",
-                    detail: e.to_string(),
-                });
-            }
-        }
-        Ok(solver)
+        gpu.checked("uploading the soil model", || {
+            Self::upload(gpu, model, loads, receivers, n_steps, limits, plan)
+        })
     }
 
     fn upload(
@@ -138,7 +127,12 @@ impl<'a> GpuSolver<'a> {
             step: 0,
             internal_forces: InternalForces::new(&b, &shared, model, &plan.batches),
             apply_loads: ApplyLoads::new(&b, &shared, loads, model.n_nodes, chunk),
-            update: Update::new(&b, &shared, model),
+            update: Update::new(
+                &b,
+                &shared,
+                model.n_nodes,
+                [&model.update_a, &model.update_b, &model.update_c],
+            ),
             record_receivers: RecordReceivers::new(&b, &shared, model, receivers, chunk),
             accumulate_ppv: AccumulatePpv::new(&b, &shared, model),
             shared,
@@ -152,7 +146,6 @@ impl<'a> GpuSolver<'a> {
                     b.zeros("ppv staging", 4 * model.surface_nodes.len() as u64, read),
                 ]
             }),
-            history_rows: vec![0.0; chunk * loads.len()],
             submitted: 0,
             chunks_submitted: 0,
             traces: Vec::with_capacity(n_steps * receivers.len()),
@@ -189,19 +182,8 @@ impl<'a> GpuSolver<'a> {
 
     /// Uploads the load history of steps `first..first + len` into the chunk buffer.
     fn upload_history(&mut self, first: usize, len: usize) {
-        if self.loads.is_empty() {
-            return;
-        }
-        let nl = self.loads.len();
-        let rows = &mut self.history_rows[..len * nl];
-        for (l, h) in self.loads.histories.iter().take(nl).enumerate() {
-            for s in 0..len {
-                rows[s * nl + l] = h[first + s];
-            }
-        }
-        self.gpu
-            .queue
-            .write_buffer(&self.apply_loads.history, 0, bytemuck::cast_slice(rows));
+        self.apply_loads
+            .upload(&self.gpu.queue, self.loads, first, len);
     }
 
     /// Submits up to `max_steps` further steps as one chunk: uploads its load history,
@@ -351,34 +333,14 @@ impl<'a> GpuSolver<'a> {
 
     /// u_n, component-major (`c * n_nodes + node`), read back from the device.
     pub fn displacement(&self) -> Result<Vec<f32>, GpuError> {
-        self.read_components(&self.shared.state[self.step % 2])
-    }
-
-    /// A node vector (three component buffers) read back, component-major.
-    fn read_components(&self, parts: &[wgpu::Buffer; 3]) -> Result<Vec<f32>, GpuError> {
-        let bytes = 4 * self.model.n_nodes as u64;
-        let parts = self
-            .gpu
-            .read(&[(&parts[0], bytes), (&parts[1], bytes), (&parts[2], bytes)])?;
-        Ok(parts
-            .iter()
-            .flat_map(|p| bytemuck::cast_slice::<u8, f32>(p).iter().copied())
-            .collect())
+        self.shared
+            .read(self.gpu, &self.shared.state[self.step % 2])
     }
 
     /// Sets u_n and u_{n-1} (component-major) before the next step; nothing may be in flight.
     pub fn set_state(&mut self, u: &[f32], u_prev: &[f32]) {
-        let n = self.model.n_nodes;
-        let p = self.step % 2;
-        for (set, v) in [(p, u), (1 - p, u_prev)] {
-            for c in 0..3 {
-                self.gpu.queue.write_buffer(
-                    &self.shared.state[set][c],
-                    0,
-                    bytemuck::cast_slice(&v[c * n..(c + 1) * n]),
-                );
-            }
-        }
+        self.shared
+            .write_state(&self.gpu.queue, self.step % 2, u, u_prev);
     }
 
     /// Runs the next step one pass per submission, reading each pass's output after it.
@@ -397,16 +359,18 @@ impl<'a> GpuSolver<'a> {
             s.gpu.queue.submit([encoder.finish()]);
         };
         run(self, Pass::InternalForces);
-        let internal_forces = self.read_components(&self.shared.f_int)?;
+        let internal_forces = self.shared.read(self.gpu, &self.shared.f_int)?;
         run(self, Pass::ApplyLoads);
-        let f_ext = self.read_components(&self.shared.f_ext)?;
+        let f_ext = self.shared.read(self.gpu, &self.shared.f_ext)?;
         let apply_loads = internal_forces
             .iter()
             .zip(&f_ext)
             .map(|(i, e)| i - e)
             .collect();
         run(self, Pass::Update);
-        let update = self.read_components(&self.shared.state[1 - step % 2])?;
+        let update = self
+            .shared
+            .read(self.gpu, &self.shared.state[1 - step % 2])?;
         run(self, Pass::RecordReceivers);
         let nr = self.receivers.len();
         let record = self

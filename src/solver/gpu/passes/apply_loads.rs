@@ -10,7 +10,9 @@ pub(in crate::solver::gpu) struct ApplyLoads {
     group: wgpu::BindGroup,
     loaded_dofs: u32,
     /// One chunk of load history, step-major: history[step_in_chunk * loads + load].
-    pub history: wgpu::Buffer,
+    history: wgpu::Buffer,
+    /// The chunk as uploaded.
+    rows: Vec<f32>,
 }
 
 impl ApplyLoads {
@@ -74,7 +76,24 @@ impl ApplyLoads {
             group,
             loaded_dofs: loaded_dof.len() as u32,
             history,
+            rows: vec![0.0; chunk_steps * loads.len()],
         }
+    }
+
+    /// Uploads the history of steps `first..first + len` (at most a chunk) into the chunk
+    /// buffer, step-major.
+    pub fn upload(&mut self, queue: &wgpu::Queue, loads: &LoadSet, first: usize, len: usize) {
+        if loads.is_empty() {
+            return;
+        }
+        let nl = loads.len();
+        let rows = &mut self.rows[..len * nl];
+        for (l, h) in loads.histories.iter().take(nl).enumerate() {
+            for s in 0..len {
+                rows[s * nl + l] = h[first + s];
+            }
+        }
+        queue.write_buffer(&self.history, 0, bytemuck::cast_slice(rows));
     }
 
     pub fn encode(&self, pass: &mut wgpu::ComputePass<'_>, shared: &Shared, step: StepBinding) {

@@ -7,18 +7,23 @@ mod accumulate_ppv;
 mod apply_loads;
 mod internal_forces;
 mod record_receivers;
+mod spectral_forces;
+mod spectral_receivers;
 mod update;
 
 pub(super) use accumulate_ppv::AccumulatePpv;
 pub(super) use apply_loads::ApplyLoads;
 pub(super) use internal_forces::InternalForces;
 pub(super) use record_receivers::RecordReceivers;
+pub(super) use spectral_forces::SpectralForces;
+pub(super) use spectral_receivers::SpectralReceivers;
 pub(super) use update::Update;
 
 use wgpu::util::DeviceExt;
 
 use super::layout;
 use super::shaders::Pass;
+use super::{GpuDevice, GpuError};
 
 /// How a buffer is bound.
 #[derive(Clone, Copy)]
@@ -124,22 +129,32 @@ impl Builder<'_> {
 
     /// The compute pipeline of `pass` with bind groups `groups` (group i = layout i).
     pub fn pipeline(&self, pass: Pass, groups: &[&wgpu::BindGroupLayout]) -> wgpu::ComputePipeline {
+        self.pipeline_of(pass.name(), pass.source(), groups)
+    }
+
+    /// The compute pipeline of the WGSL module `source` whose entry point is `name`.
+    pub fn pipeline_of(
+        &self,
+        name: &str,
+        source: String,
+        groups: &[&wgpu::BindGroupLayout],
+    ) -> wgpu::ComputePipeline {
         let device = self.device;
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some(pass.name()),
-            source: wgpu::ShaderSource::Wgsl(pass.source().into()),
+            label: Some(name),
+            source: wgpu::ShaderSource::Wgsl(source.into()),
         });
         let groups: Vec<Option<&wgpu::BindGroupLayout>> = groups.iter().map(|g| Some(*g)).collect();
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some(pass.name()),
+            label: Some(name),
             bind_group_layouts: &groups,
             immediate_size: 0,
         });
         device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some(pass.name()),
+            label: Some(name),
             layout: Some(&layout),
             module: &module,
-            entry_point: Some(pass.name()),
+            entry_point: Some(name),
             compilation_options: Default::default(),
             cache: None,
         })
@@ -172,6 +187,8 @@ impl StepBinding {
 
 /// What more than one pass binds.
 pub(super) struct Shared {
+    /// Nodes (GLL points for spectral elements) per component.
+    pub n_nodes: usize,
     /// Two displacement sets of three components; u_n lives in set `step % 2`.
     pub state: [[wgpu::Buffer; 3]; 2],
     pub f_int: [wgpu::Buffer; 3],
@@ -228,6 +245,7 @@ impl Shared {
             }],
         });
         Shared {
+            n_nodes,
             state,
             f_int: node_vec("f_int"),
             f_ext: node_vec("f_ext"),
@@ -236,6 +254,33 @@ impl Shared {
             step_stride,
             velocity_layout,
             velocity,
+        }
+    }
+}
+
+impl Shared {
+    /// A node vector (three component buffers) read back, component-major
+    /// (`c * n_nodes + node`).
+    pub fn read(&self, gpu: &GpuDevice, parts: &[wgpu::Buffer; 3]) -> Result<Vec<f32>, GpuError> {
+        let bytes = 4 * self.n_nodes as u64;
+        let parts = gpu.read(&[(&parts[0], bytes), (&parts[1], bytes), (&parts[2], bytes)])?;
+        Ok(parts
+            .iter()
+            .flat_map(|p| bytemuck::cast_slice::<u8, f32>(p).iter().copied())
+            .collect())
+    }
+
+    /// Writes u_n (component-major) into displacement set `phase` and u_{n-1} into the other.
+    pub fn write_state(&self, queue: &wgpu::Queue, phase: usize, u: &[f32], u_prev: &[f32]) {
+        let n = self.n_nodes;
+        for (set, v) in [(phase, u), (1 - phase, u_prev)] {
+            for c in 0..3 {
+                queue.write_buffer(
+                    &self.state[set][c],
+                    0,
+                    bytemuck::cast_slice(&v[c * n..(c + 1) * n]),
+                );
+            }
         }
     }
 }

@@ -2,7 +2,6 @@
 //! per phase the state it advances.
 
 use super::{Builder, Shared, Slot, StepBinding};
-use crate::soil::model::SoilModel;
 use crate::solver::gpu::shaders::Pass;
 
 pub(in crate::solver::gpu) struct Update {
@@ -15,17 +14,18 @@ pub(in crate::solver::gpu) struct Update {
 }
 
 impl Update {
-    pub fn new(b: &Builder, shared: &Shared, model: &SoilModel) -> Self {
-        let n = model.n_nodes;
+    /// The update of `n` nodes with the per-dof coefficients (a, b, c), component-major
+    /// (either model's `update_a`, `update_b`, `update_c`).
+    pub fn new(b: &Builder, shared: &Shared, n: usize, abc: [&[f32]; 3]) -> Self {
         let component = |label: &str, v: &[f32]| {
             std::array::from_fn::<_, 3, _>(|c| {
                 b.storage(&format!("{label}[{c}]"), &v[c * n..(c + 1) * n])
             })
         };
         let coef = [
-            component("update_a", &model.update_a),
-            component("update_b", &model.update_b),
-            component("update_c", &model.update_c),
+            component("update_a", abc[0]),
+            component("update_b", abc[1]),
+            component("update_c", abc[2]),
         ];
         use Slot::{Read as R, ReadWrite as W, Uniform as U};
         let params_layout = b.layout("update coefficients", &[U, R, R, R, R]);
