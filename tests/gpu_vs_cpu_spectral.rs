@@ -1,7 +1,7 @@
 //! Spectral elements, GPU vs CPU on the software adapter: a layered half model with an
 //! inclined interface and an embankment (the generator's mesh, GLL points placed inside each
-//! hex), dashpots with the viscous-spring boundary's springs, stiffness- and
-//! mass-proportional damping, a symmetry plane, two footprint-like point loads with
+//! hex), dashpots with the viscous-spring boundary's springs, absorbing layers, stiffness-
+//! and mass-proportional damping, a symmetry plane, two footprint-like point loads with
 //! tabulated histories and a Ricker, receivers interpolated inside their elements. Each
 //! order's internal forces from one state, and whole runs at N = 2 and 4.
 
@@ -10,7 +10,7 @@ mod gpu_support;
 use railvib::soil::loads::{LoadSet, TimeFunction};
 use railvib::soil::material::Material;
 use railvib::soil::mesh::structured::{Embankment, Layer, MeshSpec, generate};
-use railvib::soil::model::SourceLine;
+use railvib::soil::model::{AbsorbingLayers, SourceLine};
 use railvib::soil::spectral::{MAX_ORDER, MIN_ORDER, SpectralModel, SpectralOptions};
 use railvib::solver::backend::Backend;
 use railvib::solver::gpu::spectral::SpectralGpuSolver;
@@ -61,6 +61,10 @@ fn model(order: usize) -> SpectralModel {
             x: [-0.6, 0.6],
             y: 0.0,
             z: mesh.extent().hi[2],
+        }),
+        absorbing: Some(AbsorbingLayers {
+            thickness: 2.0,
+            alpha_max: std::f64::consts::PI * 120.0 / 2.0,
         }),
         ..SpectralOptions::default()
     };
@@ -167,7 +171,7 @@ fn spectral_runs_match() {
         let model = model(order);
         let loads = loads(&model);
         let receivers = receivers(&model);
-        let cpu = spectral::run_on(&Backend::Cpu, &model, &loads, &receivers, STEPS).unwrap();
+        let cpu = spectral::run_on(&Backend::Cpu, &model, &loads, &receivers, STEPS, None).unwrap();
         let cpu_end = {
             let mut c = SpectralSolver::new(&model, &loads, STEPS).unwrap();
             for _ in 0..STEPS {
@@ -176,7 +180,7 @@ fn spectral_runs_match() {
             c.displacement().to_vec()
         };
         let mut g = SpectralGpuSolver::new(&device, &model, &loads, &receivers, STEPS).unwrap();
-        g.advance(STEPS).unwrap();
+        g.advance(STEPS, None).unwrap();
         let (err, peak) = difference(&cpu_end, &g.displacement().unwrap());
         eprintln!("N = {order}: final displacement peak {peak:.3e} m, max |gpu - cpu| {err:.3e}");
         assert!(
@@ -184,7 +188,7 @@ fn spectral_runs_match() {
             "N = {order}: {err:e} vs {peak:e}"
         );
 
-        let gpu = g.run().unwrap();
+        let gpu = g.run(None).unwrap();
         assert_eq!(cpu.time, gpu.time);
         for (r, name) in cpu.names.iter().enumerate() {
             let (a, b): (Vec<f32>, Vec<f32>) = (0..STEPS)

@@ -13,7 +13,7 @@ use railvib::prediction::transfer::TransferOrigin;
 use railvib::prediction::{self, LoadsSource, PredictOptions, Prediction};
 use railvib::report::run_folder::RunFolder;
 use railvib::scenario::Scenario;
-use railvib::scenario::SoilMethod;
+use railvib::scenario::{MeshConfig, SoilMethod};
 use railvib::solver::backend::Backend;
 use railvib::track::SleeperLoads;
 
@@ -385,4 +385,99 @@ fn the_direct_method_loads_only_the_near_stretch() {
         .flat_map(|v| v.iter())
         .fold(0.0f32, |m, v| m.max(v.abs()));
     assert_eq!(peak, 0.0, "a sleeper beyond export_to loads no direct run");
+}
+
+/// Peak speed |v| over the record at each receiver of the first passage.
+fn peak_speeds(p: &Prediction) -> Vec<f64> {
+    let t = &p.passages[0].traces;
+    let nr = t.names.len();
+    (0..nr)
+        .map(|r| {
+            (0..t.time.len())
+                .map(|i| {
+                    let v = t.data[i * nr + r];
+                    (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt() as f64
+                })
+                .fold(0.0, f64::max)
+        })
+        .collect()
+}
+
+/// Spectral elements run the impulse (`solver.spectral_order`): on the fixture (absorbing
+/// layers 4 m thick included), order 2 on 0.6 m elements (GLL spacing 0.3 m) against hex8
+/// on the fixture's 0.3 m, one sleeper's 20 Hz Ricker, impulse ring 0.2 s: the peak speed
+/// at every receiver within 3 % of hex8's (measured 0.06-1.3 %; without the layers 0.24-1.6 %,
+/// and the fixture's train passage on that pair, ring 0.5 s, agrees to 0.2 % in PPV).
+/// Both resolve 40 Hz in the region of interest, twice the pulse's centre frequency; a
+/// footprint spread over the wrong points, a receiver in the wrong element or a wrong
+/// damping moves it by tens of per cent.
+#[test]
+fn spectral_elements_run_the_impulse_as_hex8_does() {
+    let mut hex = fixture();
+    hex.transfer.as_mut().expect("fixture has [transfer]").ring = 0.2;
+    let mut sem = hex.clone();
+    sem.solver.spectral_order = Some(2);
+    let MeshConfig::Structured(m) = &mut sem.mesh else {
+        panic!("generated mesh")
+    };
+    m.element_size = 0.6;
+    m.max_element_size = Some(1.2);
+    let loads = one_sleeper_pulse();
+    let (a, b) = (
+        run(&sem, &loads, SoilMethod::Transfer, None),
+        run(&hex, &loads, SoilMethod::Transfer, None),
+    );
+    let used = a.transfer.as_ref().expect("transfer method");
+    assert!(
+        used.spectral && used.engine.contains("order 2"),
+        "{}",
+        used.engine
+    );
+    assert!(!b.transfer.as_ref().unwrap().spectral);
+    for ((name, pa), pb) in a.passages[0]
+        .traces
+        .names
+        .iter()
+        .zip(peak_speeds(&a))
+        .zip(peak_speeds(&b))
+    {
+        let d = (pa - pb).abs() / pb;
+        println!(
+            "{name}: spectral {pa:.4e} m/s, hex8 {pb:.4e} m/s, {:.2} %",
+            100.0 * d
+        );
+        assert!(pb > 0.0 && d < 0.03, "{name}: {pa:e} vs {pb:e}");
+    }
+}
+
+/// Spectral elements refuse what they cannot run: the direct method, an order outside 2..6.
+#[test]
+fn spectral_elements_refuse_the_direct_method_and_other_orders() {
+    let mut s = fixture();
+    s.solver.spectral_order = Some(3);
+    let opts = PredictOptions {
+        method: Some(SoilMethod::Direct),
+        quiet: true,
+        ..Default::default()
+    };
+    let source = LoadsSource::Given {
+        defect: one_sleeper_pulse(),
+        reference: None,
+    };
+    let err = match prediction::predict(&s, source, &Backend::Cpu, &opts) {
+        Ok(_) => panic!("the direct method ran spectral elements"),
+        Err(e) => railvib::error::chain(&e),
+    };
+    assert!(
+        err.contains("spectral_order = 3") && err.contains("direct"),
+        "{err}"
+    );
+    s.solver.spectral_order = Some(7);
+    let err = Scenario::from_toml_str(&s.to_toml())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("solver.spectral_order") && err.contains("2..=6"),
+        "{err}"
+    );
 }

@@ -473,7 +473,7 @@ fn choose_method(
 ) -> Result<(MethodChoice, Option<MeshSpec>), TransferError> {
     let asked = requested.unwrap_or(cfg.method);
     let invariant = transfer::plan::invariant_mesh(s, sleepers, coupling.footprint_length);
-    Ok(match (asked, invariant) {
+    let choice = match (asked, invariant) {
         (SoilMethod::Direct, _) => (
             MethodChoice {
                 method: SoilMethod::Direct,
@@ -501,7 +501,16 @@ fn choose_method(
             },
             None,
         ),
-    })
+    };
+    if let Some(order) = s.solver.spectral_order
+        && choice.0.method == SoilMethod::Direct
+    {
+        return Err(TransferError::SpectralDirect {
+            order,
+            reason: choice.0.reason,
+        });
+    }
+    Ok(choice)
 }
 
 /// The snapshot times of the resolved scenario, if it asks for snapshots.
@@ -726,6 +735,12 @@ fn impulse_run(
     }
     if !opts.quiet {
         print_model(&impulse.built, &format!("{model} (quarter)"));
+        if impulse.spectral.is_some() {
+            eprintln!(
+                "{model} (quarter): the impulse runs on {}",
+                impulse.describe()
+            );
+        }
     }
     let mut times = vec![(model.to_string(), start.elapsed().as_secs_f64())];
     let start = Instant::now();
@@ -785,7 +800,7 @@ fn transfer_stage(
         .chain(far.iter().flat_map(|f| f.times.iter().cloned()))
         .map(|(n, t)| (format!("soil: {n}"), t))
         .collect();
-    let dt = impulse.built.model.dt;
+    let dt = functions.dt;
     let record_steps = (s.solver.duration.unwrap_or(0.0) / dt).ceil() as usize;
     let window = match passage_window {
         Some((start, length)) => {
@@ -852,7 +867,10 @@ fn transfer_stage(
             quads: plan.map.quads(),
         },
     };
+    let (engine, spectral) = (impulse.describe(), impulse.spectral.is_some());
     let mut built = impulse.built;
+    // The traces are sampled at the step of the model that ran the impulse.
+    built.model.dt = dt;
     let quarter = built.extent;
     built.extent = crate::soil::mesh::MeshExtent {
         lo: [-quarter.hi[0], quarter.lo[1], quarter.lo[2]],
@@ -878,8 +896,12 @@ fn transfer_stage(
             functions,
             origin,
             dir: transfer::NEAR_DIR,
+            engine,
+            spectral,
         }),
         far_transfer: far.map(|f| TransferUse {
+            engine: f.impulse.describe(),
+            spectral: f.impulse.spectral.is_some(),
             functions: f.functions,
             origin: f.origin,
             dir: transfer::FAR_DIR,
@@ -942,13 +964,13 @@ fn transfer_functions(
             TransferOrigin::Cache(transfer::store::cache_entry(cache, &impulse.key)),
         ));
     }
-    let b = &impulse.built;
-    let pb = stage_bar(opts.quiet, b.n_steps as u64, "soil (impulse)");
+    let steps = impulse.steps().1;
+    let pb = stage_bar(opts.quiet, steps as u64, "soil (impulse)");
     let (t, wall) = impulse
         .run(backend, Some(&pb))
         .map_err(PredictionError::Impulse)?;
     pb.finish_and_clear();
-    let element_steps = (b.model.connectivity.len() * b.n_steps) as f64;
+    let element_steps = (impulse.elements() * steps) as f64;
     let cached = match &opts.cache {
         Some(cache) => match transfer::store::save_to_cache(cache, &t) {
             Ok(p) => Some(p),

@@ -585,17 +585,24 @@ fn summary(
             format!(
                 "{} ({:.1} Hz over the whole mesh, its graded margins included)",
                 p.built.describe_resolution(),
-                p.built
-                    .model
-                    .resolved_frequency(p.built.resolved.mesh.elements_per_wavelength())
+                p.built.model.resolved_frequency(
+                    p.built.resolved.mesh.elements_per_wavelength()
+                        / p.built.resolved.solver.spacings_per_element()
+                )
             ),
         ),
         (
             "time step".to_string(),
-            format!(
-                "{:.4e} s, {} steps (stability limit {})",
-                p.built.model.dt, p.built.n_steps, p.built.model.dt_limit
-            ),
+            match &p.transfer {
+                Some(t) if t.spectral => format!(
+                    "{:.4e} s, {} steps (the impulse run's {})",
+                    p.built.model.dt, p.built.n_steps, t.engine
+                ),
+                _ => format!(
+                    "{:.4e} s, {} steps (stability limit {})",
+                    p.built.model.dt, p.built.n_steps, p.built.model.dt_limit
+                ),
+            },
         ),
         (
             "soil-stage method".to_string(),

@@ -10,6 +10,7 @@ use crate::soil::model::{
     AbsorbingLayers, ModelError, ModelOptions, Resolution, SoilModel, SourceLine,
 };
 use crate::soil::receivers::{Receiver, ReceiverOutside};
+use crate::soil::spectral::{SpectralError, SpectralModel, SpectralOptions};
 
 /// Everything the soil stage needs, plus the scenario with all defaults resolved.
 #[derive(Debug, Clone)]
@@ -34,10 +35,10 @@ pub struct Built {
 impl Built {
     /// The band the region of interest resolves and the element that sets it, in words.
     pub fn describe_resolution(&self) -> String {
-        let n = self.resolved.mesh.elements_per_wavelength();
         let mut s = format!(
-            "{:.1} Hz at {n} elements per S wavelength in the region of interest",
-            self.roi_frequency
+            "{:.1} Hz at {} in the region of interest",
+            self.roi_frequency,
+            self.resolved.per_wavelength()
         );
         if let Some(r) = &self.roi_limit {
             let m = &self.model.materials[r.material];
@@ -70,6 +71,10 @@ pub enum BuildError {
     Load(#[from] LoadError),
     #[error(transparent)]
     Receiver(#[from] ReceiverOutside),
+    #[error("solver.spectral_order: {0}")]
+    Spectral(#[from] SpectralError),
+    #[error("receiver '{0}' lies in no spectral element")]
+    SpectralReceiver(String),
 }
 
 impl Scenario {
@@ -139,23 +144,44 @@ impl Scenario {
         line([x0, x1], y)
     }
 
+    /// The absorbing layers, `absorbing.alpha_max` resolved (default pi c_s,min / thickness).
+    fn absorbing_layers(&mut self) -> Option<AbsorbingLayers> {
+        let t = self.absorbing.thickness;
+        let cs_min = self.soil.cs_min();
+        (t > 0.0).then(|| AbsorbingLayers {
+            thickness: t,
+            alpha_max: *self
+                .absorbing
+                .alpha_max
+                .get_or_insert(std::f64::consts::PI * cs_min / t),
+        })
+    }
+
+    /// The spectral elements of order `order` on this scenario's mesh, with its materials,
+    /// dashpots, springs and absorbing layers, at `solver.safety` of their own stable step (`solver.dt` is
+    /// hex8's). The mesh is generated again, identically, so its elements are those the
+    /// hex8 model's `mesh_element` names.
+    pub fn build_spectral(&self, order: usize) -> Result<SpectralModel, BuildError> {
+        let mut r = self.clone();
+        r.resolve_mesh_sizes();
+        let mesh = r.mesh.build(&r.soil, r.embankment.as_ref())?.mesh;
+        let opts = SpectralOptions {
+            order,
+            dashpots: r.absorbing.dashpots,
+            dt: None,
+            safety: r.solver.safety,
+            spring_source: r.absorbing.springs.then(|| r.spring_source(&mesh)),
+            absorbing: r.absorbing_layers(),
+        };
+        Ok(SpectralModel::assemble(&mesh, &r.soil.materials, &opts)?)
+    }
+
     /// Generates the mesh, assembles the model, places loads and receivers, and resolves
     /// every default (mesh sizes, absorbing damping, Ricker delays, the time step).
     pub fn build(&self) -> Result<Built, BuildError> {
         let mut r = self.clone();
         r.resolve_mesh_sizes();
-        let cs_min = r.soil.cs_min();
-        let mut absorbing = None;
-        if r.absorbing.thickness > 0.0 {
-            let a = *r
-                .absorbing
-                .alpha_max
-                .get_or_insert(std::f64::consts::PI * cs_min / r.absorbing.thickness);
-            absorbing = Some(AbsorbingLayers {
-                thickness: r.absorbing.thickness,
-                alpha_max: a,
-            });
-        }
+        let absorbing = r.absorbing_layers();
         for l in &mut r.loads {
             if let History::Ricker { f0, t0, .. } = &mut l.history {
                 t0.get_or_insert(1.5 / *f0);
@@ -177,10 +203,14 @@ impl Scenario {
         r.solver.stiffness_point = Some(r.solver.stiffness_rule.point());
         let mut warnings = built_mesh.warnings;
         let n = r.mesh.elements_per_wavelength();
+        // Points per wavelength: a spectral element spans N point spacings.
+        let per_element = n / r.solver.spacings_per_element();
         // A file mesh's region of interest is all of it (the mesh check judges each element).
         let roi_limit = match &r.mesh {
-            MeshConfig::Structured(m) => model.resolution_in(n, |c| m.in_region_of_interest(c)),
-            MeshConfig::File(_) => model.resolution_in(n, |_| true),
+            MeshConfig::Structured(m) => {
+                model.resolution_in(per_element, |c| m.in_region_of_interest(c))
+            }
+            MeshConfig::File(_) => model.resolution_in(per_element, |_| true),
         };
         let roi_frequency = roi_limit.map_or(f64::INFINITY, |l| l.frequency);
         if let MeshConfig::Structured(m) = &r.mesh
@@ -188,8 +218,9 @@ impl Scenario {
             && roi_frequency < f
         {
             warnings.push(format!(
-                    "mesh.element_size = {} m is too coarse for mesh.frequency_max = {f} Hz: with {n} elements per S wavelength the region of interest resolves {roi_frequency:.1} Hz",
-                    m.element_size
+                    "mesh.element_size = {} m is too coarse for mesh.frequency_max = {f} Hz: with {} the region of interest resolves {roi_frequency:.1} Hz",
+                    m.element_size,
+                    r.per_wavelength()
                 ));
         }
         // validate() requires a duration without [train]; a prediction sets it from the passage.

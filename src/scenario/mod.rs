@@ -230,6 +230,34 @@ pub struct SolverSettings {
     /// by `stiffness_rule` and written out resolved; given, it must be the rule's.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub stiffness_point: Option<f64>,
+    /// Spectral elements of this order N (2..6) for the transfer method's impulse runs, on
+    /// the mesh's hexahedra ((N + 1)^3 GLL points each; `mesh.elements_per_wavelength` then
+    /// counts GLL point spacings, N per element). Default: linear hex8.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub spectral_order: Option<usize>,
+}
+
+impl Scenario {
+    /// The resolution rule in words: elements (hex8) or GLL points (spectral elements) per S
+    /// wavelength.
+    pub fn per_wavelength(&self) -> String {
+        let n = self.mesh.elements_per_wavelength();
+        match self.solver.spectral_order {
+            None => format!("{n} elements per S wavelength"),
+            Some(order) => format!(
+                "{n} GLL points per S wavelength ({} spectral elements of order {order})",
+                n / order as f64
+            ),
+        }
+    }
+}
+
+impl SolverSettings {
+    /// Point spacings per element edge of the element family: the resolution rule counts
+    /// points per wavelength (1 for hex8, N for spectral elements of order N).
+    pub fn spacings_per_element(&self) -> f64 {
+        self.spectral_order.unwrap_or(1) as f64
+    }
 }
 
 /// `[output]`.
@@ -457,6 +485,15 @@ impl Scenario {
             && !(dt > 0.0)
         {
             return Err(invalid("solver.dt", format!("{dt} must be positive (s)")));
+        }
+        if let Some(n) = self.solver.spectral_order {
+            use crate::soil::spectral::{MAX_ORDER, MIN_ORDER};
+            if !(MIN_ORDER..=MAX_ORDER).contains(&n) {
+                return Err(invalid(
+                    "solver.spectral_order",
+                    format!("{n} must be in {MIN_ORDER}..={MAX_ORDER} (or left out for hex8)"),
+                ));
+            }
         }
         Ok(())
     }

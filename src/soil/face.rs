@@ -15,6 +15,8 @@ pub struct FacePoint {
     pub area: f64,
     /// Unit outward normal.
     pub normal: [f64; 3],
+    /// Face coordinates (s, t) of the point.
+    pub st: [f64; 2],
 }
 
 const FACE_REF: [[f64; 2]; 4] = [[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]];
@@ -48,27 +50,19 @@ pub fn face_point(x: &[[f64; 3]; 4], s: f64, t: f64) -> FacePoint {
         x: p,
         area: a,
         normal: [c[0] / a, c[1] / a, c[2] / a],
+        st: [s, t],
     }
 }
 
-/// Gauss points (n x n) over the sub-rectangle [s0, s1] x [t0, t1] of the face.
+/// Gauss points (n x n) over the sub-rectangle [s0, s1] x [t0, t1] of the face (exact for
+/// polynomials of degree 2n - 1 in each of s and t).
 pub fn face_quadrature(
     x: &[[f64; 3]; 4],
     n: usize,
     s_range: [f64; 2],
     t_range: [f64; 2],
 ) -> Vec<FacePoint> {
-    let (pts, wts): (&[f64], &[f64]) = match n {
-        1 => (&[0.0], &[2.0]),
-        2 => (
-            &[-0.577_350_269_189_625_8, 0.577_350_269_189_625_8],
-            &[1.0, 1.0],
-        ),
-        _ => (
-            &[-0.774_596_669_241_483_4, 0.0, 0.774_596_669_241_483_4],
-            &[5.0 / 9.0, 8.0 / 9.0, 5.0 / 9.0],
-        ),
-    };
+    let (pts, wts) = gauss_legendre(n);
     let hs = 0.5 * (s_range[1] - s_range[0]);
     let ht = 0.5 * (t_range[1] - t_range[0]);
     let mut out = Vec::with_capacity(pts.len() * pts.len());
@@ -82,6 +76,46 @@ pub fn face_quadrature(
         }
     }
     out
+}
+
+/// The n-point Gauss-Legendre rule on [-1, 1] (n >= 1): the tabulated rules up to 3 (the
+/// hex8 loads' bits), Newton on the Legendre polynomial above.
+fn gauss_legendre(n: usize) -> (Vec<f64>, Vec<f64>) {
+    match n {
+        0 | 1 => (vec![0.0], vec![2.0]),
+        2 => (
+            vec![-0.577_350_269_189_625_8, 0.577_350_269_189_625_8],
+            vec![1.0, 1.0],
+        ),
+        3 => (
+            vec![-0.774_596_669_241_483_4, 0.0, 0.774_596_669_241_483_4],
+            vec![5.0 / 9.0, 8.0 / 9.0, 5.0 / 9.0],
+        ),
+        _ => {
+            let (mut pts, mut wts) = (vec![0.0; n], vec![0.0; n]);
+            for i in 0..n {
+                // Chebyshev-like start, then Newton on P_n.
+                let mut x = -(std::f64::consts::PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
+                let mut dp = 1.0;
+                for _ in 0..100 {
+                    let (mut p0, mut p1) = (1.0, x);
+                    for k in 2..=n {
+                        let p2 = ((2 * k - 1) as f64 * x * p1 - (k - 1) as f64 * p0) / k as f64;
+                        (p0, p1) = (p1, p2);
+                    }
+                    dp = n as f64 * (x * p1 - p0) / (x * x - 1.0);
+                    let dx = p1 / dp;
+                    x -= dx;
+                    if dx.abs() < 1e-15 {
+                        break;
+                    }
+                }
+                pts[i] = x;
+                wts[i] = 2.0 / ((1.0 - x * x) * dp * dp);
+            }
+            (pts, wts)
+        }
+    }
 }
 
 /// Reference-cube coordinates of face point (s, t) on local face `face`.
@@ -99,4 +133,31 @@ pub fn face_to_reference(face: usize, s: f64, t: f64) -> [f64; 3] {
 /// Physical corner coordinates of local face `face` of an element with nodes `x`.
 pub fn face_coords(x: &Coords, face: usize) -> [[f64; 3]; 4] {
     HEX8_FACES[face].map(|a| x[a])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::gauss_legendre;
+
+    /// The n-point rule integrates x^k exactly for k <= 2n - 1 (1e-14) and not x^2n.
+    #[test]
+    fn gauss_legendre_is_exact_to_degree_2n_minus_1() {
+        for n in 1..=8 {
+            let (x, w) = gauss_legendre(n);
+            assert_eq!(x.len(), n);
+            for k in 0..=2 * n {
+                let exact = if k % 2 == 0 {
+                    2.0 / (k + 1) as f64
+                } else {
+                    0.0
+                };
+                let q: f64 = x.iter().zip(&w).map(|(x, w)| w * x.powi(k as i32)).sum();
+                if k < 2 * n {
+                    assert!((q - exact).abs() < 1e-14, "n = {n}, x^{k}: {q} vs {exact}");
+                } else {
+                    assert!((q - exact).abs() > 1e-6, "n = {n}, x^{k}: {q} vs {exact}");
+                }
+            }
+        }
+    }
 }

@@ -138,7 +138,7 @@ impl LoadSet {
             let xf = face_coords(&model.element_coords(sf.element as usize), sf.face as usize);
             let nodes =
                 HEX8_FACES[sf.face as usize].map(|a| model.connectivity[sf.element as usize][a]);
-            for p in covered_points(&xf, &fp) {
+            for p in covered_points(&xf, &fp, 2) {
                 for (&node, &n) in nodes.iter().zip(&p.shape) {
                     weights.push((node, p.area * n));
                 }
@@ -266,9 +266,9 @@ pub fn locate(model: &SoilModel, x: [f64; 3]) -> Option<(usize, [f64; 3])> {
 }
 
 /// Quadrature points of the part of the face (corner coordinates `xf`) under footprint `fp`
-/// in plan view. Faces whose plan view is an axis-aligned rectangle are clipped exactly;
-/// others use 16 x 16 sub-cells tested at their centres.
-fn covered_points(xf: &[[f64; 3]; 4], fp: &Footprint) -> Vec<FacePoint> {
+/// in plan view, `n` x `n` Gauss points. Faces whose plan view is an axis-aligned rectangle
+/// are clipped exactly; others use 16 x 16 sub-cells tested at their centres.
+pub(crate) fn covered_points(xf: &[[f64; 3]; 4], fp: &Footprint, n: usize) -> Vec<FacePoint> {
     let lo = [0, 1].map(|i| xf.iter().map(|p| p[i]).fold(f64::INFINITY, f64::min));
     let hi = [0, 1].map(|i| xf.iter().map(|p| p[i]).fold(f64::NEG_INFINITY, f64::max));
     let fr = [fp.x, fp.y];
@@ -300,22 +300,22 @@ fn covered_points(xf: &[[f64; 3]; 4], fp: &Footprint) -> Vec<FacePoint> {
         };
         let (sr, tr) = (range(ax_s, 1), range(ax_t, 3));
         return if sr[0] < sr[1] && tr[0] < tr[1] {
-            face_quadrature(xf, 2, sr, tr)
+            face_quadrature(xf, n, sr, tr)
         } else {
             Vec::new()
         };
     }
-    let n = 16;
+    let cells = 16;
     let mut out = Vec::new();
-    for i in 0..n {
-        for j in 0..n {
+    for i in 0..cells {
+        for j in 0..cells {
             let s = [
-                -1.0 + 2.0 * i as f64 / n as f64,
-                -1.0 + 2.0 * (i + 1) as f64 / n as f64,
+                -1.0 + 2.0 * i as f64 / cells as f64,
+                -1.0 + 2.0 * (i + 1) as f64 / cells as f64,
             ];
             let t = [
-                -1.0 + 2.0 * j as f64 / n as f64,
-                -1.0 + 2.0 * (j + 1) as f64 / n as f64,
+                -1.0 + 2.0 * j as f64 / cells as f64,
+                -1.0 + 2.0 * (j + 1) as f64 / cells as f64,
             ];
             let c = face_quadrature(xf, 1, s, t)[0];
             if c.x[0] >= fp.x[0] && c.x[0] <= fp.x[1] && c.x[1] >= fp.y[0] && c.x[1] <= fp.y[1] {

@@ -261,7 +261,7 @@ pub fn run_spectral_with_margin(
     let n_steps = steps(model.dt);
     loads.resample(model.dt, n_steps);
     let start = Instant::now();
-    let traces = spectral::run_on(backend, &model, &loads, &receivers, n_steps)?;
+    let traces = spectral::run_on(backend, &model, &loads, &receivers, n_steps, None)?;
     let seconds = start.elapsed().as_secs_f64();
     Ok(LambRun {
         h,

@@ -6,9 +6,11 @@
 //! colour order (see `soil::spectral::forces`), everything else is per dof. The GPU twin is
 //! `solver::gpu::spectral`; [`run_on`] runs either.
 
+use indicatif::ProgressBar;
+
 use crate::soil::element;
 use crate::soil::loads::LoadSet;
-use crate::soil::spectral::{SpectralModel, local_index};
+use crate::soil::spectral::SpectralModel;
 use crate::solver::backend::{Backend, BackendError};
 use crate::solver::cpu::central_difference;
 use crate::solver::{SolverError, Traces, blown_up, check_histories};
@@ -46,34 +48,31 @@ impl SpectralReceiver {
     /// The receiver at physical point `x`: the first element whose trilinear map holds it,
     /// the weights from the reference coordinates there.
     pub fn at(model: &SpectralModel, name: &str, x: [f64; 3]) -> Result<Self, OutsideMesh> {
+        (0..model.corners.len())
+            .find_map(|e| Self::in_element(model, name, e, x))
+            .ok_or(OutsideMesh {
+                name: name.into(),
+                x,
+            })
+    }
+
+    /// The receiver at `x` in element `e` (None when the element does not hold it).
+    pub fn in_element(model: &SpectralModel, name: &str, e: usize, x: [f64; 3]) -> Option<Self> {
         const TOL: f64 = 1e-9;
-        for (e, c) in model.corners.iter().enumerate() {
-            let Some(r) = element::inverse_map(c, x) else {
-                continue;
-            };
-            if r.iter().all(|v| v.abs() <= 1.0 + TOL) {
-                let gll = &model.mesh.gll;
-                let l = r.map(|v| gll.lagrange(v.clamp(-1.0, 1.0)));
-                let p = gll.len();
-                let mut weights = vec![0.0f32; p * p * p];
-                for k in 0..p {
-                    for j in 0..p {
-                        for i in 0..p {
-                            weights[local_index(p, [i, j, k])] =
-                                (l[0][i] * l[1][j] * l[2][k]) as f32;
-                        }
-                    }
-                }
-                return Ok(SpectralReceiver {
-                    name: name.into(),
-                    element: e as u32,
-                    weights,
-                });
-            }
+        let r = element::inverse_map(&model.corners[e], x)?;
+        if r.iter().any(|v| v.abs() > 1.0 + TOL) {
+            return None;
         }
-        Err(OutsideMesh {
+        Some(SpectralReceiver {
             name: name.into(),
-            x,
+            element: e as u32,
+            weights: model
+                .mesh
+                .gll
+                .tensor_weights(r)
+                .iter()
+                .map(|&w| w as f32)
+                .collect(),
         })
     }
 }
@@ -189,6 +188,7 @@ pub fn run(
     loads: &LoadSet,
     receivers: &[SpectralReceiver],
     n_steps: usize,
+    progress: Option<&ProgressBar>,
 ) -> Result<Traces, SolverError> {
     let mut s = SpectralSolver::new(model, loads, n_steps)?;
     let mut data = Vec::with_capacity(n_steps * receivers.len());
@@ -196,8 +196,13 @@ pub fn run(
         s.step();
         data.extend(receivers.iter().map(|r| s.velocity(r)));
         let check = (step + 1).is_multiple_of(CHECK_EVERY) || step + 1 == n_steps;
-        if check && blown_up(&s.u) {
-            return Err(SolverError::unstable(step + 1, model.dt));
+        if check {
+            if blown_up(&s.u) {
+                return Err(SolverError::unstable(step + 1, model.dt));
+            }
+            if let Some(pb) = progress {
+                pb.set_position(step as u64 + 1);
+            }
         }
     }
     Ok(traces(model, receivers, n_steps, data))
@@ -210,13 +215,14 @@ pub fn run_on(
     loads: &LoadSet,
     receivers: &[SpectralReceiver],
     n_steps: usize,
+    progress: Option<&ProgressBar>,
 ) -> Result<Traces, BackendError> {
     Ok(match backend {
-        Backend::Cpu => run(model, loads, receivers, n_steps)?,
+        Backend::Cpu => run(model, loads, receivers, n_steps, progress)?,
         Backend::Gpu(device) => crate::solver::gpu::spectral::SpectralGpuSolver::new(
             device, model, loads, receivers, n_steps,
         )?
-        .run()?,
+        .run(progress)?,
     })
 }
 

@@ -8,6 +8,7 @@ use std::time::Instant;
 use sha2::{Digest, Sha256};
 
 use super::plan::TransferPlan;
+use super::spectral::SpectralImpulse;
 use super::{TransferConfig, TransferError};
 use crate::prediction::coupling::sleeper_footprint;
 use crate::prediction::fields::FramePlan;
@@ -48,9 +49,12 @@ impl TransferFunctions {
 
 /// The quarter model of an impulse run, ready to run or to look up by key.
 pub struct ImpulseModel {
-    /// The quarter model (its `resolved` is the quarter scenario).
+    /// The quarter model (its `resolved` is the quarter scenario): hex8 on the scenario's
+    /// mesh, which runs the impulse unless `spectral` does.
     pub built: Built,
     pub loads: LoadSet,
+    /// The same mesh as spectral elements (`solver.spectral_order`), which then run it.
+    pub spectral: Option<SpectralImpulse>,
     pub key: String,
 }
 
@@ -110,6 +114,16 @@ impl ImpulseModel {
             y: fp.y,
         };
         let amplitude = IMPULSE_FORCE * share / 2.0;
+        if let Some(order) = s.solver.spectral_order {
+            let spectral = SpectralImpulse::build(&built, order, fp, amplitude, duration)?;
+            let key = spectral.content_key();
+            return Ok(ImpulseModel {
+                built,
+                loads: LoadSet::default(),
+                spectral: Some(spectral),
+                key,
+            });
+        }
         let mut loads = LoadSet::default();
         loads.add_footprint(
             model,
@@ -123,7 +137,47 @@ impl ImpulseModel {
         )?;
         loads.resample(model.dt, built.n_steps);
         let key = content_key(&built, &loads);
-        Ok(ImpulseModel { built, loads, key })
+        Ok(ImpulseModel {
+            built,
+            loads,
+            spectral: None,
+            key,
+        })
+    }
+
+    /// Time step (s) and steps of the run.
+    pub fn steps(&self) -> (f64, usize) {
+        match &self.spectral {
+            Some(sp) => (sp.model.dt, sp.n_steps),
+            None => (self.built.model.dt, self.built.n_steps),
+        }
+    }
+
+    /// Elements the run steps (hex8 or spectral).
+    pub fn elements(&self) -> usize {
+        match &self.spectral {
+            Some(sp) => sp.model.corners.len(),
+            None => self.built.model.connectivity.len(),
+        }
+    }
+
+    /// What runs the impulse, in words.
+    pub fn describe(&self) -> String {
+        let (dt, steps) = self.steps();
+        match &self.spectral {
+            Some(sp) => format!(
+                "spectral elements of order {}: {} elements, {} GLL points, {steps} steps of {dt:.4e} s (limit {:.4e} s)",
+                sp.model.order(),
+                sp.model.corners.len(),
+                sp.model.n_points,
+                sp.model.dt_limit
+            ),
+            None => format!(
+                "hex8: {} elements, {} nodes, {steps} steps of {dt:.4e} s",
+                self.built.model.connectivity.len(),
+                self.built.model.n_nodes
+            ),
+        }
     }
 
     /// Runs the impulse on `backend`; returns the responses and the wall time (s).
@@ -134,29 +188,31 @@ impl ImpulseModel {
     ) -> Result<(TransferFunctions, f64), BackendError> {
         let b = &self.built;
         let start = Instant::now();
-        let run = run_with_frames(
-            backend,
-            &b.model,
-            &self.loads,
-            &b.receivers,
-            b.n_steps,
-            &FramePlan::default(),
-            pb,
-        )?;
+        let traces = match &self.spectral {
+            Some(sp) => sp.run(backend, pb)?,
+            None => {
+                run_with_frames(
+                    backend,
+                    &b.model,
+                    &self.loads,
+                    &b.receivers,
+                    b.n_steps,
+                    &FramePlan::default(),
+                    pb,
+                )?
+                .output
+                .traces
+            }
+        };
         let wall = start.elapsed().as_secs_f64();
         let scale = (1.0 / IMPULSE_FORCE) as f32;
-        let data = run
-            .output
-            .traces
-            .data
-            .iter()
-            .map(|v| v.map(|c| c * scale))
-            .collect();
+        let data = traces.data.iter().map(|v| v.map(|c| c * scale)).collect();
+        let (dt, steps) = self.steps();
         Ok((
             TransferFunctions {
                 key: self.key.clone(),
-                dt: b.model.dt,
-                steps: b.n_steps,
+                dt,
+                steps,
                 points: b.resolved.receivers.iter().map(|r| [r.x, r.y]).collect(),
                 data,
             },
@@ -165,40 +221,62 @@ impl ImpulseModel {
     }
 }
 
-/// SHA-256 over everything the impulse run reads.
+/// A content key in the making: SHA-256 over the format tag, then length-prefixed byte
+/// strings.
+pub(super) struct KeyHasher(Sha256);
+
+impl KeyHasher {
+    pub fn new() -> Self {
+        let mut h = Sha256::new();
+        h.update(FORMAT.as_bytes());
+        KeyHasher(h)
+    }
+
+    pub fn put(&mut self, bytes: &[u8]) {
+        self.0.update((bytes.len() as u64).to_le_bytes());
+        self.0.update(bytes);
+    }
+
+    /// The load entries and their resampled histories.
+    pub fn put_loads(&mut self, loads: &LoadSet) {
+        for e in &loads.entries {
+            self.put(&e.dof.to_le_bytes());
+            self.put(&e.weight.to_le_bytes());
+        }
+        for hist in &loads.histories {
+            self.put(bytemuck::cast_slice(hist));
+        }
+    }
+
+    /// The key, lower-case hex.
+    pub fn hex(self) -> String {
+        self.0.finalize().iter().map(|b| format!("{b:02x}")).collect()
+    }
+}
+
+/// SHA-256 over everything the hex8 impulse run reads.
 fn content_key(b: &Built, loads: &LoadSet) -> String {
     let m = &b.model;
-    let mut h = Sha256::new();
-    h.update(FORMAT.as_bytes());
-    let mut put = |bytes: &[u8]| {
-        h.update((bytes.len() as u64).to_le_bytes());
-        h.update(bytes);
-    };
-    put(&(m.n_nodes as u64).to_le_bytes());
-    put(bytemuck::cast_slice(&m.coords));
-    put(bytemuck::cast_slice(&m.connectivity));
-    put(bytemuck::cast_slice(&m.element_stiffness));
+    let mut h = KeyHasher::new();
+    h.put(&(m.n_nodes as u64).to_le_bytes());
+    h.put(bytemuck::cast_slice(&m.coords));
+    h.put(bytemuck::cast_slice(&m.connectivity));
+    h.put(bytemuck::cast_slice(&m.element_stiffness));
     for k in &m.stiffnesses {
-        put(bytemuck::cast_slice(&k.matrix));
-        put(&k.beta.to_le_bytes());
+        h.put(bytemuck::cast_slice(&k.matrix));
+        h.put(&k.beta.to_le_bytes());
     }
     for a in [&m.mass, &m.damping, &m.update_a, &m.update_b, &m.update_c] {
-        put(bytemuck::cast_slice(a));
+        h.put(bytemuck::cast_slice(a));
     }
-    put(&m.dt.to_le_bytes());
-    put(&(b.n_steps as u64).to_le_bytes());
-    for e in &loads.entries {
-        put(&e.dof.to_le_bytes());
-        put(&e.weight.to_le_bytes());
-    }
-    for hist in &loads.histories {
-        put(bytemuck::cast_slice(hist));
-    }
+    h.put(&m.dt.to_le_bytes());
+    h.put(&(b.n_steps as u64).to_le_bytes());
+    h.put_loads(loads);
     for r in &b.receivers {
-        put(&r.element.to_le_bytes());
-        put(bytemuck::cast_slice(&r.weights));
+        h.put(&r.element.to_le_bytes());
+        h.put(bytemuck::cast_slice(&r.weights));
     }
-    h.finalize().iter().map(|b| format!("{b:02x}")).collect()
+    h.hex()
 }
 
 /// Checks that `given` (e.g. from `--transfer DIR`) is the set this model needs.

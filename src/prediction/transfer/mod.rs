@@ -17,6 +17,7 @@ pub mod far;
 pub mod impulse;
 pub mod plan;
 pub mod receptance;
+pub mod spectral;
 pub mod store;
 
 use std::path::PathBuf;
@@ -43,6 +44,10 @@ pub enum TransferError {
         "transfer.method = \"transfer\": {reason}; use method = \"direct\" (or \"auto\", which falls back to it)"
     )]
     NotInvariant { reason: String },
+    #[error(
+        "solver.spectral_order = {order}: spectral elements run the transfer method's impulse runs only, and this run takes the direct method ({reason}); leave spectral_order out for hex8"
+    )]
+    SpectralDirect { order: usize, reason: String },
     #[error("--transfer {path}: {what}")]
     Given { path: String, what: String },
     #[error("transfer functions in {path}: {what}")]
@@ -72,6 +77,10 @@ pub struct TransferUse {
     pub origin: TransferOrigin,
     /// Folder of the run folder it is written to: [`NEAR_DIR`] or [`FAR_DIR`].
     pub dir: &'static str,
+    /// The model of the impulse run, in words (`ImpulseModel::describe`).
+    pub engine: String,
+    /// Whether spectral elements ran it (not the hex8 model the summary describes).
+    pub spectral: bool,
 }
 
 /// Run-folder folder of the (near) model's transfer functions.
@@ -84,12 +93,13 @@ impl TransferUse {
     pub fn describe(&self) -> String {
         let t = &self.functions;
         let what = format!(
-            "key {}, {} points x {} steps of {:.4e} s ({:.0} MB)",
+            "key {}, {} points x {} steps of {:.4e} s ({:.0} MB), the impulse on {}",
             &t.key[..16],
             t.points.len(),
             t.steps,
             t.dt,
-            t.bytes() as f64 / 1e6
+            t.bytes() as f64 / 1e6,
+            self.engine
         );
         match &self.origin {
             TransferOrigin::Computed {

@@ -11,7 +11,7 @@ use crate::soil::mesh::{FaceKind, Mesh};
 /// Mass-proportional damping of the absorbing layers (Caughey absorbing layer method):
 /// alpha_max (d / thickness)^2 at depth d into a layer along a bounding-box side that
 /// carries faces tagged `Absorbing`.
-pub(super) struct LayerProfile {
+pub(crate) struct LayerProfile {
     layers: Option<AbsorbingLayers>,
     absorbing_side: [[bool; 2]; 3],
     lo: [f64; 3],

@@ -22,7 +22,7 @@
 mod boundaries;
 pub(crate) mod colouring;
 mod incidence;
-mod mass;
+pub(crate) mod mass;
 mod spectrum;
 pub(crate) mod stiffness;
 mod time_step;

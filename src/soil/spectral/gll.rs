@@ -108,4 +108,20 @@ impl Gll {
             })
             .collect()
     }
+
+    /// l_i(r0) l_j(r1) l_k(r2) at reference point `r`, for every point of an element in
+    /// local order (`numbering::local_index`): the interpolation weights there.
+    pub fn tensor_weights(&self, r: [f64; 3]) -> Vec<f64> {
+        let l = r.map(|v| self.lagrange(v.clamp(-1.0, 1.0)));
+        let p = self.len();
+        let mut w = vec![0.0; p * p * p];
+        for k in 0..p {
+            for j in 0..p {
+                for i in 0..p {
+                    w[super::local_index(p, [i, j, k])] = l[0][i] * l[1][j] * l[2][k];
+                }
+            }
+        }
+        w
+    }
 }

@@ -1,6 +1,7 @@
 //! The assembled spectral-element soil model: GLL points, per-shape geometric factors, the
-//! diagonal GLL mass, Lysmer dashpots by GLL face quadrature, symmetry constraints, the
-//! element colours, and the stable step of the assembled operator.
+//! diagonal GLL mass, Rayleigh and absorbing-layer damping, Lysmer dashpots and springs by
+//! GLL face quadrature, symmetry constraints, the element colours, and the stable step of
+//! the assembled operator.
 
 use std::collections::HashMap;
 
@@ -11,10 +12,11 @@ use crate::soil::element::{self, Coords};
 use crate::soil::material::Material;
 use crate::soil::mesh::{FaceKind, Mesh};
 use crate::soil::model::colouring;
+use crate::soil::model::mass::LayerProfile;
 use crate::soil::model::stiffness::{shape_key, shape_quantum};
 use crate::soil::model::{
-    ModelError, SPRING_ALPHA_N, SPRING_ALPHA_T, SPRING_MIN_DISTANCE, SourceLine, bounding_box,
-    central_difference, element_materials, step_limit,
+    AbsorbingLayers, ModelError, SPRING_ALPHA_N, SPRING_ALPHA_T, SPRING_MIN_DISTANCE, SourceLine,
+    bounding_box, central_difference, element_materials, step_limit,
 };
 
 /// How to assemble a spectral model.
@@ -31,6 +33,8 @@ pub struct SpectralOptions {
     /// Viscous-spring boundary on the faces tagged `Absorbing`, R measured from this
     /// source (the hex8 model's, `ModelOptions::spring_source`); None: no springs.
     pub spring_source: Option<SourceLine>,
+    /// Absorbing layers (the hex8 model's profile, at each GLL point); None: none.
+    pub absorbing: Option<AbsorbingLayers>,
 }
 
 impl Default for SpectralOptions {
@@ -41,6 +45,7 @@ impl Default for SpectralOptions {
             dt: None,
             safety: 0.9,
             spring_source: None,
+            absorbing: None,
         }
     }
 }
@@ -189,15 +194,19 @@ impl SpectralModel {
         // rule is exact to degree 2N - 1, so the lumped mass is the consistent mass's
         // quadrature, with no loss of the element's accuracy (unlike row-sum lumping of
         // higher-order Lagrange elements on other nodes).
+        // The damping alpha M: the material's alpha and the absorbing layers' profile at
+        // each point.
+        let layers = LayerProfile::new(mesh, opts.absorbing, bounding_box(&mesh.nodes));
         let mut mass = vec![0.0f64; n_points];
         let mut damping = vec![0.0f64; 3 * n_points];
         for (e, &s) in element_shape.iter().enumerate() {
             let m = &materials[element_material[e] as usize];
             for (q, &g) in gll_mesh.element(e).iter().enumerate() {
                 let mq = m.density * weighted_volume[s as usize][q];
+                let alpha = m.alpha + layers.alpha(gll_mesh.points[g as usize]);
                 mass[g as usize] += mq;
                 for c in 0..3 {
-                    damping[c * n_points + g as usize] += m.alpha * mq;
+                    damping[c * n_points + g as usize] += alpha * mq;
                 }
             }
         }

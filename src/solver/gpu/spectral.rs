@@ -4,6 +4,8 @@
 //! and do not care what the dofs are), and `spectral_receivers`; steps recorded chunk by
 //! chunk into one compute pass, loads streamed and the receiver record read back per chunk.
 
+use indicatif::ProgressBar;
+
 use super::layout::{DeviceLimits, Fit};
 use super::passes::{
     ApplyLoads, Builder, Shared, SpectralForces, SpectralReceivers, StepBinding, Update,
@@ -119,7 +121,11 @@ impl<'a> SpectralGpuSolver<'a> {
 
     /// Runs `steps` more steps (fewer if the run ends first), a chunk per submission;
     /// stops with the solver's instability error on a non-finite receiver value.
-    pub fn advance(&mut self, steps: usize) -> Result<(), GpuError> {
+    pub fn advance(
+        &mut self,
+        steps: usize,
+        progress: Option<&ProgressBar>,
+    ) -> Result<(), GpuError> {
         let end = (self.step + steps).min(self.n_steps);
         while self.step < end {
             let (first, len) = (self.step, self.chunk_steps.min(end - self.step));
@@ -143,14 +149,17 @@ impl<'a> SpectralGpuSolver<'a> {
             }
             self.data.extend_from_slice(record);
             self.step += len;
+            if let Some(pb) = progress {
+                pb.set_position(self.step as u64);
+            }
         }
         Ok(())
     }
 
     /// Runs the remaining steps, checks the final field for a blow-up and returns the
     /// receiver traces.
-    pub fn run(mut self) -> Result<Traces, GpuError> {
-        self.advance(self.n_steps - self.step)?;
+    pub fn run(mut self, progress: Option<&ProgressBar>) -> Result<Traces, GpuError> {
+        self.advance(self.n_steps - self.step, progress)?;
         if blown_up(&self.displacement()?) {
             return Err(SolverError::unstable(self.step, self.model.dt).into());
         }
