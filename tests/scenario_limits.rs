@@ -54,6 +54,40 @@ fn the_budget_counts_the_mesh_the_build_makes() {
     b.check(MemoryLimit::Given(1e9)).unwrap();
 }
 
+/// With spectral elements the budget counts the nodes and N^3 - 1 GLL points more per
+/// element and takes the step of the closest GLL points: against the spectral model the
+/// build makes, the points within 15 % (measured -9 % at N = 2, -6 % at 4: the faces' points
+/// are under-counted) and the step 0.6-1.3 x the model's (a hex8 element of the corner
+/// spacing; measured 1.03 and 1.17 x).
+#[test]
+fn the_budget_counts_spectral_points_and_their_step() {
+    let mut s = Scenario::load(std::path::Path::new(TINY)).unwrap();
+    s.absorbing.thickness = 0.0;
+    for order in [2, 4] {
+        s.solver.spectral_order = Some(order);
+        let b = s.budget(None).unwrap();
+        let built = s.build().unwrap();
+        let model = built.resolved.build_spectral(order).unwrap();
+        let points = model.n_points as f64;
+        println!(
+            "N = {order}: budget {} points, dt {:.3e} s; model {points} points, dt {:.3e} s",
+            b.nodes, b.dt, model.dt
+        );
+        assert_eq!(b.spectral_order, Some(order));
+        assert!(
+            (b.nodes / points - 1.0).abs() < 0.15,
+            "{} {points}",
+            b.nodes
+        );
+        assert!(
+            b.dt > 0.6 * model.dt && b.dt < 1.3 * model.dt,
+            "{} {}",
+            b.dt,
+            model.dt
+        );
+    }
+}
+
 #[test]
 fn absurd_values_are_refused_by_the_budget_naming_what_drives_it() {
     let cases: [(Edits, &[&str]); 7] = [

@@ -8,6 +8,7 @@ use std::fmt;
 
 use super::{MeshConfig, Scenario, ScenarioError};
 use crate::soil::model::box_step;
+use crate::soil::spectral::Gll;
 use crate::track::SleeperLoads;
 
 /// Bytes per element of the soil stage: the connectivity (mesh, model, the solver's sorted
@@ -40,7 +41,10 @@ pub struct Part {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Budget {
     pub elements: f64,
+    /// Nodes, or GLL points with spectral elements (`spectral_order`).
     pub nodes: f64,
+    /// `solver.spectral_order`.
+    pub spectral_order: Option<usize>,
     /// Estimated soil time step (s) and steps per passage.
     pub dt: f64,
     pub steps: f64,
@@ -173,11 +177,15 @@ impl fmt::Display for Budget {
             .collect();
         write!(
             f,
-            "budget (estimated before building): {} elements, {} nodes, {} steps of {:.3e} s x {} \
+            "budget (estimated before building): {} elements, {} {}, {} steps of {:.3e} s x {} \
              passage(s); memory about {} ({}); soil stage about {:.1} s on {} CPU thread(s) if run \
              directly (an upper bound where the transfer method runs one impulse run instead)",
             count(self.elements),
             count(self.nodes),
+            match self.spectral_order {
+                None => "nodes".to_string(),
+                Some(n) => format!("GLL points (spectral elements of order {n})"),
+            },
             count(self.steps),
             self.dt,
             self.passages,
@@ -206,18 +214,28 @@ impl Scenario {
     /// sleeper loads from `--from` (they set the duration and the load count of a train
     /// scenario instead of the vehicle/track stage).
     pub fn budget(&self, given: Option<&SleeperLoads>) -> Result<Budget, ScenarioError> {
-        let soil = self.soil_size()?;
+        let mut soil = self.soil_size()?;
+        // Spectral elements: the nodes and N^3 - 1 more GLL points per element (exact for a
+        // single element, a slight under-count of the faces' shared points otherwise), and a
+        // step set by the closest GLL points (at the element corners), taken as a hex8
+        // element that size (an estimate: the model's step measured 0.85-1 x it).
+        let spectral = self.solver.spectral_order.map(|n| {
+            let g = Gll::new(n);
+            (n, 0.5 * (g.points[1] - g.points[0]), (n + 1).pow(3) as f64)
+        });
+        if let Some((n, _, _)) = spectral {
+            soil.nodes += soil.elements * ((n * n * n) as f64 - 1.0);
+        }
+        let spacing = soil
+            .min_spacing
+            .map(|h| h * spectral.map_or(1.0, |(_, f, _)| f));
         // The fastest material in the smallest element sets the stable step.
         let (limit, fastest) = soil
             .materials
             .iter()
-            .map(|&i| (box_step(&self.soil.materials[i], soil.min_spacing), i))
+            .map(|&i| (box_step(&self.soil.materials[i], spacing), i))
             .fold((f64::INFINITY, 0), |a, b| if b.0 < a.0 { b } else { a });
-        let h = soil
-            .min_spacing
-            .iter()
-            .copied()
-            .fold(f64::INFINITY, f64::min);
+        let h = spacing.iter().copied().fold(f64::INFINITY, f64::min);
         let m = &self.soil.materials[fastest];
         let (dt, dt_drivers) = match self.solver.dt {
             Some(dt) => (dt, "solver.dt".to_string()),
@@ -225,8 +243,13 @@ impl Scenario {
                 self.solver.safety * limit,
                 format!(
                     "solver.safety x the stability limit of the smallest element ({h:.3} m: \
-                     mesh.element_size) in soil.materials[{fastest}] '{}' (c_p = {:.4e} m/s: \
+                     mesh.element_size{}) in soil.materials[{fastest}] '{}' (c_p = {:.4e} m/s: \
                      young, poisson, density)",
+                    if spectral.is_some() {
+                        ", its closest GLL points: solver.spectral_order"
+                    } else {
+                        ""
+                    },
                     m.name,
                     m.cp()
                 ),
@@ -309,11 +332,14 @@ impl Scenario {
             "{} = {duration:.4} s ({duration_field}) / {dt:.3e} s ({dt_drivers})",
             count(steps)
         );
+        // A spectral element adds its GLL connectivity (4 B per point) and a shape its
+        // geometric factors (40 B per point).
+        let per_point = spectral.map_or(0.0, |(_, _, p3)| p3);
         parts.push(Part {
             what: "soil model",
-            bytes: soil.elements * BYTES_PER_ELEMENT
+            bytes: soil.elements * (BYTES_PER_ELEMENT + 4.0 * per_point)
                 + soil.nodes * BYTES_PER_NODE
-                + soil.shapes * BYTES_PER_SHAPE,
+                + soil.shapes * (BYTES_PER_SHAPE + 40.0 * per_point),
             drivers: format!(
                 "{} elements, {} nodes: {}",
                 count(soil.elements),
@@ -361,6 +387,7 @@ impl Scenario {
         Ok(Budget {
             elements: soil.elements,
             nodes: soil.nodes,
+            spectral_order: self.solver.spectral_order,
             dt,
             steps,
             passages,

@@ -5,7 +5,6 @@
 //! responses are the hex8 run's kind, so the convolution, the receptance and the foundation
 //! fit take them unchanged.
 
-use indicatif::ProgressBar;
 use super::impulse::KeyHasher;
 use crate::scenario::{BuildError, Built};
 use crate::soil::face::{face_coords, face_to_reference};
@@ -14,6 +13,7 @@ use crate::soil::spectral::SpectralModel;
 use crate::solver::Traces;
 use crate::solver::backend::{Backend, BackendError};
 use crate::solver::spectral::{self, SpectralReceiver};
+use indicatif::ProgressBar;
 
 /// A spectral impulse model, ready to run.
 pub struct SpectralImpulse {
