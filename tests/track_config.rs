@@ -47,6 +47,20 @@ fn bad_inputs_are_refused_with_the_field_named() {
     };
     assert!(run_static(&train, &massless, &none).contains("track.rail_mass"));
 
+    let inverted_band = TrackConfig {
+        roughness: Some(railvib::track::roughness::RoughnessConfig {
+            spectrum: railvib::track::roughness::RoughnessSpectrum::GermanLow,
+            wavelengths: [5.0, 0.5],
+            seed: 1,
+        }),
+        ..track_c.clone()
+    };
+    let m = run_static(&train, &inverted_band, &none);
+    assert!(
+        m.contains("track.roughness.wavelengths") && m.contains("shortest < longest"),
+        "{m}"
+    );
+
     let no_sleeper = TrackConfig {
         export_from: 0.0,
         export_to: 0.1,

@@ -352,3 +352,55 @@ fn wheel_flat_hits_once_per_revolution_on_its_wheel_only() {
     }
     assert!(c.max[0] < 0.6 * c.max[1], "{} vs {}", c.max[0], c.max[1]);
 }
+
+/// The relative rms fluctuation of wheel 0's contact force about its mean over the passage.
+fn contact_fluctuation(out: &track::StageOutput) -> f64 {
+    let f = &out.contact.force[0];
+    let mean = f.iter().sum::<f64>() / f.len() as f64;
+    (f.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / f.len() as f64).sqrt() / mean
+}
+
+/// Track roughness (`track.roughness`) reaches the contact on a track with no defect: the
+/// ideally smooth rail leaves the contact force within 1.5 % rms of its mean (sleeper
+/// passing alone; measured 0.8 %), German low-disturbance roughness over 0.5-5 m makes it
+/// fluctuate by over 2 % and 3 x that (measured 4.1 %), the high-disturbance spectrum (2.68 x
+/// the density, 1.64 x the amplitude) by 1.3-2 x more (measured 1.61 x: the response is
+/// close to linear in the amplitude), and the same seed gives the same forces.
+#[test]
+fn roughness_makes_the_smooth_track_contact_force_fluctuate() {
+    use railvib::track::roughness::{RoughnessConfig, RoughnessSpectrum};
+    let train = one_car(120.0);
+    let rough = |spectrum| TrackConfig {
+        export_from: -6.0,
+        export_to: 6.0,
+        roughness: Some(RoughnessConfig {
+            spectrum,
+            wavelengths: [0.5, 5.0],
+            seed: 1,
+        }),
+        ..short_track()
+    };
+    let smooth = TrackConfig {
+        export_from: -6.0,
+        export_to: 6.0,
+        ..short_track()
+    };
+    let none = DefectConfig::default();
+    let run = |t: &TrackConfig| track::run(&train, t, &none, true).unwrap();
+    let (s, low, high) = (
+        contact_fluctuation(&run(&smooth)),
+        contact_fluctuation(&run(&rough(RoughnessSpectrum::GermanLow))),
+        contact_fluctuation(&run(&rough(RoughnessSpectrum::GermanHigh))),
+    );
+    eprintln!(
+        "contact force rms fluctuation: smooth {s:.4}, german-low {low:.4}, german-high {high:.4}"
+    );
+    assert!(s < 0.015, "smooth {s}");
+    assert!(low > 3.0 * s && low > 0.02, "low {low}");
+    assert!(
+        high > 1.3 * low && high < 2.0 * low,
+        "high {high} low {low}"
+    );
+    let again = contact_fluctuation(&run(&rough(RoughnessSpectrum::GermanLow)));
+    assert_eq!(again, low);
+}

@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use super::TrackError;
 use crate::field::FieldError;
+use crate::track::roughness::RoughnessConfig;
 
 /// Standard gravity (m/s^2).
 pub const GRAVITY: f64 = 9.81;
@@ -300,6 +301,10 @@ pub struct TrackConfig {
     /// Interval of the recorded outputs in s (sleeper loads, contact forces, vehicle);
     /// rounded to a whole number of steps. Default 1e-4.
     pub output_interval: f64,
+    /// `[track.roughness]`: a random vertical rail profile of a track spectrum, seen by
+    /// every passage (the reference one too). Default none: an ideally smooth rail.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub roughness: Option<RoughnessConfig>,
 }
 
 impl Default for TrackConfig {
@@ -325,6 +330,7 @@ impl Default for TrackConfig {
             moving_window: true,
             time_step: None,
             output_interval: 1e-4,
+            roughness: None,
         }
     }
 }
@@ -384,6 +390,9 @@ impl TrackConfig {
             positive("track.time_step", dt)?;
         }
         positive("track.output_interval", self.output_interval)?;
+        if let Some(r) = &self.roughness {
+            r.validate()?;
+        }
         self.foundation.validate()?;
         self.contact.validate()
     }

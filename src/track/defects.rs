@@ -11,6 +11,7 @@
 use std::f64::consts::PI;
 
 use super::config::DefectSpec;
+use super::roughness::Roughness;
 
 /// Grid spacing of the envelope tables (m): 0.05 mm, small against rho = 4.6 mm.
 const GRID: f64 = 5e-5;
@@ -98,6 +99,9 @@ pub struct SeenProfile {
     rail: Vec<RailDefect>,
     clusters: Vec<Cluster>,
     flats: Vec<Flat>,
+    /// The track's roughness, added to the defects' profile as is: its wavelengths (0.01 m
+    /// and up) are long against the contact patch, so the wheel follows it.
+    roughness: Option<Roughness>,
 }
 
 impl SeenProfile {
@@ -155,6 +159,7 @@ impl SeenProfile {
             rail,
             clusters: Vec::new(),
             flats,
+            roughness: None,
         };
         profile.clusters = profile.build_clusters();
         profile
@@ -165,12 +170,19 @@ impl SeenProfile {
         self.rail.iter().map(|d| d.level(s)).sum()
     }
 
-    /// Seen profile of the rail defects at wheel position `x` (m).
+    /// The same profile on a rail with `roughness`.
+    pub fn with_roughness(mut self, roughness: Option<Roughness>) -> Self {
+        self.roughness = roughness;
+        self
+    }
+
+    /// Seen profile of the rail (defects and roughness) at wheel position `x` (m).
     pub fn rail_seen(&self, x: f64) -> f64 {
-        match self.clusters.iter().find(|c| c.covers(x)) {
+        let defects = match self.clusters.iter().find(|c| c.covers(x)) {
             Some(c) => c.eval(x),
             None => self.rail_level(x),
-        }
+        };
+        defects + self.roughness.as_ref().map_or(0.0, |r| r.level(x))
     }
 
     /// Centre drop (<= 0) caused by the flats of `wheelset` when its contact is at `x`.
@@ -203,7 +215,8 @@ impl SeenProfile {
             _ => d.to - d.from,
         });
         let flats = self.flats.iter().map(|f| 2.0 * f.half_angle * self.radius);
-        rail.chain(flats).reduce(f64::min)
+        let roughness = self.roughness.iter().map(|r| r.shortest);
+        rail.chain(flats).chain(roughness).reduce(f64::min)
     }
 
     /// Groups rail defects within reach of each other and tabulates their envelope.

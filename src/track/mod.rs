@@ -14,6 +14,7 @@ pub mod defects;
 pub mod foundation_fit;
 mod integrator;
 pub mod loads;
+pub mod roughness;
 #[allow(clippy::module_inception)]
 pub mod track;
 pub mod vehicle;
@@ -305,7 +306,8 @@ fn contact_and_step(
     defects: &DefectConfig,
     vehicle: &Vehicle,
 ) -> (SeenProfile, Hertz, f64) {
-    let profile = SeenProfile::new(&defects.list, train.wheel_radius);
+    let profile = SeenProfile::new(&defects.list, train.wheel_radius)
+        .with_roughness(track.roughness.as_ref().map(roughness::Roughness::new));
     let hertz = Hertz {
         constant: contact::hertz_constant(&track.contact, train.wheel_radius),
     };
