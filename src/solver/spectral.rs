@@ -217,13 +217,57 @@ pub fn run_on(
     n_steps: usize,
     progress: Option<&ProgressBar>,
 ) -> Result<Traces, BackendError> {
-    Ok(match backend {
-        Backend::Cpu => run(model, loads, receivers, n_steps, progress)?,
-        Backend::Gpu(device) => crate::solver::gpu::spectral::SpectralGpuSolver::new(
-            device, model, loads, receivers, n_steps,
-        )?
-        .run(progress)?,
-    })
+    Prepared::on(backend, model, loads, receivers, n_steps)?.run(progress)
+}
+
+/// A run set up on its backend (on the GPU: the model uploaded and the shaders built), so
+/// that timing [`Prepared::run`] times the steps alone.
+pub enum Prepared<'a> {
+    Cpu {
+        model: &'a SpectralModel,
+        loads: &'a LoadSet,
+        receivers: &'a [SpectralReceiver],
+        n_steps: usize,
+    },
+    Gpu(Box<crate::solver::gpu::spectral::SpectralGpuSolver<'a>>),
+}
+
+impl<'a> Prepared<'a> {
+    /// Sets up `n_steps` steps of `model` on `backend`.
+    pub fn on(
+        backend: &'a Backend,
+        model: &'a SpectralModel,
+        loads: &'a LoadSet,
+        receivers: &'a [SpectralReceiver],
+        n_steps: usize,
+    ) -> Result<Self, BackendError> {
+        Ok(match backend {
+            Backend::Cpu => Prepared::Cpu {
+                model,
+                loads,
+                receivers,
+                n_steps,
+            },
+            Backend::Gpu(device) => Prepared::Gpu(Box::new(
+                crate::solver::gpu::spectral::SpectralGpuSolver::new(
+                    device, model, loads, receivers, n_steps,
+                )?,
+            )),
+        })
+    }
+
+    /// Runs the steps and returns the receivers' traces.
+    pub fn run(self, progress: Option<&ProgressBar>) -> Result<Traces, BackendError> {
+        Ok(match self {
+            Prepared::Cpu {
+                model,
+                loads,
+                receivers,
+                n_steps,
+            } => run(model, loads, receivers, n_steps, progress)?,
+            Prepared::Gpu(solver) => solver.run(progress)?,
+        })
+    }
 }
 
 /// The traces of a run from its step-major record.
