@@ -450,7 +450,8 @@ fn spectral_elements_run_the_impulse_as_hex8_does() {
     }
 }
 
-/// Spectral elements refuse what they cannot run: the direct method, an order outside 2..6.
+/// Spectral elements refuse what they cannot run: the direct method, an order outside 2..6,
+/// a scenario without a train.
 #[test]
 fn spectral_elements_refuse_the_direct_method_and_other_orders() {
     let mut s = fixture();
@@ -478,6 +479,15 @@ fn spectral_elements_refuse_the_direct_method_and_other_orders() {
         .to_string();
     assert!(
         err.contains("solver.spectral_order") && err.contains("2..=6"),
+        "{err}"
+    );
+    // A [[loads]] scenario (the soil stage alone) is refused when read.
+    let text = std::fs::read_to_string("examples/lamb.toml")
+        .unwrap()
+        .replacen("[solver]", "[solver]\nspectral_order = 2", 1);
+    let err = Scenario::from_toml_str(&text).unwrap_err().to_string();
+    assert!(
+        err.contains("solver.spectral_order") && err.contains("[[loads]]"),
         "{err}"
     );
 }

@@ -304,11 +304,6 @@ fn run_soil_only(
     folder: &mut RunFolder,
     quiet: bool,
 ) -> anyhow::Result<()> {
-    if let Some(n) = scenario.solver.spectral_order {
-        anyhow::bail!(
-            "solver.spectral_order = {n}: spectral elements run a train scenario's transfer-method impulse runs only; a [[loads]] scenario runs hex8 (leave spectral_order out)"
-        );
-    }
     let built = scenario.build()?;
     for w in &built.warnings {
         eprintln!("warning: {w}");

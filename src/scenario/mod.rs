@@ -494,6 +494,14 @@ impl Scenario {
                     format!("{n} must be in {MIN_ORDER}..={MAX_ORDER} (or left out for hex8)"),
                 ));
             }
+            if self.train.is_none() {
+                return Err(invalid(
+                    "solver.spectral_order",
+                    format!(
+                        "{n}: spectral elements run a train scenario's transfer-method impulse runs only; a [[loads]] scenario runs hex8 (leave spectral_order out)"
+                    ),
+                ));
+            }
         }
         Ok(())
     }

@@ -144,16 +144,12 @@ impl LoadSet {
                 }
             }
         }
-        let total: f64 = weights.iter().map(|w| w.1).sum();
-        if total <= 0.0 {
-            return Err(LoadError::FootprintOutside {
+        self.add_resultant(model.n_nodes, weights, direction, f)
+            .ok_or_else(|| LoadError::FootprintOutside {
                 field: field.into(),
                 x: fp.x,
                 y: fp.y,
-            });
-        }
-        let weights: Vec<(u32, f64)> = weights.into_iter().map(|(n, w)| (n, w / total)).collect();
-        Ok(self.add_nodal(model.n_nodes, &weights, direction, f))
+            })
     }
 
     /// A uniform traction over the quads `faces` (node indices, as from
@@ -177,9 +173,28 @@ impl LoadSet {
                 }
             }
         }
+        // No positive-area check here: the callers refuse an empty face list first.
         let total: f64 = weights.iter().map(|w| w.1).sum();
         let weights: Vec<(u32, f64)> = weights.into_iter().map(|(n, w)| (n, w / total)).collect();
         self.add_nodal(model.n_nodes, &weights, direction, f)
+    }
+
+    /// [`LoadSet::add_nodal`] with `weights` scaled to sum to 1, so that the resultant is
+    /// exactly `direction` * f(t); None (nothing added) when their sum is not positive
+    /// (a traction that covers nothing).
+    pub fn add_resultant(
+        &mut self,
+        n_nodes: usize,
+        weights: Vec<(u32, f64)>,
+        direction: [f64; 3],
+        f: TimeFunction,
+    ) -> Option<usize> {
+        let total: f64 = weights.iter().map(|w| w.1).sum();
+        if total <= 0.0 {
+            return None;
+        }
+        let weights: Vec<(u32, f64)> = weights.into_iter().map(|(n, w)| (n, w / total)).collect();
+        Some(self.add_nodal(n_nodes, &weights, direction, f))
     }
 
     /// A load `direction` * f(t) spread over nodes with the given weights (a model of

@@ -168,13 +168,13 @@ impl ImpulseModel {
             Some(sp) => format!(
                 "spectral elements of order {}: {} elements, {} GLL points, {steps} steps of {dt:.4e} s (limit {:.4e} s)",
                 sp.model.order(),
-                sp.model.corners.len(),
+                self.elements(),
                 sp.model.n_points,
                 sp.model.dt_limit
             ),
             None => format!(
                 "hex8: {} elements, {} nodes, {steps} steps of {dt:.4e} s",
-                self.built.model.connectivity.len(),
+                self.elements(),
                 self.built.model.n_nodes
             ),
         }

@@ -8,7 +8,7 @@
 use super::impulse::KeyHasher;
 use crate::scenario::{BuildError, Built};
 use crate::soil::face::{face_coords, face_to_reference};
-use crate::soil::loads::{Footprint, LoadSet, TimeFunction, covered_points};
+use crate::soil::loads::{Footprint, LoadError, LoadSet, TimeFunction, covered_points};
 use crate::soil::spectral::SpectralModel;
 use crate::solver::Traces;
 use crate::solver::backend::{Backend, BackendError};
@@ -49,24 +49,25 @@ impl SpectralImpulse {
                 }
             }
         }
-        let total: f64 = weight.iter().sum();
         let weights: Vec<(u32, f64)> = weight
             .iter()
             .enumerate()
             .filter(|(_, w)| **w != 0.0)
-            .map(|(p, w)| (p as u32, w / total))
+            .map(|(p, &w)| (p as u32, w))
             .collect();
         let n_steps = (duration / model.dt).ceil() as usize;
         let mut loads = LoadSet::default();
-        loads.add_nodal(
-            model.n_points,
-            &weights,
-            [0.0, 0.0, -1.0],
-            TimeFunction::Table {
-                time: vec![0.0, model.dt],
-                value: vec![amplitude, 0.0],
-            },
-        );
+        let impulse = TimeFunction::Table {
+            time: vec![0.0, model.dt],
+            value: vec![amplitude, 0.0],
+        };
+        loads
+            .add_resultant(model.n_points, weights, [0.0, 0.0, -1.0], impulse)
+            .ok_or(LoadError::FootprintOutside {
+                field: "the impulse footprint".into(),
+                x: fp.x,
+                y: fp.y,
+            })?;
         loads.resample(model.dt, n_steps);
         let receivers = built
             .receivers
