@@ -12,9 +12,8 @@ use railvib::soil::material::Material;
 use railvib::soil::mesh::structured::{Embankment, Layer, MeshSpec, generate};
 use railvib::soil::model::{AbsorbingLayers, SourceLine};
 use railvib::soil::spectral::{MAX_ORDER, MIN_ORDER, SpectralModel, SpectralOptions};
-use railvib::solver::backend::Backend;
 use railvib::solver::gpu::spectral::SpectralGpuSolver;
-use railvib::solver::spectral::{self, SpectralReceiver, SpectralSolver, nearest_point};
+use railvib::solver::spectral::{CpuRun, SpectralReceiver, SpectralSolver, nearest_point};
 
 const STEPS: usize = 300;
 
@@ -143,7 +142,7 @@ fn spectral_internal_forces_match_for_every_order() {
         let none = LoadSet::default();
         let mut cpu = SpectralSolver::new(&model, &none, 1).unwrap();
         cpu.set_state(&u, &u_prev);
-        let mut gpu = SpectralGpuSolver::new(&device, &model, &none, &[], 1).unwrap();
+        let mut gpu = SpectralGpuSolver::new(&device, &model, &none, &[], &[], 1).unwrap();
         gpu.set_state(&u, &u_prev);
         let (err, peak) = difference(&cpu.internal_forces(), &gpu.internal_forces().unwrap());
         eprintln!(
@@ -159,9 +158,9 @@ fn spectral_internal_forces_match_for_every_order() {
     }
 }
 
-/// Whole runs at N = 2 and 4, 300 steps (the CPU through `spectral::run_on`): the final
-/// displacement field and the receiver traces within 1e-4 of their peaks (as for hex8: ~1e-7 relative rounding per step in a stable
-/// scheme stays far below it).
+/// Whole runs at N = 2 and 4, 300 steps: the final displacement field, the receiver
+/// traces and the PPV map of the top surface's GLL points within 1e-4 of their peaks (as
+/// for hex8: ~1e-7 relative rounding per step in a stable scheme stays far below it).
 #[test]
 fn spectral_runs_match() {
     let Some(device) = gpu_support::software_device("spectral_runs_match") else {
@@ -171,15 +170,21 @@ fn spectral_runs_match() {
         let model = model(order);
         let loads = loads(&model);
         let receivers = receivers(&model);
-        let cpu = spectral::run_on(&Backend::Cpu, &model, &loads, &receivers, STEPS, None).unwrap();
-        let cpu_end = {
-            let mut c = SpectralSolver::new(&model, &loads, STEPS).unwrap();
-            for _ in 0..STEPS {
-                c.step();
-            }
-            c.displacement().to_vec()
-        };
-        let mut g = SpectralGpuSolver::new(&device, &model, &loads, &receivers, STEPS).unwrap();
+        let top_z = model
+            .mesh
+            .points
+            .iter()
+            .map(|p| p[2])
+            .fold(f64::MIN, f64::max);
+        let top: Vec<u32> = (0..model.n_points as u32)
+            .filter(|&p| model.mesh.points[p as usize][2] == top_z)
+            .collect();
+        let mut c = CpuRun::new(&model, &loads, &receivers, &top, STEPS).unwrap();
+        c.advance(STEPS, None).unwrap();
+        let cpu_end = c.displacement().to_vec();
+        let cpu = c.finish().unwrap();
+        let mut g =
+            SpectralGpuSolver::new(&device, &model, &loads, &receivers, &top, STEPS).unwrap();
         g.advance(STEPS, None).unwrap();
         let (err, peak) = difference(&cpu_end, &g.displacement().unwrap());
         eprintln!("N = {order}: final displacement peak {peak:.3e} m, max |gpu - cpu| {err:.3e}");
@@ -188,7 +193,17 @@ fn spectral_runs_match() {
             "N = {order}: {err:e} vs {peak:e}"
         );
 
-        let gpu = g.run(None).unwrap();
+        let gpu = g.finish().unwrap();
+        let (err, peak) = difference(&cpu.ppv, &gpu.ppv);
+        eprintln!(
+            "N = {order}: PPV map of {} points, peak {peak:.3e} m/s, max |gpu - cpu| {err:.3e}",
+            top.len()
+        );
+        assert!(
+            peak > 0.0 && err <= 1e-4 * peak,
+            "N = {order}: PPV {err:e} vs {peak:e}"
+        );
+        let (cpu, gpu) = (cpu.traces, gpu.traces);
         assert_eq!(cpu.time, gpu.time);
         for (r, name) in cpu.names.iter().enumerate() {
             let (a, b): (Vec<f32>, Vec<f32>) = (0..STEPS)

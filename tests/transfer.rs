@@ -91,6 +91,35 @@ fn worst_difference_from(a: &Prediction, b: &Prediction, skip: usize, t_max: f64
     worst
 }
 
+/// [`worst_difference`] where the two records have their own steps: `b` interpolated
+/// linearly at `a`'s sample times (for a 50 Hz band at 1e-4 s steps, 1e-4 of the peak).
+fn worst_difference_resampled(a: &Prediction, b: &Prediction, t_max: f64) -> f64 {
+    let (ta, tb) = (&a.passages[0].traces, &b.passages[0].traces);
+    let nr = ta.names.len();
+    let mut worst = 0.0f64;
+    for r in 0..nr {
+        let [b0, b1, b2] = [0, 1, 2].map(|c| tb.component(r, c));
+        let peak = (0..tb.time.len())
+            .map(|i| (b0[i] * b0[i] + b1[i] * b1[i] + b2[i] * b2[i]).sqrt())
+            .fold(0.0, f64::max);
+        for (i, &t) in ta.time.iter().enumerate() {
+            if t > t_max || t > *tb.time.last().unwrap() || t < tb.time[0] {
+                continue;
+            }
+            let j = tb
+                .time
+                .partition_point(|&x| x <= t)
+                .clamp(1, tb.time.len() - 1);
+            let w = (t - tb.time[j - 1]) / (tb.time[j] - tb.time[j - 1]);
+            for (c, bc) in [&b0, &b1, &b2].into_iter().enumerate() {
+                let vb = bc[j - 1] + w * (bc[j] - bc[j - 1]);
+                worst = worst.max((ta.data[i * nr + r][c] as f64 - vb).abs() / peak);
+            }
+        }
+    }
+    worst
+}
+
 #[test]
 fn a_single_loaded_sleeper_gives_the_direct_run_by_translation_and_symmetry() {
     let s = fixture();
@@ -450,44 +479,99 @@ fn spectral_elements_run_the_impulse_as_hex8_does() {
     }
 }
 
-/// Spectral elements refuse what they cannot run: the direct method, an order outside 2..6,
-/// a scenario without a train.
+/// The fixture on spectral elements of order 2 on 0.6 m elements (GLL spacing 0.3 m, the
+/// hex8 fixture's).
+fn spectral_fixture() -> Scenario {
+    let mut sem = fixture();
+    sem.solver.spectral_order = Some(2);
+    let MeshConfig::Structured(m) = &mut sem.mesh else {
+        panic!("generated mesh")
+    };
+    m.element_size = 0.6;
+    m.max_element_size = Some(1.2);
+    sem
+}
+
+/// The direct method on spectral elements is the transfer method's computation re-ordered,
+/// as for hex8 (`a_single_loaded_sleeper_gives_the_direct_run_by_translation_and_symmetry`):
+/// one sleeper's Ricker pulse, order 2, the two within 3e-3 of each receiver's peak before
+/// boundary returns (0.15 s) and 2e-2 over the record (measured 1.6e-3 and 8.3e-3,
+/// the hex8 pair's 7.4e-4 and 8.3e-3; the direct model's step differs by 0.1 %, so the
+/// direct record is interpolated at the transfer one's times; a
+/// footprint on the wrong GLL points or a receiver in the wrong element is tens of per
+/// cent). The direct run's volume series is written on the N^3 sub-cells of each element.
 #[test]
-fn spectral_elements_refuse_the_direct_method_and_other_orders() {
-    let mut s = fixture();
-    s.solver.spectral_order = Some(3);
-    let opts = PredictOptions {
-        method: Some(SoilMethod::Direct),
-        quiet: true,
-        ..Default::default()
-    };
-    let source = LoadsSource::Given {
-        defect: one_sleeper_pulse(),
-        reference: None,
-    };
-    let err = match prediction::predict(&s, source, &Backend::Cpu, &opts) {
-        Ok(_) => panic!("the direct method ran spectral elements"),
-        Err(e) => railvib::error::chain(&e),
-    };
-    assert!(
-        err.contains("spectral_order = 3") && err.contains("direct"),
-        "{err}"
+fn spectral_elements_run_the_direct_method_as_the_transfer_method() {
+    let mut sem = spectral_fixture();
+    sem.transfer.as_mut().expect("fixture has [transfer]").ring = 0.3;
+    sem.fields = Some(railvib::scenario::FieldsConfig {
+        snapshots: false,
+        vtu_interval: 0.1,
+        volume_stride: 2,
+    });
+    let loads = one_sleeper_pulse();
+    let t = run(&sem, &loads, SoilMethod::Transfer, None);
+    let d = run(&sem, &loads, SoilMethod::Direct, None);
+    assert_eq!(d.method.method, SoilMethod::Direct);
+    let engine = d
+        .engine
+        .as_deref()
+        .expect("the direct run names its elements");
+    assert!(engine.contains("order 2"), "{engine}");
+    let [dt_t, dt_d] =
+        [&t, &d].map(|p| p.passages[0].traces.time[1] - p.passages[0].traces.time[0]);
+    let early = worst_difference_resampled(&t, &d, 0.15);
+    let all = worst_difference_resampled(&t, &d, f64::INFINITY);
+    eprintln!(
+        "spectral transfer (dt {dt_t:.4e} s) vs direct (dt {dt_d:.4e} s): {early:.2e} of the peak before 0.15 s, {all:.2e} over the record"
     );
+    assert!(early < 3e-3, "before boundary returns: {early:.2e}");
+    assert!(all < 2e-2, "whole record: {all:.2e}");
+
+    // The volume frames are on the GLL points, drawn on the sub-cells.
+    let volume = d.volume.as_ref().expect("volume frames asked for");
+    let sp = d.built.spectral(2).unwrap();
+    assert_eq!(volume.points.len(), sp.model.n_points);
+    assert_eq!(volume.hexes.len(), 8 * sp.model.corners.len());
+    let frame = d.passages[0]
+        .frames
+        .iter()
+        .find_map(|f| f.volume.as_ref())
+        .expect("a volume frame");
+    assert_eq!(frame.len(), sp.model.n_points);
+    assert!(
+        frame.iter().any(|v| v[2] != 0.0),
+        "the volume frame is at rest"
+    );
+    let dir = tempdir("spectral-direct");
+    let mut folder = RunFolder::create(&dir, "h").unwrap();
+    prediction::report::write(&d, &mut folder).unwrap();
+    folder.complete().unwrap();
+    let vtu = std::fs::read_dir(dir.join("fields"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .find(|p| {
+            let name = p.file_name().unwrap().to_string_lossy().to_string();
+            name.starts_with("defect_volume") && name.ends_with(".vtu")
+        })
+        .expect("a volume VTU");
+    let text = std::fs::read_to_string(&vtu).unwrap();
+    let cells = format!("NumberOfCells=\"{}\"", volume.hexes.len());
+    let points = format!("NumberOfPoints=\"{}\"", sp.model.n_points);
+    assert!(text.contains(&cells) && text.contains(&points), "{vtu:?}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// An order outside 2..6 is refused when the scenario is read, naming the field.
+#[test]
+fn spectral_elements_refuse_other_orders() {
+    let mut s = fixture();
     s.solver.spectral_order = Some(7);
     let err = Scenario::from_toml_str(&s.to_toml())
         .unwrap_err()
         .to_string();
     assert!(
         err.contains("solver.spectral_order") && err.contains("2..=6"),
-        "{err}"
-    );
-    // A [[loads]] scenario (the soil stage alone) is refused when read.
-    let text = std::fs::read_to_string("examples/lamb.toml")
-        .unwrap()
-        .replacen("[solver]", "[solver]\nspectral_order = 2", 1);
-    let err = Scenario::from_toml_str(&text).unwrap_err().to_string();
-    assert!(
-        err.contains("solver.spectral_order") && err.contains("[[loads]]"),
         "{err}"
     );
 }

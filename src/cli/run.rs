@@ -18,6 +18,7 @@ use crate::scenario::presets::{self, DEFAULT_PRESET};
 use crate::scenario::{MemoryLimit, Scenario, parse_memory};
 use crate::solver::backend::{Backend, BackendError, BackendSelection};
 use crate::solver::gpu::GpuError;
+use crate::solver::{Traces, spectral};
 use crate::track::SleeperLoads;
 
 /// Arguments of `railvib run`.
@@ -297,7 +298,8 @@ fn run_prediction(
     Ok(())
 }
 
-/// The soil stage alone, driven by the scenario's `[[loads]]`.
+/// The soil stage alone, driven by the scenario's `[[loads]]`: on hex8, or on spectral
+/// elements of `solver.spectral_order` built on the same mesh.
 fn run_soil_only(
     scenario: &Scenario,
     backend: &Backend,
@@ -308,50 +310,92 @@ fn run_soil_only(
     for w in &built.warnings {
         eprintln!("warning: {w}");
     }
-    let model = &built.model;
-    if !quiet {
-        eprintln!("{}", model.stats);
-        eprintln!(
-            "time step {:.4e} s (stability limit {}; {} Lanczos products in {:.2} s), {} steps",
-            model.dt,
-            model.dt_limit,
-            model.dt_limit.products,
-            model.dt_limit.seconds,
-            built.n_steps
-        );
-    }
     folder.write_file(
         "scenario.resolved.toml",
         built.resolved.to_toml().as_bytes(),
     )?;
-    let pb = stage_bar(quiet, built.n_steps as u64, "soil");
-    let start = Instant::now();
-    let out = backend
-        .stepper(model, &built.loads, &built.receivers, built.n_steps)?
-        .finish(Some(&pb))?;
-    pb.finish_and_clear();
-    let wall = start.elapsed().as_secs_f64();
-    folder.write_file("receivers.csv", out.traces.to_csv().as_bytes())?;
+    let model = &built.model;
+    let soil = match built.resolved.solver.spectral_order {
+        None => {
+            if !quiet {
+                eprintln!("{}", model.stats);
+                eprintln!(
+                    "time step {:.4e} s (stability limit {}; {} Lanczos products in {:.2} s), {} steps",
+                    model.dt,
+                    model.dt_limit,
+                    model.dt_limit.products,
+                    model.dt_limit.seconds,
+                    built.n_steps
+                );
+            }
+            let pb = stage_bar(quiet, built.n_steps as u64, "soil");
+            let start = Instant::now();
+            let out = backend
+                .stepper(model, &built.loads, &built.receivers, built.n_steps)?
+                .finish(Some(&pb))?;
+            pb.finish_and_clear();
+            let wall = start.elapsed().as_secs_f64();
+            let rate = (model.connectivity.len() * out.steps) as f64 / wall;
+            SoilOnly {
+                head: format!(
+                    "{}\ndt = {:e} s (stability limit {}), {} steps, wall {wall:.2} s ({:.1} M element-steps/s)",
+                    model.stats,
+                    out.dt,
+                    model.dt_limit,
+                    out.steps,
+                    rate / 1e6
+                ),
+                dt: out.dt,
+                traces: out.traces,
+                ppv: out.ppv.ppv,
+                surface: SurfaceSamples::of_model(model),
+            }
+        }
+        Some(order) => {
+            let sp = built.spectral(order)?;
+            let m = &sp.model;
+            let about = m.describe(sp.n_steps);
+            if !quiet {
+                eprintln!("{about}");
+            }
+            let pb = stage_bar(quiet, sp.n_steps as u64, "soil");
+            let start = Instant::now();
+            let mut run = spectral::Prepared::on(
+                backend,
+                m,
+                &sp.loads,
+                &sp.receivers,
+                &sp.surface.points,
+                sp.n_steps,
+            )?;
+            run.advance(sp.n_steps, Some(&pb))?;
+            let out = run.finish()?;
+            pb.finish_and_clear();
+            let wall = start.elapsed().as_secs_f64();
+            let rate = (m.n_points * sp.n_steps) as f64 / wall;
+            SoilOnly {
+                head: format!(
+                    "{about}, wall {wall:.2} s ({:.1} M GLL point-steps/s)",
+                    rate / 1e6
+                ),
+                dt: m.dt,
+                traces: out.traces,
+                ppv: out.ppv,
+                surface: SurfaceSamples::of_spectral(m, &sp.surface),
+            }
+        }
+    };
+    folder.write_file("receivers.csv", soil.traces.to_csv().as_bytes())?;
     if built.resolved.output.ppv_map {
-        let surface = SurfaceSamples::of_model(model);
         folder.write_file(
             "ppv_map.csv",
-            surface.to_csv("ppv", &out.ppv.ppv).as_bytes(),
+            soil.surface.to_csv("ppv", &soil.ppv).as_bytes(),
         )?;
     }
-    let rate = (model.connectivity.len() * out.steps) as f64 / wall;
-    let mut summary = format!(
-        "{}\n{}\ndt = {:e} s (stability limit {}), {} steps, wall {wall:.2} s ({:.1} M element-steps/s)\n",
-        built.resolved.title,
-        model.stats,
-        out.dt,
-        model.dt_limit,
-        out.steps,
-        rate / 1e6
-    );
-    for (i, name) in out.traces.names.iter().enumerate() {
-        let v = [0, 1, 2].map(|c| out.traces.component(i, c));
-        let ppv = vector_peak(&v.each_ref().map(|c| c.as_slice()), out.dt).value;
+    let mut summary = format!("{}\n{}\n", built.resolved.title, soil.head);
+    for (i, name) in soil.traces.names.iter().enumerate() {
+        let v = [0, 1, 2].map(|c| soil.traces.component(i, c));
+        let ppv = vector_peak(&v.each_ref().map(|c| c.as_slice()), soil.dt).value;
         summary.push_str(&format!("receiver {name}: PPV (vector) {ppv:.4e} m/s\n"));
     }
     folder.write_file("summary.txt", summary.as_bytes())?;
@@ -359,4 +403,15 @@ fn run_soil_only(
         print!("{summary}");
     }
     Ok(())
+}
+
+/// What a soil-only run writes, from either element family.
+struct SoilOnly {
+    /// The model and the run in words (the summary's second line).
+    head: String,
+    dt: f64,
+    traces: Traces,
+    /// Peak |v| (m/s) at `surface`'s points.
+    ppv: Vec<f32>,
+    surface: SurfaceSamples,
 }

@@ -3,8 +3,7 @@
 //! soil model.
 
 use crate::scenario::CouplingConfig;
-use crate::soil::loads::{Footprint, LoadError, LoadSet, TimeFunction};
-use crate::soil::model::SoilModel;
+use crate::soil::loads::{Footprint, LoadError, LoadSet, Placement, TimeFunction};
 use crate::track::SleeperLoads;
 
 /// Where each sleeper's load reaches the ground: `near[k]` of it through the soil model of
@@ -181,9 +180,9 @@ pub fn sleeper_footprint(x: f64, cfg: &CouplingConfig, half_model: bool) -> (Foo
 }
 
 /// One footprint load per sleeper, with its force history (N, positive pushing the ground
-/// down).
+/// down), on the hex8 model's nodes or on spectral elements' GLL points (`on`).
 pub fn sleeper_load_set(
-    model: &SoilModel,
+    on: Placement,
     loads: &SleeperLoads,
     cfg: &CouplingConfig,
     half_model: bool,
@@ -196,7 +195,7 @@ pub fn sleeper_load_set(
             value: force.iter().map(|f| f * share).collect(),
         };
         set.add_footprint(
-            model,
+            on,
             fp,
             [0.0, 0.0, -1.0],
             f,

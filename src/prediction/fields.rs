@@ -5,6 +5,7 @@ use crate::report::plots::{Quad, SurfaceField};
 use crate::scenario::FieldsConfig;
 use crate::soil::mesh::HEX8_FACES;
 use crate::soil::model::SoilModel;
+use crate::soil::spectral::{SpectralModel, SurfacePoints};
 
 impl FieldsConfig {
     /// Steps of the VTU series frames.
@@ -87,6 +88,18 @@ impl SurfaceSamples {
         }
     }
 
+    /// The top surface of spectral elements: its GLL points and their sub-quads.
+    pub fn of_spectral(model: &SpectralModel, surface: &SurfacePoints) -> Self {
+        SurfaceSamples {
+            points: surface
+                .points
+                .iter()
+                .map(|&p| model.mesh.points[p as usize])
+                .collect(),
+            quads: surface.quads.clone(),
+        }
+    }
+
     /// CSV `x,y,<name>` (m, m, then `values` as given), one line per point.
     pub fn to_csv(&self, name: &str, values: &[f32]) -> String {
         let mut s = format!("x,y,{name}\n");
@@ -110,5 +123,31 @@ impl SurfaceSamples {
                 })
                 .collect(),
         )
+    }
+}
+
+/// Where a direct run's volume frames are given: points and linear hexahedra (the hex8
+/// model's nodes and elements, or the spectral elements' GLL points and sub-cells).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct VolumeCells {
+    pub points: Vec<[f64; 3]>,
+    pub hexes: Vec<[u32; 8]>,
+}
+
+impl VolumeCells {
+    /// The hex8 model's nodes and elements.
+    pub fn of_model(model: &SoilModel) -> Self {
+        VolumeCells {
+            points: model.coords.clone(),
+            hexes: model.connectivity.clone(),
+        }
+    }
+
+    /// The spectral elements' GLL points and their N^3 sub-cells each.
+    pub fn of_spectral(model: &SpectralModel) -> Self {
+        VolumeCells {
+            points: model.mesh.points.clone(),
+            hexes: model.sub_cells(),
+        }
     }
 }

@@ -30,13 +30,14 @@ use crate::metrics::spectrum::TrainGeometry;
 use crate::scenario::CouplingConfig;
 use crate::scenario::{Built, MeshSpec, Scenario};
 use crate::scenario::{SoilMethod, TransferConfig};
+use crate::soil::loads::Placement;
 use crate::solver::Traces;
 use crate::solver::backend::Backend;
 use crate::track::TrackConfig;
 use crate::track::{DefectConfig, SleeperLoads, StageOutput};
 use coupling::LoadSplit;
-use fields::SurfaceSamples;
-use soil_run::{FieldFrame, run_with_frames};
+use fields::{SurfaceSamples, VolumeCells};
+use soil_run::{FieldFrame, run_spectral_with_frames, run_with_frames};
 use transfer::impulse::ImpulseModel;
 use transfer::{MethodChoice, TransferError, TransferFunctions, TransferPlan};
 use transfer::{TransferOrigin, TransferUse};
@@ -98,6 +99,11 @@ pub struct Prediction {
     pub built: Built,
     /// Where the surface fields (`ppv_map`, frames) are given.
     pub surface: SurfaceSamples,
+    /// Where the volume frames are given (a direct run that reads them).
+    pub volume: Option<VolumeCells>,
+    /// The spectral elements a direct run's soil stage ran on, in words (None: the hex8
+    /// model the summary describes, or the transfer method).
+    pub engine: Option<String>,
     /// Distance of each receiver from the track centre line (m).
     pub distances: Vec<f64>,
     pub passages: Vec<PassageResult>,
@@ -427,6 +433,8 @@ pub fn predict(
     Ok(Prediction {
         built,
         surface: soil.surface,
+        volume: soil.volume,
+        engine: soil.engine,
         distances,
         passages: results,
         snapshot_times: soil.snapshot_times,
@@ -444,6 +452,10 @@ pub fn predict(
 struct SoilStage {
     built: Built,
     surface: SurfaceSamples,
+    /// Where the volume frames are given (a direct run with volume frames only).
+    volume: Option<VolumeCells>,
+    /// The spectral elements a direct run ran on, in words (None: the hex8 model).
+    engine: Option<String>,
     passages: Vec<SoilPassage>,
     snapshot_times: Vec<f64>,
     transfer: Option<TransferUse>,
@@ -502,14 +514,6 @@ fn choose_method(
             None,
         ),
     };
-    if let Some(order) = s.solver.spectral_order
-        && choice.0.method == SoilMethod::Direct
-    {
-        return Err(TransferError::SpectralDirect {
-            order,
-            reason: choice.0.reason,
-        });
-    }
     Ok(choice)
 }
 
@@ -547,7 +551,8 @@ fn print_model(built: &Built, what: &str) {
     );
 }
 
-/// Today's coupled run: each passage's conditioned sleeper loads drive the soil model.
+/// Today's coupled run: each passage's conditioned sleeper loads drive the soil model, on
+/// hex8 or on spectral elements of `solver.spectral_order` built on its mesh.
 fn direct_stage(
     s: &Scenario,
     coupling: &CouplingConfig,
@@ -556,44 +561,61 @@ fn direct_stage(
     backend: &Backend,
     quiet: bool,
 ) -> Result<SoilStage, PredictionError> {
-    let built = s.build()?;
+    let mut built = s.build()?;
     for w in &built.warnings {
         eprintln!("warning: {w}");
     }
-    let model = &built.model;
+    let spectral = built
+        .resolved
+        .solver
+        .spectral_order
+        .map(|order| built.spectral(order))
+        .transpose()?;
     let half_model = built.extent.half_model;
     let snapshot_times = snapshots_of(&built.resolved);
     let fields = built.resolved.fields.clone().unwrap_or_default();
-    let plan = fields.frame_plan(model.dt, built.n_steps, &snapshot_times);
+    // The frames are in the steps of the model that runs.
+    let (dt, n_steps) = match &spectral {
+        Some(sp) => (sp.model.dt, sp.n_steps),
+        None => (built.model.dt, built.n_steps),
+    };
+    let plan = fields.frame_plan(dt, n_steps, &snapshot_times);
     if !quiet {
         print_model(&built, "soil model");
+        if let Some(sp) = &spectral {
+            eprintln!("soil model: runs as {}", sp.model.describe(sp.n_steps));
+        }
     }
     let cutoff = low_pass(coupling, &built);
+    let model = &built.model;
+    let on = Placement {
+        geometry: model,
+        spectral: spectral.as_ref().map(|sp| &sp.model),
+    };
     let mut out = Vec::new();
     for (kind, _, loads) in passages {
         let loads = coupling::condition(loads, &split.near_sleepers, &split.near, cutoff);
         let mut set =
-            coupling::sleeper_load_set(model, &loads, coupling, half_model).map_err(|source| {
+            coupling::sleeper_load_set(on, &loads, coupling, half_model).map_err(|source| {
                 PredictionError::Loads {
                     passage: *kind,
                     source,
                 }
             })?;
-        set.resample(model.dt, built.n_steps);
-        let pb = stage_bar(
-            quiet,
-            built.n_steps as u64,
-            &format!("soil ({})", kind.label()),
-        );
-        let run = run_with_frames(
-            backend,
-            model,
-            &set,
-            &built.receivers,
-            built.n_steps,
-            &plan,
-            Some(&pb),
-        )
+        set.resample(dt, n_steps);
+        let pb = stage_bar(quiet, n_steps as u64, &format!("soil ({})", kind.label()));
+        let run = match &spectral {
+            Some(sp) => run_spectral_with_frames(backend, sp, &set, &plan, Some(&pb)),
+            None => run_with_frames(
+                backend,
+                model,
+                &set,
+                &built.receivers,
+                n_steps,
+                &plan,
+                Some(&pb),
+            ),
+        }
         .map_err(|source| PredictionError::Soil {
             passage: *kind,
             source,
@@ -605,8 +627,22 @@ fn direct_stage(
             frames: run.frames,
         });
     }
+    let volume = (!plan.volume.is_empty()).then(|| match &spectral {
+        Some(sp) => VolumeCells::of_spectral(&sp.model),
+        None => VolumeCells::of_model(&built.model),
+    });
+    let surface = match &spectral {
+        Some(sp) => SurfaceSamples::of_spectral(&sp.model, &sp.surface),
+        None => SurfaceSamples::of_model(&built.model),
+    };
+    let engine = spectral.map(|sp| sp.model.describe(sp.n_steps));
+    // What the report reads of the run's steps: the frames' (the spectral model's).
+    built.model.dt = dt;
+    built.n_steps = n_steps;
     Ok(SoilStage {
-        surface: SurfaceSamples::of_model(model),
+        surface,
+        volume,
+        engine,
         built,
         passages: out,
         snapshot_times,
@@ -883,6 +919,8 @@ fn transfer_stage(
     Ok(SoilStage {
         built,
         surface,
+        volume: None,
+        engine: None,
         passages: responses
             .into_iter()
             .map(|r| SoilPassage {

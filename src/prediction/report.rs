@@ -179,7 +179,8 @@ fn write_passage(
         .iter()
         .filter_map(|f| {
             let v = f.volume.as_ref()?;
-            let grid = Grid::hexes_of(&model.coords, &model.connectivity)
+            let cells = p.volume.as_ref()?;
+            let grid = Grid::hexes_of(&cells.points, &cells.hexes)
                 .point("velocity_m_s", Values::VectorF32(v));
             Some((f.time, grid))
         })
@@ -593,11 +594,12 @@ fn summary(
         ),
         (
             "time step".to_string(),
-            match &p.transfer {
-                Some(t) if t.spectral => format!(
+            match (&p.transfer, &p.engine) {
+                (Some(t), _) if t.spectral => format!(
                     "{:.4e} s, {} steps (the impulse run's {})",
                     p.built.model.dt, p.built.n_steps, t.engine
                 ),
+                (None, Some(engine)) => format!("{engine} (the hex8 model's above)"),
                 _ => format!(
                     "{:.4e} s, {} steps (stability limit {})",
                     p.built.model.dt, p.built.n_steps, p.built.model.dt_limit

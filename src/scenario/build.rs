@@ -2,15 +2,16 @@
 
 use crate::field::FieldError;
 use crate::scenario::{History, LoadKind, MeshConfig, Scenario};
-use crate::soil::loads::{Footprint, LoadError, LoadSet, TimeFunction};
-use crate::soil::mesh::Mesh;
+use crate::soil::loads::{Footprint, LoadError, LoadSet, Placement, TimeFunction};
 use crate::soil::mesh::MeshExtent;
 use crate::soil::mesh::check::MeshCheckError;
+use crate::soil::mesh::{BoundaryFace, Mesh};
 use crate::soil::model::{
     AbsorbingLayers, ModelError, ModelOptions, Resolution, SoilModel, SourceLine,
 };
 use crate::soil::receivers::{Receiver, ReceiverOutside};
-use crate::soil::spectral::{SpectralError, SpectralModel, SpectralOptions};
+use crate::soil::spectral::{SpectralError, SpectralModel, SpectralOptions, SurfacePoints};
+use crate::solver::spectral::SpectralReceiver;
 
 /// Everything the soil stage needs, plus the scenario with all defaults resolved.
 #[derive(Debug, Clone)]
@@ -157,23 +158,88 @@ impl Scenario {
         })
     }
 
+    /// This (resolved) scenario's `[[loads]]` on `on`, the named surfaces' faces from
+    /// `mesh` (the mesh `on` was built from), not yet resampled.
+    fn place_loads(&self, on: Placement, mesh: &Mesh) -> Result<LoadSet, BuildError> {
+        let mut loads = LoadSet::default();
+        for (i, l) in self.loads.iter().enumerate() {
+            let field = format!("loads[{i}]");
+            let f = match &l.history {
+                History::Ricker { f0, amplitude, t0 } => TimeFunction::Ricker {
+                    f0: *f0,
+                    t0: t0.unwrap_or(1.5 / f0),
+                    amplitude: *amplitude,
+                },
+                History::Table { time, value } => TimeFunction::Table {
+                    time: time.clone(),
+                    value: value.clone(),
+                },
+            };
+            match l.kind {
+                LoadKind::Point => loads.add_point(
+                    on,
+                    l.position.unwrap_or_default(),
+                    l.direction,
+                    f,
+                    &format!("{field}.position"),
+                )?,
+                LoadKind::Footprint => {
+                    let fp = Footprint {
+                        x: l.x_range.unwrap_or_default(),
+                        y: l.y_range.unwrap_or_default(),
+                    };
+                    loads.add_footprint(on, fp, l.direction, f, &format!("{field}.x_range"))?
+                }
+                LoadKind::Surface => {
+                    let name = l.surface.as_deref().unwrap_or_default();
+                    let faces: Vec<&BoundaryFace> = mesh.loaded_faces(name).collect();
+                    if faces.is_empty() {
+                        let known = mesh.loaded_surface_names();
+                        return Err(LoadError::UnknownSurface {
+                            field: format!("{field}.surface"),
+                            name: name.to_string(),
+                            known: if known.is_empty() {
+                                "none".to_string()
+                            } else {
+                                known.join(", ")
+                            },
+                        }
+                        .into());
+                    }
+                    loads
+                        .add_surface(on, faces, l.direction, f)
+                        .ok_or_else(|| LoadError::SurfaceNoArea {
+                            field: format!("{field}.surface"),
+                            name: name.to_string(),
+                        })?
+                }
+            };
+        }
+        Ok(loads)
+    }
+
     /// The spectral elements of order `order` on this scenario's mesh, with its materials,
     /// dashpots, springs and absorbing layers, at `solver.safety` of their own stable step (`solver.dt` is
-    /// hex8's). The mesh is generated again, identically, so its elements are those the
+    /// hex8's). The mesh is generated (or read) again, identically, so its elements are those the
     /// hex8 model's `mesh_element` names.
     pub fn build_spectral(&self, order: usize) -> Result<SpectralModel, BuildError> {
         let mut r = self.clone();
         r.resolve_mesh_sizes();
         let mesh = r.mesh.build(&r.soil, r.embankment.as_ref())?.mesh;
+        r.spectral_on(&mesh, order)
+    }
+
+    /// [`Scenario::build_spectral`] on `mesh`, this scenario's.
+    fn spectral_on(&self, mesh: &Mesh, order: usize) -> Result<SpectralModel, BuildError> {
         let opts = SpectralOptions {
             order,
-            dashpots: r.absorbing.dashpots,
+            dashpots: self.absorbing.dashpots,
             dt: None,
-            safety: r.solver.safety,
-            spring_source: r.absorbing.springs.then(|| r.spring_source(&mesh)),
-            absorbing: r.absorbing_layers(),
+            safety: self.solver.safety,
+            spring_source: self.absorbing.springs.then(|| self.spring_source(mesh)),
+            absorbing: self.clone().absorbing_layers(),
         };
-        Ok(SpectralModel::assemble(&mesh, &r.soil.materials, &opts)?)
+        Ok(SpectralModel::assemble(mesh, &self.soil.materials, &opts)?)
     }
 
     /// Generates the mesh, assembles the model, places loads and receivers, and resolves
@@ -225,58 +291,7 @@ impl Scenario {
         }
         // validate() requires a duration without [train]; a prediction sets it from the passage.
         let n_steps = (r.solver.duration.unwrap_or(0.0) / model.dt).ceil() as usize;
-        let mut loads = LoadSet::default();
-        for (i, l) in r.loads.iter().enumerate() {
-            let field = format!("loads[{i}]");
-            let f = match &l.history {
-                History::Ricker { f0, amplitude, t0 } => TimeFunction::Ricker {
-                    f0: *f0,
-                    t0: t0.unwrap_or(1.5 / f0),
-                    amplitude: *amplitude,
-                },
-                History::Table { time, value } => TimeFunction::Table {
-                    time: time.clone(),
-                    value: value.clone(),
-                },
-            };
-            match l.kind {
-                LoadKind::Point => loads.add_point(
-                    &model,
-                    l.position.unwrap_or_default(),
-                    l.direction,
-                    f,
-                    &format!("{field}.position"),
-                )?,
-                LoadKind::Footprint => {
-                    let fp = Footprint {
-                        x: l.x_range.unwrap_or_default(),
-                        y: l.y_range.unwrap_or_default(),
-                    };
-                    loads.add_footprint(&model, fp, l.direction, f, &format!("{field}.x_range"))?
-                }
-                LoadKind::Surface => {
-                    let name = l.surface.as_deref().unwrap_or_default();
-                    let faces: Vec<[u32; 4]> = mesh
-                        .loaded_faces(name)
-                        .map(|b| mesh.face_nodes(b))
-                        .collect();
-                    if faces.is_empty() {
-                        let known = mesh.loaded_surface_names();
-                        return Err(LoadError::UnknownSurface {
-                            field: format!("{field}.surface"),
-                            name: name.to_string(),
-                            known: if known.is_empty() {
-                                "none".to_string()
-                            } else {
-                                known.join(", ")
-                            },
-                        }
-                        .into());
-                    }
-                    loads.add_surface(&model, &faces, l.direction, f)
-                }
-            };
-        }
+        let mut loads = r.place_loads((&model).into(), &mesh)?;
         loads.resample(model.dt, n_steps);
         let receivers = r
             .receivers
@@ -295,4 +310,65 @@ impl Scenario {
             roi_limit,
         })
     }
+}
+
+/// The soil stage on spectral elements: a [`Built`]'s mesh as elements of order N, its
+/// loads and receivers placed on their GLL points.
+pub struct SpectralBuilt {
+    pub model: SpectralModel,
+    /// Resampled at `model.dt` for `n_steps`.
+    pub loads: LoadSet,
+    pub receivers: Vec<SpectralReceiver>,
+    /// Steps of `model.dt` over `solver.duration`.
+    pub n_steps: usize,
+    /// The top surface's GLL points (the PPV map's) and their quads.
+    pub surface: SurfacePoints,
+}
+
+impl Built {
+    /// This soil stage on spectral elements of `order` (`solver.spectral_order`): the same
+    /// mesh, generated or read again, the same loads (point forces by the element's
+    /// Lagrange basis, tractions against it by (N + 1) x (N + 1) Gauss points per face),
+    /// receivers and top surface, at the spectral model's own stable step.
+    pub fn spectral(&self, order: usize) -> Result<SpectralBuilt, BuildError> {
+        let r = &self.resolved;
+        let mesh = r.mesh.build(&r.soil, r.embankment.as_ref())?.mesh;
+        let model = r.spectral_on(&mesh, order)?;
+        let n_steps = (r.solver.duration.unwrap_or(0.0) / model.dt).ceil() as usize;
+        let on = Placement {
+            geometry: &self.model,
+            spectral: Some(&model),
+        };
+        let mut loads = r.place_loads(on, &mesh)?;
+        loads.resample(model.dt, n_steps);
+        let receivers = spectral_receivers(&model, self)?;
+        let hex8 = &self.model;
+        let surface = model.surface_points(
+            hex8.surface_faces
+                .iter()
+                .map(|f| (hex8.mesh_element[f.element as usize], f.face)),
+        );
+        Ok(SpectralBuilt {
+            model,
+            loads,
+            receivers,
+            n_steps,
+            surface,
+        })
+    }
+}
+
+/// `built`'s receivers on `model`, the spectral elements on its mesh.
+pub fn spectral_receivers(
+    model: &SpectralModel,
+    built: &Built,
+) -> Result<Vec<SpectralReceiver>, BuildError> {
+    built
+        .receivers
+        .iter()
+        .map(|r| {
+            SpectralReceiver::of_hex8(model, &built.model, r)
+                .ok_or_else(|| BuildError::SpectralReceiver(r.name.clone()))
+        })
+        .collect()
 }

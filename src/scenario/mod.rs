@@ -21,7 +21,7 @@ mod train;
 mod transfer;
 
 pub use budget::{Budget, BudgetError, MemoryLimit, available_memory, parse_memory};
-pub use build::{BuildError, Built};
+pub use build::{BuildError, Built, SpectralBuilt, spectral_receivers};
 pub use coupling::CouplingConfig;
 pub use fields::FieldsConfig;
 pub use mesh::{MeshConfig, MeshFile};
@@ -492,14 +492,6 @@ impl Scenario {
                 return Err(invalid(
                     "solver.spectral_order",
                     format!("{n} must be in {MIN_ORDER}..={MAX_ORDER} (or left out for hex8)"),
-                ));
-            }
-            if self.train.is_none() {
-                return Err(invalid(
-                    "solver.spectral_order",
-                    format!(
-                        "{n}: spectral elements run a train scenario's transfer-method impulse runs only; a [[loads]] scenario runs hex8 (leave spectral_order out)"
-                    ),
                 ));
             }
         }

@@ -3,9 +3,10 @@
 //! histories resampled at the model's time step.
 
 use crate::soil::element::{inverse_map, shape};
-use crate::soil::face::{FacePoint, face_coords, face_quadrature};
-use crate::soil::mesh::HEX8_FACES;
+use crate::soil::face::{FacePoint, face_coords, face_quadrature, face_to_reference};
+use crate::soil::mesh::{BoundaryFace, HEX8_FACES};
 use crate::soil::model::SoilModel;
+use crate::soil::spectral::SpectralModel;
 
 /// The time dependence of one load (force in N, or total footprint force in N).
 #[derive(Debug, Clone, PartialEq)]
@@ -77,12 +78,74 @@ pub enum LoadError {
         name: String,
         known: String,
     },
+    #[error("{field} = '{name}': its faces have no area")]
+    SurfaceNoArea { field: String, name: String },
     #[error("{field}: footprint x {x:?} y {y:?} must have x0 < x1 and y0 < y1")]
     FootprintEmpty {
         field: String,
         x: [f64; 2],
         y: [f64; 2],
     },
+}
+
+/// Where loads put their forces: on the hex8 model's nodes, or on the GLL points of the
+/// spectral elements built on the same mesh. The hex8 model is the geometry either way: it
+/// locates points and holds the surface faces.
+#[derive(Clone, Copy)]
+pub struct Placement<'a> {
+    pub geometry: &'a SoilModel,
+    pub spectral: Option<&'a SpectralModel>,
+}
+
+impl<'a> From<&'a SoilModel> for Placement<'a> {
+    fn from(geometry: &'a SoilModel) -> Self {
+        Placement {
+            geometry,
+            spectral: None,
+        }
+    }
+}
+
+impl Placement<'_> {
+    /// Nodes (or GLL points) per component.
+    pub fn n_nodes(&self) -> usize {
+        self.spectral.map_or(self.geometry.n_nodes, |m| m.n_points)
+    }
+
+    /// Gauss points per direction that integrate a uniform traction against the basis
+    /// exactly on a flat face (degree 1 for hex8, N for order N).
+    fn face_rule(&self) -> usize {
+        self.spectral.map_or(2, |m| m.order() + 1)
+    }
+
+    /// The weights of a force of `w` at reference point `r` of model element `e`.
+    fn spread_at(&self, e: usize, r: [f64; 3], w: f64, out: &mut Vec<(u32, f64)>) {
+        match self.spectral {
+            None => out.extend(
+                self.geometry.connectivity[e]
+                    .into_iter()
+                    .zip(shape(r))
+                    .map(|(n, s)| (n, w * s)),
+            ),
+            Some(m) => {
+                let points = m.mesh.element(self.geometry.mesh_element[e] as usize);
+                let values = m.mesh.gll.tensor_weights(r);
+                out.extend(points.iter().zip(values).map(|(&p, s)| (p, w * s)));
+            }
+        }
+    }
+
+    /// The weights of face point `q` (its area) on local face `face` of model element `e`.
+    fn spread_face(&self, e: usize, face: usize, q: &FacePoint, out: &mut Vec<(u32, f64)>) {
+        match self.spectral {
+            // The face's bilinear shape functions are the hex8's on that face.
+            None => {
+                let nodes = HEX8_FACES[face].map(|a| self.geometry.connectivity[e][a]);
+                out.extend(nodes.iter().zip(&q.shape).map(|(&n, &s)| (n, q.area * s)));
+            }
+            Some(_) => self.spread_at(e, face_to_reference(face, q.st[0], q.st[1]), q.area, out),
+        }
+    }
 }
 
 /// All loads of a run.
@@ -96,36 +159,39 @@ pub struct LoadSet {
 
 impl LoadSet {
     /// A point force `direction` * f(t) at physical point `x` (consistent nodal forces from the
-    /// shape functions of the element containing it). `field` names it in errors.
-    pub fn add_point(
+    /// basis of the element containing it). `field` names it in errors.
+    pub fn add_point<'a>(
         &mut self,
-        model: &SoilModel,
+        on: impl Into<Placement<'a>>,
         x: [f64; 3],
         direction: [f64; 3],
         f: TimeFunction,
         field: &str,
     ) -> Result<usize, LoadError> {
-        let (e, p) = locate(model, x).ok_or(LoadError::PointOutside {
+        let on = on.into();
+        let (e, p) = locate(on.geometry, x).ok_or(LoadError::PointOutside {
             field: field.into(),
             x: x[0],
             y: x[1],
             z: x[2],
         })?;
-        let weights: Vec<(u32, f64)> = model.connectivity[e].into_iter().zip(shape(p)).collect();
-        Ok(self.add_nodal(model.n_nodes, &weights, direction, f))
+        let mut weights = Vec::new();
+        on.spread_at(e, p, 1.0, &mut weights);
+        Ok(self.add_nodal(on.n_nodes(), &weights, direction, f))
     }
 
     /// A uniform traction over `fp` whose resultant is `direction` * f(t) (N): consistent nodal
     /// forces integrated over the parts of the surface faces the rectangle covers, scaled so
     /// the resultant is exact.
-    pub fn add_footprint(
+    pub fn add_footprint<'a>(
         &mut self,
-        model: &SoilModel,
+        on: impl Into<Placement<'a>>,
         fp: Footprint,
         direction: [f64; 3],
         f: TimeFunction,
         field: &str,
     ) -> Result<usize, LoadError> {
+        let on = on.into();
         if !(fp.x[0] < fp.x[1] && fp.y[0] < fp.y[1]) {
             return Err(LoadError::FootprintEmpty {
                 field: field.into(),
@@ -133,18 +199,16 @@ impl LoadSet {
                 y: fp.y,
             });
         }
+        let model = on.geometry;
         let mut weights: Vec<(u32, f64)> = Vec::new();
         for sf in &model.surface_faces {
-            let xf = face_coords(&model.element_coords(sf.element as usize), sf.face as usize);
-            let nodes =
-                HEX8_FACES[sf.face as usize].map(|a| model.connectivity[sf.element as usize][a]);
-            for p in covered_points(&xf, &fp, 2) {
-                for (&node, &n) in nodes.iter().zip(&p.shape) {
-                    weights.push((node, p.area * n));
-                }
+            let (e, face) = (sf.element as usize, sf.face as usize);
+            let xf = face_coords(&model.element_coords(e), face);
+            for q in covered_points(&xf, &fp, on.face_rule()) {
+                on.spread_face(e, face, &q, &mut weights);
             }
         }
-        self.add_resultant(model.n_nodes, weights, direction, f)
+        self.add_resultant(on.n_nodes(), weights, direction, f)
             .ok_or_else(|| LoadError::FootprintOutside {
                 field: field.into(),
                 x: fp.x,
@@ -152,31 +216,34 @@ impl LoadSet {
             })
     }
 
-    /// A uniform traction over the quads `faces` (node indices, as from
-    /// [`Mesh::face_nodes`]) whose resultant is `direction` * f(t) (N): consistent nodal forces
-    /// by 2x2 Gauss quadrature, scaled by the total area so the resultant is exact.
+    /// A uniform traction over the mesh faces `faces` (a named surface's, from
+    /// [`Mesh::loaded_faces`]) whose resultant is `direction` * f(t) (N): consistent nodal
+    /// forces by Gauss quadrature, scaled by the total area so the resultant is exact; None
+    /// for faces of no area.
     ///
-    /// [`Mesh::face_nodes`]: crate::soil::mesh::Mesh::face_nodes
-    pub fn add_surface(
+    /// [`Mesh::loaded_faces`]: crate::soil::mesh::Mesh::loaded_faces
+    pub fn add_surface<'a, 'b>(
         &mut self,
-        model: &SoilModel,
-        faces: &[[u32; 4]],
+        on: impl Into<Placement<'a>>,
+        faces: impl IntoIterator<Item = &'b BoundaryFace>,
         direction: [f64; 3],
         f: TimeFunction,
-    ) -> usize {
+    ) -> Option<usize> {
+        let on = on.into();
+        let model = on.geometry;
+        let mut of_mesh = vec![0u32; model.mesh_element.len()];
+        for (e, &m) in model.mesh_element.iter().enumerate() {
+            of_mesh[m as usize] = e as u32;
+        }
         let mut weights: Vec<(u32, f64)> = Vec::new();
-        for nodes in faces {
-            let xf = nodes.map(|n| model.coords[n as usize]);
-            for p in face_quadrature(&xf, 2, [-1.0, 1.0], [-1.0, 1.0]) {
-                for (&node, &n) in nodes.iter().zip(&p.shape) {
-                    weights.push((node, p.area * n));
-                }
+        for b in faces {
+            let (e, face) = (of_mesh[b.element as usize] as usize, b.face as usize);
+            let xf = face_coords(&model.element_coords(e), face);
+            for q in face_quadrature(&xf, on.face_rule(), [-1.0, 1.0], [-1.0, 1.0]) {
+                on.spread_face(e, face, &q, &mut weights);
             }
         }
-        // No positive-area check here: the callers refuse an empty face list first.
-        let total: f64 = weights.iter().map(|w| w.1).sum();
-        let weights: Vec<(u32, f64)> = weights.into_iter().map(|(n, w)| (n, w / total)).collect();
-        self.add_nodal(model.n_nodes, &weights, direction, f)
+        self.add_resultant(on.n_nodes(), weights, direction, f)
     }
 
     /// [`LoadSet::add_nodal`] with `weights` scaled to sum to 1, so that the resultant is

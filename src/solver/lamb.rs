@@ -261,9 +261,10 @@ pub fn run_spectral_with_margin(
     let n_steps = steps(model.dt);
     loads.resample(model.dt, n_steps);
     // The GPU's upload and shader build are not the time loop.
-    let prepared = spectral::Prepared::on(backend, &model, &loads, &receivers, n_steps)?;
+    let mut prepared = spectral::Prepared::on(backend, &model, &loads, &receivers, &[], n_steps)?;
     let start = Instant::now();
-    let traces = prepared.run(None)?;
+    prepared.advance(n_steps, None)?;
+    let traces = prepared.finish()?.traces;
     let seconds = start.elapsed().as_secs_f64();
     Ok(LambRun {
         h,

@@ -10,6 +10,8 @@ use indicatif::ProgressBar;
 
 use crate::soil::element;
 use crate::soil::loads::LoadSet;
+use crate::soil::model::SoilModel;
+use crate::soil::receivers::Receiver;
 use crate::soil::spectral::SpectralModel;
 use crate::solver::backend::{Backend, BackendError};
 use crate::solver::cpu::central_difference;
@@ -54,6 +56,13 @@ impl SpectralReceiver {
                 name: name.into(),
                 x,
             })
+    }
+
+    /// The hex8 model `geometry`'s receiver `r` on `model`, the spectral elements built on
+    /// the same mesh (None when its element does not hold it).
+    pub fn of_hex8(model: &SpectralModel, geometry: &SoilModel, r: &Receiver) -> Option<Self> {
+        let e = geometry.mesh_element[r.element as usize] as usize;
+        Self::in_element(model, &r.name, e, r.position)
     }
 
     /// The receiver at `x` in element `e` (None when the element does not hold it).
@@ -181,8 +190,16 @@ impl<'a> SpectralSolver<'a> {
     }
 }
 
-/// Runs `n_steps` steps from rest and returns the receivers' velocity traces (at
-/// (n + 1/2) dt, as the hex8 solver records them).
+/// What a spectral run returns: the receivers' velocity traces (at (n + 1/2) dt, as the
+/// hex8 solver records them) and the peak |v| at the run's PPV points.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpectralOutput {
+    pub traces: Traces,
+    /// Peak |v| (m/s) per PPV point, in the order given.
+    pub ppv: Vec<f32>,
+}
+
+/// Runs `n_steps` steps from rest on the CPU and returns the receivers' traces.
 pub fn run(
     model: &SpectralModel,
     loads: &LoadSet,
@@ -190,22 +207,92 @@ pub fn run(
     n_steps: usize,
     progress: Option<&ProgressBar>,
 ) -> Result<Traces, SolverError> {
-    let mut s = SpectralSolver::new(model, loads, n_steps)?;
-    let mut data = Vec::with_capacity(n_steps * receivers.len());
-    for step in 0..n_steps {
-        s.step();
-        data.extend(receivers.iter().map(|r| s.velocity(r)));
-        let check = (step + 1).is_multiple_of(CHECK_EVERY) || step + 1 == n_steps;
-        if check {
-            if blown_up(&s.u) {
-                return Err(SolverError::unstable(step + 1, model.dt));
+    let mut r = CpuRun::new(model, loads, receivers, &[], n_steps)?;
+    r.advance(n_steps, progress)?;
+    Ok(r.finish()?.traces)
+}
+
+/// A CPU run in progress: the solver, the receivers' record and the PPV map.
+pub struct CpuRun<'a> {
+    solver: SpectralSolver<'a>,
+    receivers: &'a [SpectralReceiver],
+    ppv_points: &'a [u32],
+    ppv: Vec<f32>,
+    data: Vec<[f32; 3]>,
+    n_steps: usize,
+}
+
+impl<'a> CpuRun<'a> {
+    /// A run from rest of `n_steps` steps, recording `receivers` and the peak |v| at
+    /// `ppv_points`.
+    pub fn new(
+        model: &'a SpectralModel,
+        loads: &'a LoadSet,
+        receivers: &'a [SpectralReceiver],
+        ppv_points: &'a [u32],
+        n_steps: usize,
+    ) -> Result<Self, SolverError> {
+        Ok(CpuRun {
+            solver: SpectralSolver::new(model, loads, n_steps)?,
+            receivers,
+            ppv_points,
+            ppv: vec![0.0; ppv_points.len()],
+            data: Vec::with_capacity(n_steps * receivers.len()),
+            n_steps,
+        })
+    }
+
+    /// Runs `steps` more steps (fewer if the run ends first).
+    pub fn advance(
+        &mut self,
+        steps: usize,
+        progress: Option<&ProgressBar>,
+    ) -> Result<(), SolverError> {
+        let s = &mut self.solver;
+        let m = s.model;
+        let (n, inv_dt) = (m.n_points, (1.0 / m.dt) as f32);
+        let end = (s.step + steps).min(self.n_steps);
+        while s.step < end {
+            s.step();
+            self.data
+                .extend(self.receivers.iter().map(|r| s.velocity(r)));
+            for (peak, &p) in self.ppv.iter_mut().zip(self.ppv_points) {
+                let v2: f32 = (0..3)
+                    .map(|c| {
+                        ((s.u[c * n + p as usize] - s.u_prev[c * n + p as usize]) * inv_dt).powi(2)
+                    })
+                    .sum();
+                *peak = peak.max(v2.sqrt());
             }
-            if let Some(pb) = progress {
-                pb.set_position(step as u64 + 1);
+            let step = s.step;
+            if step.is_multiple_of(CHECK_EVERY) || step == self.n_steps {
+                if blown_up(&s.u) {
+                    return Err(SolverError::unstable(step, m.dt));
+                }
+                if let Some(pb) = progress {
+                    pb.set_position(step as u64);
+                }
             }
         }
+        Ok(())
     }
-    Ok(traces(model, receivers, n_steps, data))
+
+    /// u_n, component-major.
+    pub fn displacement(&self) -> &[f32] {
+        self.solver.displacement()
+    }
+
+    /// The record once every step has run (the remaining ones are run first).
+    pub fn finish(mut self) -> Result<SpectralOutput, SolverError> {
+        self.advance(self.n_steps, None)?;
+        if blown_up(&self.solver.u) {
+            return Err(SolverError::unstable(self.n_steps, self.solver.model.dt));
+        }
+        Ok(SpectralOutput {
+            traces: traces(self.solver.model, self.receivers, self.n_steps, self.data),
+            ppv: self.ppv,
+        })
+    }
 }
 
 /// [`run`] on `backend`: the CPU loop above or the WGSL passes of `solver::gpu::spectral`.
@@ -217,55 +304,68 @@ pub fn run_on(
     n_steps: usize,
     progress: Option<&ProgressBar>,
 ) -> Result<Traces, BackendError> {
-    Prepared::on(backend, model, loads, receivers, n_steps)?.run(progress)
+    let mut run = Prepared::on(backend, model, loads, receivers, &[], n_steps)?;
+    run.advance(n_steps, progress)?;
+    Ok(run.finish()?.traces)
 }
 
 /// A run set up on its backend (on the GPU: the model uploaded and the shaders built), so
-/// that timing [`Prepared::run`] times the steps alone.
+/// that timing [`Prepared::advance`] times the steps alone; advanced in segments, its
+/// displacement readable between them.
 pub enum Prepared<'a> {
-    Cpu {
-        model: &'a SpectralModel,
-        loads: &'a LoadSet,
-        receivers: &'a [SpectralReceiver],
-        n_steps: usize,
-    },
+    Cpu(CpuRun<'a>),
     Gpu(Box<crate::solver::gpu::spectral::SpectralGpuSolver<'a>>),
 }
 
 impl<'a> Prepared<'a> {
-    /// Sets up `n_steps` steps of `model` on `backend`.
+    /// Sets up `n_steps` steps of `model` on `backend`, recording `receivers` and the peak
+    /// |v| at `ppv_points`.
     pub fn on(
         backend: &'a Backend,
         model: &'a SpectralModel,
         loads: &'a LoadSet,
         receivers: &'a [SpectralReceiver],
+        ppv_points: &'a [u32],
         n_steps: usize,
     ) -> Result<Self, BackendError> {
         Ok(match backend {
-            Backend::Cpu => Prepared::Cpu {
-                model,
-                loads,
-                receivers,
-                n_steps,
-            },
+            Backend::Cpu => {
+                Prepared::Cpu(CpuRun::new(model, loads, receivers, ppv_points, n_steps)?)
+            }
             Backend::Gpu(device) => Prepared::Gpu(Box::new(
                 crate::solver::gpu::spectral::SpectralGpuSolver::new(
-                    device, model, loads, receivers, n_steps,
+                    device, model, loads, receivers, ppv_points, n_steps,
                 )?,
             )),
         })
     }
 
-    /// Runs the steps and returns the receivers' traces.
-    pub fn run(self, progress: Option<&ProgressBar>) -> Result<Traces, BackendError> {
+    /// Runs `steps` more steps (fewer if the run ends first).
+    pub fn advance(
+        &mut self,
+        steps: usize,
+        progress: Option<&ProgressBar>,
+    ) -> Result<(), BackendError> {
+        match self {
+            Prepared::Cpu(r) => r.advance(steps, progress)?,
+            Prepared::Gpu(g) => g.advance(steps, progress)?,
+        }
+        Ok(())
+    }
+
+    /// u_n, component-major.
+    pub fn displacement(&self) -> Result<Vec<f32>, BackendError> {
         Ok(match self {
-            Prepared::Cpu {
-                model,
-                loads,
-                receivers,
-                n_steps,
-            } => run(model, loads, receivers, n_steps, progress)?,
-            Prepared::Gpu(solver) => solver.run(progress)?,
+            Prepared::Cpu(r) => r.displacement().to_vec(),
+            Prepared::Gpu(g) => g.displacement()?,
+        })
+    }
+
+    /// Runs the remaining steps and returns the record.
+    pub fn finish(self) -> Result<SpectralOutput, BackendError> {
+        Ok(match self {
+            Prepared::Cpu(r) => r.finish()?,
+            Prepared::Gpu(g) => g.finish()?,
         })
     }
 }

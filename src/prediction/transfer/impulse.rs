@@ -165,13 +165,7 @@ impl ImpulseModel {
     pub fn describe(&self) -> String {
         let (dt, steps) = self.steps();
         match &self.spectral {
-            Some(sp) => format!(
-                "spectral elements of order {}: {} elements, {} GLL points, {steps} steps of {dt:.4e} s (limit {:.4e} s)",
-                sp.model.order(),
-                self.elements(),
-                sp.model.n_points,
-                sp.model.dt_limit
-            ),
+            Some(sp) => sp.model.describe(steps),
             None => format!(
                 "hex8: {} elements, {} nodes, {steps} steps of {dt:.4e} s",
                 self.elements(),

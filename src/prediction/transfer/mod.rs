@@ -44,10 +44,6 @@ pub enum TransferError {
         "transfer.method = \"transfer\": {reason}; use method = \"direct\" (or \"auto\", which falls back to it)"
     )]
     NotInvariant { reason: String },
-    #[error(
-        "solver.spectral_order = {order}: spectral elements run the transfer method's impulse runs only, and this run takes the direct method ({reason}); leave spectral_order out for hex8"
-    )]
-    SpectralDirect { order: usize, reason: String },
     #[error("--transfer {path}: {what}")]
     Given { path: String, what: String },
     #[error("transfer functions in {path}: {what}")]

@@ -1,14 +1,14 @@
 //! The impulse run on spectral elements (`solver.spectral_order`): the quarter model's hex8
 //! mesh (the same `Built` that describes it) as spectral elements of order N, the impulse
 //! footprint integrated against the GLL points' Lagrange basis on the surface faces it
-//! covers, and the plan's points interpolated inside the elements that hold them. The
+//! covers (`soil::loads::Placement`), and the plan's points interpolated inside the
+//! elements that hold them. The
 //! responses are the hex8 run's kind, so the convolution, the receptance and the foundation
 //! fit take them unchanged.
 
 use super::impulse::KeyHasher;
-use crate::scenario::{BuildError, Built};
-use crate::soil::face::{face_coords, face_to_reference};
-use crate::soil::loads::{Footprint, LoadError, LoadSet, TimeFunction, covered_points};
+use crate::scenario::{BuildError, Built, spectral_receivers};
+use crate::soil::loads::{Footprint, LoadSet, Placement, TimeFunction};
 use crate::soil::spectral::SpectralModel;
 use crate::solver::Traces;
 use crate::solver::backend::{Backend, BackendError};
@@ -35,49 +35,19 @@ impl SpectralImpulse {
     ) -> Result<Self, BuildError> {
         let model = built.resolved.build_spectral(order)?;
         let hex8 = &built.model;
-        // The footprint's traction against the Lagrange basis: P x P Gauss points on the
-        // covered part of each face integrate it exactly for straight-sided faces.
-        let mut weight = vec![0.0f64; model.n_points];
-        for sf in &hex8.surface_faces {
-            let xf = face_coords(&hex8.element_coords(sf.element as usize), sf.face as usize);
-            let e = hex8.mesh_element[sf.element as usize] as usize;
-            let points = model.mesh.element(e);
-            for q in covered_points(&xf, &fp, order + 1) {
-                let r = face_to_reference(sf.face as usize, q.st[0], q.st[1]);
-                for (w, &p) in model.mesh.gll.tensor_weights(r).iter().zip(points) {
-                    weight[p as usize] += q.area * w;
-                }
-            }
-        }
-        let weights: Vec<(u32, f64)> = weight
-            .iter()
-            .enumerate()
-            .filter(|(_, w)| **w != 0.0)
-            .map(|(p, &w)| (p as u32, w))
-            .collect();
         let n_steps = (duration / model.dt).ceil() as usize;
         let mut loads = LoadSet::default();
         let impulse = TimeFunction::Table {
             time: vec![0.0, model.dt],
             value: vec![amplitude, 0.0],
         };
-        loads
-            .add_resultant(model.n_points, weights, [0.0, 0.0, -1.0], impulse)
-            .ok_or(LoadError::FootprintOutside {
-                field: "the impulse footprint".into(),
-                x: fp.x,
-                y: fp.y,
-            })?;
+        let on = Placement {
+            geometry: hex8,
+            spectral: Some(&model),
+        };
+        loads.add_footprint(on, fp, [0.0, 0.0, -1.0], impulse, "the impulse footprint")?;
         loads.resample(model.dt, n_steps);
-        let receivers = built
-            .receivers
-            .iter()
-            .map(|r| {
-                let e = hex8.mesh_element[r.element as usize] as usize;
-                SpectralReceiver::in_element(&model, &r.name, e, r.position)
-                    .ok_or_else(|| BuildError::SpectralReceiver(r.name.clone()))
-            })
-            .collect::<Result<Vec<_>, _>>()?;
+        let receivers = spectral_receivers(&model, built)?;
         Ok(SpectralImpulse {
             model,
             loads,

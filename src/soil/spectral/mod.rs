@@ -6,11 +6,13 @@
 //! wavelength the phase error falls roughly as (k h)^(2N) (spectral convergence), which the
 //! lumped hex8 (second order) cannot reach at any point count a run affords.
 
+pub mod cells;
 pub mod forces;
 pub mod gll;
 pub mod model;
 pub mod numbering;
 
+pub use cells::SurfacePoints;
 pub use gll::{Gll, MAX_ORDER, MIN_ORDER};
 pub use model::{FacePoint, SpectralError, SpectralModel, SpectralOptions, face_points};
 pub use numbering::{GllMesh, local_index};

@@ -7,7 +7,7 @@ use std::collections::HashMap;
 
 use super::forces::{self, Ctx, Kernel, Shape};
 use super::gll::{Gll, MAX_ORDER, MIN_ORDER};
-use super::numbering::{GllMesh, local_index};
+use super::numbering::{GllMesh, face_ijk, local_index};
 use crate::soil::element::{self, Coords};
 use crate::soil::material::Material;
 use crate::soil::mesh::{FaceKind, Mesh};
@@ -75,16 +75,12 @@ pub struct FacePoint {
 /// the dashpot matrix diagonal, as the GLL volume rule does the mass.
 pub fn face_points(gll: &Gll, x: &Coords, face: usize) -> Vec<FacePoint> {
     let (axis, p) = (face / 2, gll.len());
-    let end = if face.is_multiple_of(2) { 0 } else { p - 1 };
     let sign = if face.is_multiple_of(2) { -1.0 } else { 1.0 };
     let (a1, a2) = ((axis + 1) % 3, (axis + 2) % 3);
     let mut out = Vec::with_capacity(p * p);
     for t in 0..p {
         for s in 0..p {
-            let mut ijk = [0; 3];
-            ijk[axis] = end;
-            ijk[a1] = s;
-            ijk[a2] = t;
+            let ijk = face_ijk(p, face, s, t);
             let j = element::jacobian_at(x, ijk.map(|c| gll.points[c]));
             let (u, v) = ([0, 1, 2].map(|i| j[i][a1]), [0, 1, 2].map(|i| j[i][a2]));
             // (a1, a2) is the cyclic successor pair of `axis`: u x v points along +xi_axis
@@ -327,6 +323,18 @@ impl SpectralModel {
     /// Polynomial order N.
     pub fn order(&self) -> usize {
         self.mesh.gll.order
+    }
+
+    /// The model and a run of `steps` steps on it, in words.
+    pub fn describe(&self, steps: usize) -> String {
+        format!(
+            "spectral elements of order {}: {} elements, {} GLL points, {steps} steps of {:.4e} s (limit {:.4e} s)",
+            self.order(),
+            self.corners.len(),
+            self.n_points,
+            self.dt,
+            self.dt_limit
+        )
     }
 
     /// out = K x (component-major, f32), matrix-free; constrained dofs are not excluded.

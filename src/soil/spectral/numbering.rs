@@ -16,6 +16,19 @@ pub fn local_index(p: usize, [i, j, k]: [usize; 3]) -> usize {
     i + p * (j + p * k)
 }
 
+/// The local (i, j, k) of point (s, t) of local face `face` (hex8 order: xi-, xi+, eta-,
+/// eta+, zeta-, zeta+) for `p` points per direction: s runs along the face's first in-plane
+/// axis, t along its second, the cyclic successors of its normal axis (so s x t points
+/// along +xi_axis).
+pub fn face_ijk(p: usize, face: usize, s: usize, t: usize) -> [usize; 3] {
+    let axis = face / 2;
+    let mut ijk = [0; 3];
+    ijk[axis] = if face.is_multiple_of(2) { 0 } else { p - 1 };
+    ijk[(axis + 1) % 3] = s;
+    ijk[(axis + 2) % 3] = t;
+    ijk
+}
+
 /// Where a shared point sits, in terms of the hex8 vertices only: the same key from every
 /// element that holds the point.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]

@@ -134,7 +134,7 @@ impl<'a> GpuSolver<'a> {
                 [&model.update_a, &model.update_b, &model.update_c],
             ),
             record_receivers: RecordReceivers::new(&b, &shared, model, receivers, chunk),
-            accumulate_ppv: AccumulatePpv::new(&b, &shared, model),
+            accumulate_ppv: AccumulatePpv::new(&b, &shared, &model.surface_nodes, model.dt),
             shared,
             staging: std::array::from_fn(|_| {
                 [

@@ -1,20 +1,22 @@
 //! The spectral elements' time loop on the GPU, twin of `solver::spectral` on the CPU: the
 //! model uploaded once; per step `spectral_forces` (sum factorisation, one workgroup per
 //! element, colour by colour), the hex8 step's `apply_loads` and `update` (they are per dof
-//! and do not care what the dofs are), and `spectral_receivers`; steps recorded chunk by
-//! chunk into one compute pass, loads streamed and the receiver record read back per chunk.
+//! and do not care what the dofs are), `spectral_receivers`, and the hex8 step's
+//! `accumulate_ppv` over the chosen GLL points; steps recorded chunk by chunk into one
+//! compute pass, loads streamed and the receiver record read back per chunk.
 
 use indicatif::ProgressBar;
 
 use super::layout::{DeviceLimits, Fit};
 use super::passes::{
-    ApplyLoads, Builder, Shared, SpectralForces, SpectralReceivers, StepBinding, Update,
+    AccumulatePpv, ApplyLoads, Builder, Shared, SpectralForces, SpectralReceivers, StepBinding,
+    Update,
 };
 use super::{GpuDevice, GpuError};
 use crate::soil::loads::LoadSet;
 use crate::soil::spectral::SpectralModel;
-use crate::solver::spectral::{SpectralReceiver, traces};
-use crate::solver::{SolverError, Traces, blown_up, check_histories};
+use crate::solver::spectral::{SpectralOutput, SpectralReceiver, traces};
+use crate::solver::{SolverError, blown_up, check_histories};
 
 /// Steps per chunk of load history and receiver record.
 const CHUNK_STEPS: usize = 256;
@@ -37,22 +39,26 @@ pub struct SpectralGpuSolver<'a> {
     apply_loads: ApplyLoads,
     update: Update,
     record: SpectralReceivers,
+    ppv: AccumulatePpv,
+    ppv_points: usize,
     data: Vec<[f32; 3]>,
 }
 
 impl<'a> SpectralGpuSolver<'a> {
-    /// Uploads `model`, `loads` (resampled at `model.dt`) and `receivers` for a run of
-    /// `n_steps` steps from rest; refuses a model past the adapter's limits.
+    /// Uploads `model`, `loads` (resampled at `model.dt`), `receivers` and the PPV map's
+    /// `ppv_points` for a run of `n_steps` steps from rest; refuses a model past the
+    /// adapter's limits.
     pub fn new(
         gpu: &'a GpuDevice,
         model: &'a SpectralModel,
         loads: &'a LoadSet,
         receivers: &'a [SpectralReceiver],
+        ppv_points: &[u32],
         n_steps: usize,
     ) -> Result<Self, GpuError> {
         check_histories(loads, n_steps)?;
         let limits = DeviceLimits::of(&gpu.limits);
-        let chunk_steps = fit(gpu, model, loads, receivers, &limits)?;
+        let chunk_steps = fit(gpu, model, loads, receivers, ppv_points, &limits)?;
         gpu.checked("uploading the spectral model", || {
             let b = Builder {
                 device: &gpu.device,
@@ -86,6 +92,8 @@ impl<'a> SpectralGpuSolver<'a> {
                 ),
                 forces,
                 record,
+                ppv: AccumulatePpv::new(&b, &shared, ppv_points, model.dt),
+                ppv_points: ppv_points.len(),
                 shared,
                 data: Vec::with_capacity(n_steps * receivers.len()),
             }
@@ -138,6 +146,7 @@ impl<'a> SpectralGpuSolver<'a> {
                     self.apply_loads.encode(pass, &self.shared, at);
                     self.update.encode(pass, at);
                     self.record.encode(pass, &self.shared, at);
+                    self.ppv.encode(pass, &self.shared, at);
                 }
             })?;
             let bytes = 12 * (len * self.receivers.len()) as u64;
@@ -157,13 +166,24 @@ impl<'a> SpectralGpuSolver<'a> {
     }
 
     /// Runs the remaining steps, checks the final field for a blow-up and returns the
-    /// receiver traces.
-    pub fn run(mut self, progress: Option<&ProgressBar>) -> Result<Traces, GpuError> {
-        self.advance(self.n_steps - self.step, progress)?;
+    /// receiver traces and the PPV map.
+    pub fn finish(mut self) -> Result<SpectralOutput, GpuError> {
+        self.advance(self.n_steps - self.step, None)?;
         if blown_up(&self.displacement()?) {
             return Err(SolverError::unstable(self.step, self.model.dt).into());
         }
-        Ok(traces(self.model, self.receivers, self.step, self.data))
+        let ppv = if self.ppv_points == 0 {
+            Vec::new()
+        } else {
+            let bytes = self
+                .gpu
+                .read(&[(&self.ppv.ppv, 4 * self.ppv_points as u64)])?;
+            bytemuck::cast_slice(&bytes[0]).to_vec()
+        };
+        Ok(SpectralOutput {
+            traces: traces(self.model, self.receivers, self.step, self.data),
+            ppv,
+        })
     }
 
     /// u_n, component-major.
@@ -200,6 +220,7 @@ fn fit(
     model: &SpectralModel,
     loads: &LoadSet,
     receivers: &[SpectralReceiver],
+    ppv_points: &[u32],
     limits: &DeviceLimits,
 ) -> Result<usize, GpuError> {
     let fit = Fit {
@@ -217,10 +238,15 @@ fn fit(
         ),
         ("the receiver weights", 4 * p3 * receivers.len() as u64),
         ("the load entries", 4 * loads.entries.len() as u64),
+        ("the PPV map", 4 * ppv_points.len() as u64),
     ] {
         fit.binding(what, bytes)?;
     }
     let widest_colour = model.colours.iter().map(Vec::len).max().unwrap_or(0) as u64;
     fit.workgroups("one colour's elements (a workgroup each)", widest_colour)?;
+    fit.workgroups(
+        "the PPV map's points",
+        (ppv_points.len() as u64).div_ceil(256),
+    )?;
     fit.chunk_steps(CHUNK_STEPS, receivers.len(), loads.len())
 }

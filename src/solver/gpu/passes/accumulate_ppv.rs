@@ -2,7 +2,6 @@
 //! device for the whole run.
 
 use super::{Builder, Shared, Slot, StepBinding};
-use crate::soil::model::SoilModel;
 use crate::solver::gpu::shaders::Pass;
 
 pub(in crate::solver::gpu) struct AccumulatePpv {
@@ -14,8 +13,9 @@ pub(in crate::solver::gpu) struct AccumulatePpv {
 }
 
 impl AccumulatePpv {
-    pub fn new(b: &Builder, shared: &Shared, model: &SoilModel) -> Self {
-        let nodes = &model.surface_nodes;
+    /// The peak |v| of `nodes` (indices into the state, hex8 nodes or GLL points) of a
+    /// model stepped at `dt`.
+    pub fn new(b: &Builder, shared: &Shared, nodes: &[u32], dt: f64) -> Self {
         let ppv = b.zeros(
             "ppv",
             4 * nodes.len() as u64,
@@ -24,7 +24,7 @@ impl AccumulatePpv {
         use Slot::{Read as R, ReadWrite as W, Uniform as U};
         let layout = b.layout("accumulate_ppv", &[U, R, W]);
         let pipeline = b.pipeline(Pass::AccumulatePpv, &[&layout, &shared.velocity_layout]);
-        let inv_dt = (1.0 / model.dt) as f32;
+        let inv_dt = (1.0 / dt) as f32;
         let group = b.group(
             "accumulate_ppv",
             &layout,
