@@ -178,3 +178,50 @@ fn railvib_run_writes_a_spectral_soil_run() {
     assert_eq!(map.lines().count(), 1 + sp.surface.points.len());
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `examples/watermael_gmsh.toml` (a train on the Gmsh embankment, direct method, order 2)
+/// builds on spectral elements, and every loaded sleeper's force goes onto the GLL points
+/// of the embankment's crest with its half-model share as resultant (1e-6) and its
+/// footprint's centre as point of action (1e-6 m): the sleeper loads of a direct run on a
+/// file mesh. (The whole run takes about a minute: README, "Meshes from Gmsh".)
+#[test]
+fn the_gmsh_train_example_puts_each_sleeper_on_the_gll_points() {
+    use railvib::prediction::coupling::{sleeper_footprint, sleeper_load_set};
+    use railvib::soil::loads::Placement;
+    use railvib::track::SleeperLoads;
+
+    let mut s = Scenario::load(Path::new("examples/watermael_gmsh.toml")).expect("example");
+    s.solver.duration = Some(0.01);
+    let built = s.build().expect("hex8 model of the mesh file");
+    let sp = built.spectral(2).expect("spectral model");
+    let coupling = built.resolved.coupling.clone().unwrap_or_default();
+    let x: Vec<f64> = (-7..8).map(|k| 0.3 + 0.6 * k as f64).collect();
+    let loads = SleeperLoads {
+        times: vec![0.0, 1.0],
+        force: x.iter().map(|_| vec![1.0, 1.0]).collect(),
+        x: x.clone(),
+    };
+    let on = Placement {
+        geometry: &built.model,
+        spectral: Some(&sp.model),
+    };
+    let set = sleeper_load_set(on, &loads, &coupling, true).expect("sleepers on the crest");
+    let n = sp.model.n_points;
+    for (k, &xs) in x.iter().enumerate() {
+        let (fp, share) = sleeper_footprint(xs, &coupling, true);
+        let (mut f, mut m) = (0.0, [0.0; 2]);
+        for e in set.entries.iter().filter(|e| e.load == k as u32) {
+            assert_eq!(e.dof as usize / n, 2, "a vertical load");
+            let p = sp.model.mesh.points[e.dof as usize % n];
+            f += e.weight as f64;
+            m[0] += e.weight as f64 * p[0];
+            m[1] += e.weight as f64 * p[1];
+        }
+        assert!((f + 1.0).abs() < 1e-6, "sleeper {k}: resultant {f}");
+        let centre = [0.5 * (fp.x[0] + fp.x[1]), 0.5 * (fp.y[0] + fp.y[1])];
+        for (mi, ci) in m.iter().zip(centre) {
+            assert!((mi / f - ci).abs() < 1e-6, "sleeper {k} at {m:?}");
+        }
+        assert_eq!(share, 0.5, "a half model carries half");
+    }
+}
