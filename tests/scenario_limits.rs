@@ -55,10 +55,11 @@ fn the_budget_counts_the_mesh_the_build_makes() {
 }
 
 /// With spectral elements the budget counts the nodes and N^3 - 1 GLL points more per
-/// element and takes the step of the closest GLL points: against the spectral model the
-/// build makes, the points within 15 % (measured -9 % at N = 2, -6 % at 4: the faces' points
-/// are under-counted) and the step 0.6-1.3 x the model's (a hex8 element of the corner
-/// spacing; measured 1.03 and 1.17 x).
+/// element and takes the step of the smallest element as one spectral element: against the
+/// spectral model the build makes, the points within 15 % (measured -9 % at N = 2, -6 % at
+/// 4: the faces' points are under-counted) and the step 0.6-1.3 x the model's (the element's
+/// bound is below the assembled limit; measured 0.66 and 0.71 x; a hex8 box of the GLL
+/// spacing, the earlier estimate, gave 2.3 x on the Gmsh embankment with beta).
 #[test]
 fn the_budget_counts_spectral_points_and_their_step() {
     let mut s = Scenario::load(std::path::Path::new(TINY)).unwrap();

@@ -110,7 +110,7 @@ fn lamb_header() {
         rayon::current_num_threads()
     );
     println!(
-        "{:<20} {:>6} {:>6} {:>9} {:>9} {:>6} {:>9} {:>9} {:>10} {:>28}  backend",
+        "{:<20} {:>6} {:>6} {:>9} {:>9} {:>6} {:>9} {:>9} {:>9} {:>10} {:>28}  backend",
         "family",
         "h m",
         "N",
@@ -118,6 +118,7 @@ fn lamb_header() {
         "points",
         "steps",
         "worst %",
+        "setup s",
         "loop s",
         "Mpt-st/s",
         "errors % at 4, 6, 8 m"
@@ -133,7 +134,7 @@ fn lamb_row(family: &str, r: &lamb::LambRun, backend: &Backend) {
     };
     let rate = (r.points * r.steps) as f64 / r.seconds / cores as f64;
     println!(
-        "{:<20} {:>6.3} {:>6.1} {:>9} {:>9} {:>6} {:>9.3} {:>9.2} {:>10.2} {:>28}  {}",
+        "{:<20} {:>6.3} {:>6.1} {:>9} {:>9} {:>6} {:>9.3} {:>9.2} {:>9.2} {:>10.2} {:>28}  {}",
         family,
         r.h,
         lamb::SHORTEST_WAVELENGTH / r.h,
@@ -141,6 +142,7 @@ fn lamb_row(family: &str, r: &lamb::LambRun, backend: &Backend) {
         r.points,
         r.steps,
         100.0 * r.worst(),
+        r.setup_seconds,
         r.seconds,
         rate / 1e6,
         format!("{:.3?}", r.errors.map(|e| 100.0 * e)),

@@ -8,7 +8,7 @@ use std::fmt;
 
 use super::{MeshConfig, Scenario, ScenarioError};
 use crate::soil::model::box_step;
-use crate::soil::spectral::Gll;
+use crate::soil::spectral::spectral_box_step;
 use crate::track::SleeperLoads;
 
 /// Bytes per element of the soil stage: the connectivity (mesh, model, the solver's sorted
@@ -27,6 +27,9 @@ const BYTES_BASE: f64 = 24e6;
 /// Element-steps per second of one CPU thread: the README's default run (89 k elements,
 /// 16 169 steps, 2 passages in 129 s on 2 threads).
 const ELEMENT_STEPS_PER_THREAD_S: f64 = 1.1e7;
+/// GLL point-steps per second of one CPU thread on spectral elements: 27-32 M on 2 threads
+/// at N = 2-3 (the default site, the Gmsh trench and embankment), 57 M at N = 4.
+const GLL_POINT_STEPS_PER_THREAD_S: f64 = 1.4e7;
 
 /// One part of the memory, with the fields that set its size.
 #[derive(Debug, Clone, PartialEq)]
@@ -142,8 +145,11 @@ impl Budget {
 
     /// Estimated wall time of the soil stage on `threads` CPU threads (s).
     pub fn soil_seconds(&self, threads: usize) -> f64 {
-        self.elements * self.steps * self.passages as f64
-            / (ELEMENT_STEPS_PER_THREAD_S * threads.max(1) as f64)
+        let (work, rate) = match self.spectral_order {
+            None => (self.elements, ELEMENT_STEPS_PER_THREAD_S),
+            Some(_) => (self.nodes, GLL_POINT_STEPS_PER_THREAD_S),
+        };
+        work * self.steps * self.passages as f64 / (rate * threads.max(1) as f64)
     }
 
     /// Refuses a run past `limit`, naming the parts that take most of it and their fields.
@@ -216,24 +222,26 @@ impl Scenario {
     pub fn budget(&self, given: Option<&SleeperLoads>) -> Result<Budget, ScenarioError> {
         let mut soil = self.soil_size()?;
         // Spectral elements: the nodes and N^3 - 1 more GLL points per element (exact for a
-        // single element, a slight under-count of the faces' shared points otherwise), and a
-        // step set by the closest GLL points (at the element corners), taken as a hex8
-        // element that size (an estimate: the model's step measured 0.85-1 x it).
-        let spectral = self.solver.spectral_order.map(|n| {
-            let g = Gll::new(n);
-            (n, 0.5 * (g.points[1] - g.points[0]), (n + 1).pow(3) as f64)
-        });
-        if let Some((n, _, _)) = spectral {
+        // single element, a slight under-count of the faces' shared points otherwise), and
+        // the step of the smallest element as one spectral element (its highest frequency
+        // bounds the assembled model's, as for hex8; with beta the step falls as 1 / lambda,
+        // so a hex8 box of the GLL spacing would not do).
+        if let Some(n) = self.solver.spectral_order {
             soil.nodes += soil.elements * ((n * n * n) as f64 - 1.0);
         }
-        let spacing = soil
-            .min_spacing
-            .map(|h| h * spectral.map_or(1.0, |(_, f, _)| f));
+        let spacing = soil.min_spacing;
         // The fastest material in the smallest element sets the stable step.
         let (limit, fastest) = soil
             .materials
             .iter()
-            .map(|&i| (box_step(&self.soil.materials[i], spacing), i))
+            .map(|&i| {
+                let m = &self.soil.materials[i];
+                let step = match self.solver.spectral_order {
+                    None => box_step(m, spacing),
+                    Some(n) => spectral_box_step(m, spacing, n),
+                };
+                (step, i)
+            })
             .fold((f64::INFINITY, 0), |a, b| if b.0 < a.0 { b } else { a });
         let h = spacing.iter().copied().fold(f64::INFINITY, f64::min);
         let m = &self.soil.materials[fastest];
@@ -245,8 +253,8 @@ impl Scenario {
                     "solver.safety x the stability limit of the smallest element ({h:.3} m: \
                      mesh.element_size{}) in soil.materials[{fastest}] '{}' (c_p = {:.4e} m/s: \
                      young, poisson, density)",
-                    if spectral.is_some() {
-                        ", its closest GLL points: solver.spectral_order"
+                    if self.solver.spectral_order.is_some() {
+                        ", as a spectral element: solver.spectral_order"
                     } else {
                         ""
                     },
@@ -334,7 +342,10 @@ impl Scenario {
         );
         // A spectral element adds its GLL connectivity (4 B per point) and a shape its
         // geometric factors (40 B per point).
-        let per_point = spectral.map_or(0.0, |(_, _, p3)| p3);
+        let per_point = self
+            .solver
+            .spectral_order
+            .map_or(0.0, |n| (n + 1).pow(3) as f64);
         parts.push(Part {
             what: "soil model",
             bytes: soil.elements * (BYTES_PER_ELEMENT + 4.0 * per_point)

@@ -108,6 +108,10 @@ pub struct LambRun {
     pub errors: [f64; 3],
     /// Wall time of the time loop (s).
     pub seconds: f64,
+    /// Wall time of what the run needs before its loop (s): the mesh, the model with its
+    /// stable step, the receivers and the loads (on a GPU also the upload and the shader
+    /// build). With `seconds`, a whole run but for writing its results.
+    pub setup_seconds: f64,
 }
 
 impl LambRun {
@@ -188,6 +192,7 @@ pub fn run(
     h: f64,
     rule: StiffnessRule,
 ) -> Result<LambRun, Box<dyn std::error::Error + Send + Sync>> {
+    let setup = Instant::now();
     let mesh = mesh(h, MARGIN)?;
     let opts = ModelOptions {
         dashpots: true,
@@ -212,6 +217,7 @@ pub fn run(
     loads.add_point(&model, [0.0, 0.0, 0.0], force, function, "load")?;
     let n_steps = steps(model.dt);
     loads.resample(model.dt, n_steps);
+    let setup_seconds = setup.elapsed().as_secs_f64();
     let start = Instant::now();
     let out = cpu::run(&model, &loads, &receivers, n_steps, None)?;
     let seconds = start.elapsed().as_secs_f64();
@@ -222,6 +228,7 @@ pub fn run(
         steps: n_steps,
         errors: errors(&out.traces),
         seconds,
+        setup_seconds,
     })
 }
 
@@ -243,6 +250,7 @@ pub fn run_spectral_with_margin(
     margin: f64,
     backend: &Backend,
 ) -> Result<LambRun, Box<dyn std::error::Error + Send + Sync>> {
+    let setup = Instant::now();
     let mesh = mesh(h, margin)?;
     let opts = SpectralOptions {
         order,
@@ -262,6 +270,7 @@ pub fn run_spectral_with_margin(
     loads.resample(model.dt, n_steps);
     // The GPU's upload and shader build are not the time loop.
     let mut prepared = spectral::Prepared::on(backend, &model, &loads, &receivers, &[], n_steps)?;
+    let setup_seconds = setup.elapsed().as_secs_f64();
     let start = Instant::now();
     prepared.advance(n_steps, None)?;
     let traces = prepared.finish()?.traces;
@@ -273,5 +282,6 @@ pub fn run_spectral_with_margin(
         steps: n_steps,
         errors: errors(&traces),
         seconds,
+        setup_seconds,
     })
 }

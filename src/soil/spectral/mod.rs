@@ -14,5 +14,7 @@ pub mod numbering;
 
 pub use cells::SurfacePoints;
 pub use gll::{Gll, MAX_ORDER, MIN_ORDER};
-pub use model::{FacePoint, SpectralError, SpectralModel, SpectralOptions, face_points};
+pub use model::{
+    FacePoint, SpectralError, SpectralModel, SpectralOptions, face_points, spectral_box_step,
+};
 pub use numbering::{GllMesh, local_index};

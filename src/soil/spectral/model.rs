@@ -477,3 +477,30 @@ fn geometric_factors(gll: &Gll, x: &Coords) -> Result<(Vec<[f32; 10]>, Vec<f64>)
     }
     Ok((geometry, wdet))
 }
+
+/// The stable step of one free spectral element of order `order`, a box of `size` (m) of
+/// `material`: its highest frequency bounds the assembled model's (Irons), so this is the
+/// step of a mesh whose smallest element it is, to the budget's accuracy (0 where the
+/// element has no step: a stiffness past f32's range).
+pub fn spectral_box_step(material: &Material, size: [f64; 3], order: usize) -> f64 {
+    let mesh = Mesh {
+        nodes: crate::soil::mesh::HEX8_REFERENCE
+            .iter()
+            .map(|r| std::array::from_fn(|i| 0.5 * (r[i] + 1.0) * size[i]))
+            .collect(),
+        elements: vec![std::array::from_fn(|n| n as u32)],
+        element_region: vec![0],
+        regions: vec![material.name.clone()],
+        boundary: Vec::new(),
+    };
+    let opts = SpectralOptions {
+        order,
+        dashpots: false,
+        safety: 1.0,
+        ..SpectralOptions::default()
+    };
+    match SpectralModel::assemble(&mesh, std::slice::from_ref(material), &opts) {
+        Ok(m) if m.dt_limit.is_finite() && m.dt_limit > 0.0 => m.dt_limit,
+        _ => 0.0,
+    }
+}
