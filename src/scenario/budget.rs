@@ -228,6 +228,8 @@ impl Scenario {
         // so a hex8 box of the GLL spacing would not do).
         if let Some(n) = self.solver.spectral_order {
             soil.nodes += soil.elements * ((n * n * n) as f64 - 1.0);
+            // A surface face's (N + 1)^2 points, shared along its edges: N^2 per vertex.
+            soil.surface_nodes *= (n * n) as f64;
         }
         let spacing = soil.min_spacing;
         // The fastest material in the smallest element sets the stable step.
