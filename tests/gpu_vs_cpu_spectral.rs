@@ -182,7 +182,7 @@ fn spectral_runs_match() {
         let mut c = CpuRun::new(&model, &loads, &receivers, &top, STEPS).unwrap();
         c.advance(STEPS, None).unwrap();
         let cpu_end = c.displacement().to_vec();
-        let cpu = c.finish().unwrap();
+        let cpu = c.finish(None).unwrap();
         let mut g =
             SpectralGpuSolver::new(&device, &model, &loads, &receivers, &top, STEPS).unwrap();
         g.advance(STEPS, None).unwrap();
@@ -193,7 +193,7 @@ fn spectral_runs_match() {
             "N = {order}: {err:e} vs {peak:e}"
         );
 
-        let gpu = g.finish().unwrap();
+        let gpu = g.finish(None).unwrap();
         let (err, peak) = difference(&cpu.ppv, &gpu.ppv);
         eprintln!(
             "N = {order}: PPV map of {} points, peak {peak:.3e} m/s, max |gpu - cpu| {err:.3e}",

@@ -94,7 +94,7 @@ fn a_gmsh_mesh_converges_in_the_order() {
     let ppv = |order: usize| {
         let sp = spectral("examples/trench.toml", order, |_| {});
         let m = &sp.model;
-        let mut run = Prepared::on(
+        let out = Prepared::on(
             &Backend::Cpu,
             m,
             &sp.loads,
@@ -102,9 +102,9 @@ fn a_gmsh_mesh_converges_in_the_order() {
             &sp.surface.points,
             sp.n_steps,
         )
+        .unwrap()
+        .finish(None)
         .unwrap();
-        run.advance(sp.n_steps, None).unwrap();
-        let out = run.finish().unwrap();
         let t = &out.traces;
         let nr = t.names.len();
         let receivers: Vec<f64> = (0..nr)

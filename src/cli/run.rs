@@ -360,16 +360,15 @@ fn run_soil_only(
             }
             let pb = stage_bar(quiet, sp.n_steps as u64, "soil");
             let start = Instant::now();
-            let mut run = spectral::Prepared::on(
+            let out = spectral::Prepared::on(
                 backend,
                 m,
                 &sp.loads,
                 &sp.receivers,
                 &sp.surface.points,
                 sp.n_steps,
-            )?;
-            run.advance(sp.n_steps, Some(&pb))?;
-            let out = run.finish()?;
+            )?
+            .finish(Some(&pb))?;
             pb.finish_and_clear();
             let wall = start.elapsed().as_secs_f64();
             let rate = (m.n_points * sp.n_steps) as f64 / wall;

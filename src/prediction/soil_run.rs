@@ -133,8 +133,7 @@ pub fn run_spectral_with_frames(
     let points = &sp.surface.points;
     let mut run = Prepared::on(backend, m, loads, &sp.receivers, points, sp.n_steps)?;
     let frames = frames(&mut run, m.n_points, m.dt, points, sp.n_steps, plan, pb)?;
-    run.advance(sp.n_steps, pb)?;
-    let out = run.finish()?;
+    let out = run.finish(pb)?;
     Ok(FramedRun {
         output: RunOutput {
             traces: out.traces,

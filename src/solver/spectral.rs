@@ -199,19 +199,6 @@ pub struct SpectralOutput {
     pub ppv: Vec<f32>,
 }
 
-/// Runs `n_steps` steps from rest on the CPU and returns the receivers' traces.
-pub fn run(
-    model: &SpectralModel,
-    loads: &LoadSet,
-    receivers: &[SpectralReceiver],
-    n_steps: usize,
-    progress: Option<&ProgressBar>,
-) -> Result<Traces, SolverError> {
-    let mut r = CpuRun::new(model, loads, receivers, &[], n_steps)?;
-    r.advance(n_steps, progress)?;
-    Ok(r.finish()?.traces)
-}
-
 /// A CPU run in progress: the solver, the receivers' record and the PPV map.
 pub struct CpuRun<'a> {
     solver: SpectralSolver<'a>,
@@ -282,9 +269,9 @@ impl<'a> CpuRun<'a> {
         self.solver.displacement()
     }
 
-    /// The record once every step has run (the remaining ones are run first).
-    pub fn finish(mut self) -> Result<SpectralOutput, SolverError> {
-        self.advance(self.n_steps, None)?;
+    /// Runs the remaining steps and returns the record.
+    pub fn finish(mut self, progress: Option<&ProgressBar>) -> Result<SpectralOutput, SolverError> {
+        self.advance(self.n_steps, progress)?;
         if blown_up(&self.solver.u) {
             return Err(SolverError::unstable(self.n_steps, self.solver.model.dt));
         }
@@ -295,7 +282,8 @@ impl<'a> CpuRun<'a> {
     }
 }
 
-/// [`run`] on `backend`: the CPU loop above or the WGSL passes of `solver::gpu::spectral`.
+/// Runs `n_steps` steps from rest on `backend` ([`CpuRun`] or the WGSL passes of
+/// `solver::gpu::spectral`) and returns the receivers' traces.
 pub fn run_on(
     backend: &Backend,
     model: &SpectralModel,
@@ -304,9 +292,11 @@ pub fn run_on(
     n_steps: usize,
     progress: Option<&ProgressBar>,
 ) -> Result<Traces, BackendError> {
-    let mut run = Prepared::on(backend, model, loads, receivers, &[], n_steps)?;
-    run.advance(n_steps, progress)?;
-    Ok(run.finish()?.traces)
+    Ok(
+        Prepared::on(backend, model, loads, receivers, &[], n_steps)?
+            .finish(progress)?
+            .traces,
+    )
 }
 
 /// A run set up on its backend (on the GPU: the model uploaded and the shaders built), so
@@ -362,10 +352,10 @@ impl<'a> Prepared<'a> {
     }
 
     /// Runs the remaining steps and returns the record.
-    pub fn finish(self) -> Result<SpectralOutput, BackendError> {
+    pub fn finish(self, progress: Option<&ProgressBar>) -> Result<SpectralOutput, BackendError> {
         Ok(match self {
-            Prepared::Cpu(r) => r.finish()?,
-            Prepared::Gpu(g) => g.finish()?,
+            Prepared::Cpu(r) => r.finish(progress)?,
+            Prepared::Gpu(g) => g.finish(progress)?,
         })
     }
 }

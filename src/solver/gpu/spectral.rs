@@ -167,8 +167,8 @@ impl<'a> SpectralGpuSolver<'a> {
 
     /// Runs the remaining steps, checks the final field for a blow-up and returns the
     /// receiver traces and the PPV map.
-    pub fn finish(mut self) -> Result<SpectralOutput, GpuError> {
-        self.advance(self.n_steps - self.step, None)?;
+    pub fn finish(mut self, progress: Option<&ProgressBar>) -> Result<SpectralOutput, GpuError> {
+        self.advance(self.n_steps - self.step, progress)?;
         if blown_up(&self.displacement()?) {
             return Err(SolverError::unstable(self.step, self.model.dt).into());
         }
