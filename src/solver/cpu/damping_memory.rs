@@ -3,10 +3,11 @@
 //! velocity exactly for a velocity constant over the step, z_l <- e_l z_l + g_l (u_{n+1} -
 //! u_n), and the lagged displacement q = u_{n+1} - sum_l z_l is written, which the next
 //! step's element kernels difference against in place of u_n (`soil::damping`). Shared by
-//! the hex8 and the spectral solver; on the CPU it runs inside the update's sweep over the
-//! dofs (the update's `central_difference`), where u_n and u_{n+1} are at hand.
+//! the hex8 and the spectral solver; on the CPU the pass runs inside the update's sweep over
+//! the dofs (the update's `central_difference`), where u_n and u_{n+1} are at hand; this
+//! module holds its states.
 
-use super::flush::flushed;
+use super::DOFS_PER_TASK;
 use crate::soil::damping::{Coefficients, Mechanisms, steady_memory};
 
 /// The memory states of a run with band-limited damping.
@@ -14,7 +15,9 @@ pub(crate) struct DampingMemory {
     coefficients: Vec<Coefficients>,
     /// c_l, for a state set from a displacement pair.
     weights: Vec<f32>,
-    /// z, dof-major: `z[dof * mechanisms + l]`.
+    /// z, by the update's tasks of [`DOFS_PER_TASK`] dofs and within a task by mechanism:
+    /// `z[task_start * L + l * task_len + k]` for dof `task_start + k`, so that the update's
+    /// sweep reads each mechanism's states as one vector of dofs.
     z: Vec<f32>,
     /// q = u - sum_l z_l per dof, component-major.
     lagged: Vec<f32>,
@@ -45,7 +48,20 @@ impl DampingMemory {
     /// The states of a motion that has kept the velocity (u - u_prev)/dt for long
     /// ([`steady_memory`]), for a state set from outside.
     pub fn start_from(&mut self, u: &[f32], u_prev: &[f32]) {
-        (self.z, self.lagged) = steady_memory(&self.weights, u, u_prev);
+        let (z, lagged) = steady_memory(&self.weights, u, u_prev);
+        let l = self.coefficients.len();
+        for (start, task) in (0..u.len())
+            .step_by(DOFS_PER_TASK)
+            .zip(self.z.chunks_mut(DOFS_PER_TASK * l))
+        {
+            let len = task.len() / l;
+            for (k, dof) in z[start * l..(start + len) * l].chunks_exact(l).enumerate() {
+                for (m, &zm) in dof.iter().enumerate() {
+                    task[m * len + k] = zm;
+                }
+            }
+        }
+        self.lagged = lagged;
     }
 }
 
@@ -53,23 +69,4 @@ impl DampingMemory {
 /// displacement where there is a `memory`, else u_{n-1} (`u_prev`).
 pub(crate) fn lagged<'a>(memory: Option<&'a DampingMemory>, u_prev: &'a [f32]) -> &'a [f32] {
     memory.map_or(u_prev, |m| &m.lagged)
-}
-
-/// The pass at one dof: its states `z` (one per mechanism) follow the step's increment
-/// `next - now` (u_{n+1} - u_n), z_l <- e_l z_l + g_l (next - now); returns q = next -
-/// sum_l z_l.
-#[inline(always)]
-pub(super) fn memory_step(
-    coefficients: &[Coefficients],
-    z: &mut [f32],
-    next: f32,
-    now: f32,
-) -> f32 {
-    let d = next - now;
-    let mut sum = 0.0;
-    for (z, c) in z.iter_mut().zip(coefficients) {
-        *z = flushed(c.decay * *z + c.gain * d);
-        sum += *z;
-    }
-    next - sum
 }

@@ -5,7 +5,9 @@
 //! Hot loop: the elements of one cell and one stiffness are taken `LANES` at a time (a
 //! [`Block`]); their inputs are gathered into a [DOFS][LANES] array so the element matrix is
 //! applied with the inner loop over lanes (auto-vectorised; an AVX2+FMA or AVX-512 copy is
-//! chosen at run time where present).
+//! chosen at run time where present). A contiguous block (a row of a structured mesh) loads
+//! and adds each dof's lanes as one vector: the scalar gathers and scatters, not the
+//! matrix's FMAs, are what the kernel's time goes to otherwise.
 
 use rayon::prelude::*;
 
@@ -117,52 +119,134 @@ unsafe fn blocks_avx512(ctx: &Ctx, blocks: &[Block]) {
 /// 3 n_nodes values, and no other task writes the nodes of these blocks concurrently.
 #[inline(always)]
 unsafe fn blocks_body<const FMA: bool>(ctx: &Ctx, blocks: &[Block]) {
-    let n = ctx.n_nodes;
     let mut w = [[0.0f32; LANES]; DOFS];
     let mut out = [[0.0f32; LANES]; DOFS];
     for b in blocks {
         let stiffness = unsafe { ctx.stiffnesses.get_unchecked(b.stiffness as usize) };
-        let k = &stiffness.matrix;
         let r = stiffness.beta * ctx.inv_dt;
-        let len = b.len as usize;
         let conn = unsafe {
             ctx.conn
-                .get_unchecked(b.start as usize..b.start as usize + len)
+                .get_unchecked(b.start as usize..(b.start + b.len) as usize)
         };
-        for (l, nodes) in conn.iter().enumerate() {
-            for (a, &node) in nodes.iter().enumerate() {
-                for c in 0..3 {
-                    let i = c * n + node as usize;
-                    let (un, up) = unsafe { (*ctx.u.add(i), *ctx.u_prev.add(i)) };
-                    w[3 * a + c][l] = un + r * (un - up);
+        unsafe {
+            if b.contiguous {
+                load_rows(ctx, &conn[0], r, &mut w);
+            } else {
+                gather(ctx, conn, r, &mut w);
+            }
+        }
+        apply_matrix::<FMA>(&stiffness.matrix, &w, &mut out);
+        unsafe {
+            if b.contiguous {
+                add_rows(ctx, &conn[0], &out);
+            } else {
+                scatter_add(ctx, conn, &out);
+            }
+        }
+    }
+}
+
+/// w = u + r (u - u_prev) of a contiguous block: lane l's node is `first`'s plus l, so
+/// each dof's 16 lanes are one unaligned vector load.
+///
+/// # Safety
+/// As [`blocks_body`]; `first + l` (l < LANES) are the block's nodes.
+#[inline(always)]
+unsafe fn load_rows(ctx: &Ctx, first: &Nodes, r: f32, w: &mut [[f32; LANES]; DOFS]) {
+    for (a, &node) in first.iter().enumerate() {
+        for c in 0..3 {
+            let i = c * ctx.n_nodes + node as usize;
+            // Borrowed in place: copying the 16 values out (`read_unaligned`) stores them in
+            // halves and reloads them whole, which stalls store forwarding.
+            let (un, up) = unsafe {
+                (
+                    &*ctx.u.add(i).cast::<[f32; LANES]>(),
+                    &*ctx.u_prev.add(i).cast::<[f32; LANES]>(),
+                )
+            };
+            // Whole rows: written lane by lane, the loop stays scalar once inlined.
+            w[3 * a + c] = std::array::from_fn(|l| un[l] + r * (un[l] - up[l]));
+        }
+    }
+}
+
+/// w = u + r (u - u_prev) of any block, lane by lane; unused lanes are zero.
+///
+/// # Safety
+/// As [`blocks_body`].
+#[inline(always)]
+unsafe fn gather(ctx: &Ctx, conn: &[Nodes], r: f32, w: &mut [[f32; LANES]; DOFS]) {
+    let n = ctx.n_nodes;
+    for (l, nodes) in conn.iter().enumerate() {
+        for (a, &node) in nodes.iter().enumerate() {
+            for c in 0..3 {
+                let i = c * n + node as usize;
+                let (un, up) = unsafe { (*ctx.u.add(i), *ctx.u_prev.add(i)) };
+                w[3 * a + c][l] = un + r * (un - up);
+            }
+        }
+    }
+    for row in w.iter_mut() {
+        row[conn.len()..].fill(0.0);
+    }
+}
+
+/// out = K w, four rows at a time so each loaded w[j] feeds four FMAs.
+#[inline(always)]
+fn apply_matrix<const FMA: bool>(
+    k: &[f32],
+    w: &[[f32; LANES]; DOFS],
+    out: &mut [[f32; LANES]; DOFS],
+) {
+    for ib in (0..DOFS).step_by(4) {
+        let mut acc = [[0.0f32; LANES]; 4];
+        for (j, wj) in w.iter().enumerate() {
+            for (rr, accr) in acc.iter_mut().enumerate() {
+                let kij = k[(ib + rr) * DOFS + j];
+                for l in 0..LANES {
+                    accr[l] = if FMA {
+                        kij.mul_add(wj[l], accr[l])
+                    } else {
+                        accr[l] + kij * wj[l]
+                    };
                 }
             }
         }
-        for row in w.iter_mut() {
-            row[len..].fill(0.0);
+        out[ib..ib + 4].copy_from_slice(&acc);
+    }
+}
+
+/// f += out of a contiguous block, one vector read-modify-write per dof (node by node, so
+/// the lanes of one write are distinct nodes).
+///
+/// # Safety
+/// As [`load_rows`].
+#[inline(always)]
+unsafe fn add_rows(ctx: &Ctx, first: &Nodes, out: &[[f32; LANES]; DOFS]) {
+    for (a, &node) in first.iter().enumerate() {
+        for c in 0..3 {
+            let f = unsafe {
+                &mut *ctx
+                    .f
+                    .add(c * ctx.n_nodes + node as usize)
+                    .cast::<[f32; LANES]>()
+            };
+            let o = &out[3 * a + c];
+            *f = std::array::from_fn(|l| f[l] + o[l]);
         }
-        // f = K w, four rows at a time so each loaded w[j] feeds four FMAs.
-        for ib in (0..DOFS).step_by(4) {
-            let mut acc = [[0.0f32; LANES]; 4];
-            for (j, wj) in w.iter().enumerate() {
-                for (rr, accr) in acc.iter_mut().enumerate() {
-                    let kij = k[(ib + rr) * DOFS + j];
-                    for l in 0..LANES {
-                        accr[l] = if FMA {
-                            kij.mul_add(wj[l], accr[l])
-                        } else {
-                            accr[l] + kij * wj[l]
-                        };
-                    }
-                }
-            }
-            out[ib..ib + 4].copy_from_slice(&acc);
-        }
-        for (l, nodes) in conn.iter().enumerate() {
-            for (a, &node) in nodes.iter().enumerate() {
-                for c in 0..3 {
-                    unsafe { *ctx.f.add(c * n + node as usize) += out[3 * a + c][l] };
-                }
+    }
+}
+
+/// f += out of any block, lane by lane.
+///
+/// # Safety
+/// As [`blocks_body`].
+#[inline(always)]
+unsafe fn scatter_add(ctx: &Ctx, conn: &[Nodes], out: &[[f32; LANES]; DOFS]) {
+    for (l, nodes) in conn.iter().enumerate() {
+        for (a, &node) in nodes.iter().enumerate() {
+            for c in 0..3 {
+                unsafe { *ctx.f.add(c * ctx.n_nodes + node as usize) += out[3 * a + c][l] };
             }
         }
     }
@@ -176,20 +260,33 @@ mod tests {
     use crate::soil::mesh::structured::{Layer, MeshSpec, generate};
     use crate::soil::model::{ModelOptions, SoilModel};
 
-    /// Every kernel variant available on this CPU gives the portable kernel's forces (FMA
-    /// rounding differs: 1e-5 relative to the largest force).
-    #[test]
-    fn kernel_variants_agree() {
+    /// A solver of `model` at a state with every dof moved.
+    fn solver_at_a_state<'a>(model: &'a SoilModel, loads: &'a LoadSet) -> CpuSolver<'a> {
+        let mut s = CpuSolver::new(model, loads, &[], 1).unwrap();
+        let n3 = 3 * model.n_nodes;
+        let u: Vec<f32> = (0..n3)
+            .map(|i| ((i * 37 % 101) as f32 / 50.0 - 1.0) * 1e-3)
+            .collect();
+        let up: Vec<f32> = (0..n3)
+            .map(|i| ((i * 53 % 97) as f32 / 48.0 - 1.0) * 1e-3)
+            .collect();
+        s.set_state(&u, &up);
+        s
+    }
+
+    /// A soil with beta damping on a generated mesh of `length` x 1.5 x 2 m, uniform 0.5 m
+    /// elements but for a graded metre at either end.
+    fn model_of(length: f64) -> SoilModel {
         let spec = MeshSpec {
             half_model: false,
             x_symmetry: false,
-            length: 3.0,
+            length,
             width: 1.5,
             depth: 2.0,
             element_size: 0.5,
             max_element_size: Some(0.8),
             grading: 1.3,
-            roi_length: Some(2.0),
+            roi_length: Some(length - 2.0),
             roi_width: None,
             roi_depth: Some(1.0),
             elements_per_wavelength: 10.0,
@@ -200,17 +297,17 @@ mod tests {
             beta: 1e-3,
             ..Material::from_wave_speed("s", 100.0, 0.3, 1800.0)
         };
-        let model = SoilModel::assemble(&mesh, &[mat], &ModelOptions::default()).unwrap();
+        SoilModel::assemble(&mesh, &[mat], &ModelOptions::default()).unwrap()
+    }
+
+    /// Every kernel variant available on this CPU gives the portable kernel's forces (FMA
+    /// rounding differs: 1e-5 relative to the largest force).
+    #[test]
+    fn kernel_variants_agree() {
+        let model = model_of(12.0);
         let loads = LoadSet::default();
-        let mut s = CpuSolver::new(&model, &loads, &[], 1).unwrap();
-        let n3 = 3 * model.n_nodes;
-        let u: Vec<f32> = (0..n3)
-            .map(|i| ((i * 37 % 101) as f32 / 50.0 - 1.0) * 1e-3)
-            .collect();
-        let up: Vec<f32> = (0..n3)
-            .map(|i| ((i * 53 % 97) as f32 / 48.0 - 1.0) * 1e-3)
-            .collect();
-        s.set_state(&u, &up);
+        let mut s = solver_at_a_state(&model, &loads);
+        assert!(s.schedule.contiguous_share() > 0.3);
         let mut kernels: Vec<BlockKernel> = vec![blocks_portable];
         #[cfg(target_arch = "x86_64")]
         {
@@ -235,6 +332,44 @@ mod tests {
             for (a, b) in r.iter().zip(&results[0]) {
                 assert!((a - b).abs() <= 1e-5 * scale, "{a} {b}");
             }
+        }
+    }
+
+    /// The scheduled kernel, contiguous blocks and gathered ones alike, gives the element
+    /// by element product sum_e K_e w_e (f64, model order), w = u + (beta/dt)(u - u_prev),
+    /// to f32 rounding (1e-5 of the largest force), on a mesh whose rows fill contiguous
+    /// blocks and whose graded margins do not.
+    #[test]
+    fn scheduled_kernel_is_the_element_sum() {
+        let model = model_of(14.0);
+        let loads = LoadSet::default();
+        let mut s = solver_at_a_state(&model, &loads);
+        let share = s.schedule.contiguous_share();
+        assert!(share > 0.3 && share < 1.0, "contiguous share {share}");
+        s.internal_forces();
+        let n = model.n_nodes;
+        let (u, up) = (s.displacement(), s.previous_displacement());
+        let mut f = vec![0.0f64; 3 * n];
+        for (e, nodes) in model.connectivity.iter().enumerate() {
+            let k = &model.stiffnesses[model.element_stiffness[e] as usize];
+            let r = k.beta as f64 / model.dt;
+            let w: Vec<f64> = (0..DOFS)
+                .map(|d| {
+                    let i = (d % 3) * n + nodes[d / 3] as usize;
+                    u[i] as f64 + r * (u[i] as f64 - up[i] as f64)
+                })
+                .collect();
+            for row in 0..DOFS {
+                let i = (row % 3) * n + nodes[row / 3] as usize;
+                f[i] += (0..DOFS)
+                    .map(|j| k.matrix[row * DOFS + j] as f64 * w[j])
+                    .sum::<f64>();
+            }
+        }
+        let scale = f.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        assert!(scale > 0.0);
+        for (i, (a, b)) in s.f_int.iter().zip(&f).enumerate() {
+            assert!((*a as f64 - b).abs() <= 1e-5 * scale, "dof {i}: {a} {b}");
         }
     }
 }

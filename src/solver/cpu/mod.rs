@@ -33,6 +33,9 @@ use crate::solver::{PassOutputs, RunOutput, SolverError, blown_up, check_histori
 
 /// Steps between checks for a non-finite or exploding solution.
 const CHECK_EVERY: usize = 64;
+/// Dofs per rayon task of the update's sweep (and so the blocks of the damping memory's
+/// states).
+const DOFS_PER_TASK: usize = 16 * 1024;
 
 /// The state and passes of a CPU run.
 pub struct CpuSolver<'a> {

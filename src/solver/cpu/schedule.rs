@@ -17,6 +17,10 @@ pub const LANES: usize = 16;
 const PARITY_COLOURS: usize = 8;
 /// Target number of elements per cache cell.
 const CELL_ELEMENTS: f64 = 2048.0;
+/// A cell's length along x over its width and height: the structured mesh numbers nodes x
+/// fastest, so a cell about 32 x 8 x 8 elements holds rows long enough for two contiguous
+/// blocks each.
+const X_ELONGATION: f64 = 4.0;
 
 /// Up to `LANES` consecutive elements of one stiffness within one cell: what the element
 /// kernel takes at once.
@@ -25,11 +29,16 @@ pub(super) struct Block {
     pub start: u32,
     pub len: u32,
     pub stiffness: u32,
+    /// `LANES` elements whose every node index is one more than the previous element's
+    /// (a row of a structured mesh): the kernel loads and stores whole vectors instead of
+    /// gathering.
+    pub contiguous: bool,
 }
 
 /// The element order of the CPU backend.
 pub(super) struct Schedule {
-    /// Connectivity in the schedule's element order: (cell colour, cell, stiffness, model order).
+    /// Connectivity in the schedule's element order: by cell colour, cell and stiffness, then
+    /// the contiguous blocks and the gathered ones (see [`Schedule::push_group`]).
     pub conn: Vec<Nodes>,
     pub blocks: Vec<Block>,
     /// Per cell colour, the block range of each cell of that colour.
@@ -61,7 +70,12 @@ impl Schedule {
         }
         let volume: f64 = (0..3).map(|i| (hi[i] - lo[i]).max(1e-12)).product();
         let side = (volume * CELL_ELEMENTS / ne as f64).cbrt();
-        let cell_size: [f64; 3] = [0, 1, 2].map(|i| side.max(1.0001 * extent[i]));
+        let aspect = [
+            X_ELONGATION.powf(2.0 / 3.0),
+            X_ELONGATION.powf(-1.0 / 3.0),
+            X_ELONGATION.powf(-1.0 / 3.0),
+        ];
+        let cell_size: [f64; 3] = [0, 1, 2].map(|i| (side * aspect[i]).max(1.0001 * extent[i]));
         let cells_along: [usize; 3] =
             [0, 1, 2].map(|i| ((hi[i] - lo[i]) / cell_size[i]).floor() as usize + 1);
         let cell_of = |e: usize| -> [usize; 3] {
@@ -72,41 +86,80 @@ impl Schedule {
             let c = cell_of(e);
             let colour = (c[0] % 2) + 2 * (c[1] % 2) + 4 * (c[2] % 2);
             let cell = (c[2] * cells_along[1] + c[1]) * cells_along[0] + c[0];
-            (colour, cell, model.element_stiffness[e], e)
+            // By first node within a stiffness: a structured mesh's rows come out in order.
+            let first_node = model.connectivity[e][0];
+            (colour, cell, model.element_stiffness[e], first_node, e)
         };
-        let mut order: Vec<(usize, usize, u32, usize)> = (0..ne).map(key).collect();
+        let mut order: Vec<(usize, usize, u32, u32, usize)> = (0..ne).map(key).collect();
         order.sort_unstable();
-        let conn: Vec<Nodes> = order.iter().map(|o| model.connectivity[o.3]).collect();
-        let mut blocks = Vec::new();
-        let mut colour_cells: Vec<Vec<Range<usize>>> = vec![Vec::new(); PARITY_COLOURS];
+        let mut schedule = Schedule {
+            conn: Vec::with_capacity(ne),
+            blocks: Vec::new(),
+            colour_cells: vec![Vec::new(); PARITY_COLOURS],
+        };
         let mut i = 0;
         while i < ne {
             let (colour, cell) = (order[i].0, order[i].1);
-            let first = blocks.len();
+            let first = schedule.blocks.len();
             while i < ne && order[i].0 == colour && order[i].1 == cell {
                 let stiffness = order[i].2;
-                let mut len = 0;
-                while i + len < ne
-                    && len < LANES
-                    && order[i + len].0 == colour
-                    && order[i + len].1 == cell
-                    && order[i + len].2 == stiffness
-                {
-                    len += 1;
-                }
-                blocks.push(Block {
-                    start: i as u32,
-                    len: len as u32,
-                    stiffness,
-                });
-                i += len;
+                let group: Vec<Nodes> = order[i..]
+                    .iter()
+                    .take_while(|o| o.0 == colour && o.1 == cell && o.2 == stiffness)
+                    .map(|o| model.connectivity[o.4])
+                    .collect();
+                i += group.len();
+                schedule.push_group(&group, stiffness);
             }
-            colour_cells[colour].push(first..blocks.len());
+            schedule.colour_cells[colour].push(first..schedule.blocks.len());
         }
-        Schedule {
-            conn,
-            blocks,
-            colour_cells,
+        schedule
+    }
+
+    /// The blocks of one cell's elements of one stiffness (in model order): every run of
+    /// `LANES` elements whose nodes follow on by one becomes a contiguous block, the rest
+    /// are gathered `LANES` at a time.
+    fn push_group(&mut self, group: &[Nodes], stiffness: u32) {
+        let follows = |a: &Nodes, b: &Nodes| a.iter().zip(b).all(|(&a, &b)| b == a + 1);
+        let mut scattered: Vec<Nodes> = Vec::new();
+        let mut run = 0;
+        while run < group.len() {
+            let mut end = run + 1;
+            while end < group.len() && follows(&group[end - 1], &group[end]) {
+                end += 1;
+            }
+            let mut start = run;
+            while end - start >= LANES {
+                self.push_block(&group[start..start + LANES], stiffness, true);
+                start += LANES;
+            }
+            scattered.extend_from_slice(&group[start..end]);
+            run = end;
         }
+        for chunk in scattered.chunks(LANES) {
+            self.push_block(chunk, stiffness, false);
+        }
+    }
+
+    fn push_block(&mut self, elements: &[Nodes], stiffness: u32, contiguous: bool) {
+        self.blocks.push(Block {
+            start: self.conn.len() as u32,
+            len: elements.len() as u32,
+            stiffness,
+            contiguous,
+        });
+        self.conn.extend_from_slice(elements);
+    }
+
+    /// The share of the elements in contiguous blocks (their kernel loads whole vectors).
+    #[cfg(test)]
+    pub fn contiguous_share(&self) -> f64 {
+        let n: u32 = self
+            .blocks
+            .iter()
+            .filter(|b| b.contiguous)
+            .map(|b| b.len)
+            .sum();
+        n as f64 / self.conn.len().max(1) as f64
     }
 }
