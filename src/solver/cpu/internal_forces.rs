@@ -11,8 +11,8 @@
 
 use rayon::prelude::*;
 
-use super::CpuSolver;
 use super::schedule::{Block, LANES};
+use super::{CpuSolver, Isa};
 use crate::soil::element::{DOFS, Nodes};
 use crate::soil::model::ElementStiffness;
 
@@ -78,16 +78,13 @@ impl CpuSolver<'_> {
 
 /// The fastest kernel variant this CPU runs.
 pub(super) fn select_kernel() -> BlockKernel {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::is_x86_feature_detected!("avx512f") {
-            return blocks_avx512;
-        }
-        if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
-            return blocks_avx2;
-        }
+    match Isa::detect() {
+        Isa::Portable => blocks_portable,
+        #[cfg(target_arch = "x86_64")]
+        Isa::Avx2Fma => blocks_avx2,
+        #[cfg(target_arch = "x86_64")]
+        Isa::Avx512 => blocks_avx512,
     }
-    blocks_portable
 }
 
 /// # Safety

@@ -37,6 +37,33 @@ const CHECK_EVERY: usize = 64;
 /// states).
 const DOFS_PER_TASK: usize = 16 * 1024;
 
+/// The instruction sets the passes have a compiled variant for; each pass picks its
+/// variant from [`Isa::detect`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Isa {
+    Portable,
+    #[cfg(target_arch = "x86_64")]
+    Avx2Fma,
+    #[cfg(target_arch = "x86_64")]
+    Avx512,
+}
+
+impl Isa {
+    /// The widest this CPU runs (AVX-512F implies AVX2 and FMA).
+    fn detect() -> Self {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::is_x86_feature_detected!("avx512f") {
+                return Isa::Avx512;
+            }
+            if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+                return Isa::Avx2Fma;
+            }
+        }
+        Isa::Portable
+    }
+}
+
 /// The state and passes of a CPU run.
 pub struct CpuSolver<'a> {
     model: &'a SoilModel,

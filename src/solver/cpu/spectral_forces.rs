@@ -88,11 +88,12 @@ unsafe impl Sync for Ctx<'_> {}
 /// The kernel over a list of elements of one colour.
 type Kernel = unsafe fn(&Ctx, &[u32]);
 
-/// The kernel for `order`, the fastest variant this CPU runs.
+/// The kernel for `order`, the fastest variant this CPU runs: AVX2 also where AVX-512 is
+/// present (its 8 lanes are one AVX2 register).
 fn select(order: usize) -> Kernel {
     #[cfg(target_arch = "x86_64")]
     {
-        if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+        if super::Isa::detect() != super::Isa::Portable {
             return match order {
                 2 => elements_avx2::<3>,
                 3 => elements_avx2::<4>,

@@ -9,7 +9,7 @@ use rayon::prelude::*;
 
 use super::damping_memory::DampingMemory;
 use super::flush::flushed;
-use super::{CpuSolver, DOFS_PER_TASK};
+use super::{CpuSolver, DOFS_PER_TASK, Isa};
 use crate::soil::damping::Coefficients;
 
 /// Dofs per tile: the task's arrays of one tile (about ten) fit in a 48 KiB L1 cache.
@@ -58,28 +58,24 @@ pub(crate) fn central_difference(
     memory: Option<&mut DampingMemory>,
 ) {
     let sweep = select_sweep();
-    let task = |ti: usize, len: usize| {
-        let r = ti * DOFS_PER_TASK..ti * DOFS_PER_TASK + len;
-        (&u[r.clone()], &f[r.clone()], abc.map(|x| &x[r.clone()]))
+    // One task: its slices of the inputs beside its u_{n-1} and memory.
+    let run = |ti: usize, u_prev: &mut [f32], memory| {
+        let r = ti * DOFS_PER_TASK..ti * DOFS_PER_TASK + u_prev.len();
+        let task = Task {
+            u: &u[r.clone()],
+            f: &f[r.clone()],
+            abc: abc.map(|x| &x[r.clone()]),
+            u_prev,
+            memory,
+        };
+        // SAFETY: the sweep matches the CPU's features.
+        unsafe { sweep(task) }
     };
-    // SAFETY (both arms): the sweep matches the CPU's features.
     match memory {
         None => u_prev
             .par_chunks_mut(DOFS_PER_TASK)
             .enumerate()
-            .for_each(|(ti, u_prev)| {
-                let (u, f, abc) = task(ti, u_prev.len());
-                let memory = None;
-                unsafe {
-                    sweep(Task {
-                        u,
-                        f,
-                        abc,
-                        u_prev,
-                        memory,
-                    })
-                }
-            }),
+            .for_each(|(ti, u_prev)| run(ti, u_prev, None)),
         Some(m) => {
             let (coefficients, z, lagged) = m.parts();
             let l = coefficients.len();
@@ -89,17 +85,7 @@ pub(crate) fn central_difference(
                 .zip(z.par_chunks_mut(DOFS_PER_TASK * l))
                 .enumerate()
                 .for_each(|(ti, ((u_prev, lagged), z))| {
-                    let (u, f, abc) = task(ti, u_prev.len());
-                    let memory = Some((coefficients, lagged, z));
-                    unsafe {
-                        sweep(Task {
-                            u,
-                            f,
-                            abc,
-                            u_prev,
-                            memory,
-                        })
-                    }
+                    run(ti, u_prev, Some((coefficients, lagged, z)))
                 });
         }
     }
@@ -107,16 +93,13 @@ pub(crate) fn central_difference(
 
 /// The fastest sweep variant this CPU runs.
 fn select_sweep() -> TaskSweep {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::is_x86_feature_detected!("avx512f") {
-            return sweep_avx512;
-        }
-        if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
-            return sweep_avx2;
-        }
+    match Isa::detect() {
+        Isa::Portable => sweep_portable,
+        #[cfg(target_arch = "x86_64")]
+        Isa::Avx2Fma => sweep_avx2,
+        #[cfg(target_arch = "x86_64")]
+        Isa::Avx512 => sweep_avx512,
     }
-    sweep_portable
 }
 
 /// # Safety
