@@ -4,7 +4,8 @@
   python3 scripts/benchmarks.py bench [BENCH ARGS...]
       runs `target/release/railvib bench --json BENCH ARGS...` and adds the machine's
       measured limits and, per backend and size, element-steps/s and the fractions of the
-      FMA peak and the triad bandwidth;
+      FMA peak and the triad bandwidth (with --scenario or --preset: the scenario's model,
+      and its run's time at that rate);
   python3 scripts/benchmarks.py run RUN_DIR [--command CMD] [--commit HASH]
       adds the wall time of each stage of a finished run (its summary.md) and the whole
       run (its manifest.json), e.g. of `cargo run --release` on the default scenario.
@@ -73,11 +74,17 @@ def bench(args):
         (f"triad bandwidth, {m['threads']} threads", f"{m['bandwidth'] / 1e9:.1f}", "GB/s"),
         (f"triad bandwidth, 1 thread", f"{m['bandwidth_one_thread'] / 1e9:.1f}", "GB/s"),
     ]
+    scenario = report.get("scenario")
     for r in report["rows"]:
         what = f"{r['family']} soil step, {r['elements']} elements, {r['backend']} {r['device']}"
+        if scenario:
+            what = f"scenario {scenario['scenario']}: {what}"
         if r["software"]:
             what += " (software)"
         rows.append((what, f"{r['element_steps_per_second'] / 1e6:.3g}", "M element-steps/s"))
+        if "run_seconds" in r:
+            rows.append((what + f": its run's {scenario['run_steps']} steps x {scenario['runs']}",
+                         f"{r['run_seconds']:.3g}", "s"))
         if r["family"] != "hex8":
             rows.append((what, f"{r['point_steps_per_second'] / 1e6:.3g}", "M GLL point-steps/s"))
         lim = r.get("limits")

@@ -542,3 +542,83 @@ fn from_loads_that_pull_on_the_ground_are_warned_of_by_sleeper_and_time() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// `railvib bench --scenario` times the very model the run steps: the near impulse run's
+/// quarter model has the content key of the run's cached transfer functions; with
+/// `--method direct` it is each passage's model.
+#[test]
+fn bench_of_a_scenario_times_the_model_its_run_steps() {
+    let dir = scratch("bench-scenario");
+    let cache = dir.join("cache");
+    let fixture = "tests/fixtures/transfer_train.toml";
+    let run = dir.join("run");
+    run_ok(&[
+        "run",
+        fixture,
+        "-q",
+        "-o",
+        run.to_str().unwrap(),
+        "--cache",
+        cache.to_str().unwrap(),
+        "--backend",
+        "cpu",
+    ]);
+    let bench = |extra: &[&str]| {
+        let mut args = vec!["bench", "--scenario", fixture, "--cpu-only", "--steps", "3"];
+        args.extend(extra);
+        args.push("--json");
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_railvib"))
+            .args(&args)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        serde_json::from_slice::<serde_json::Value>(&out.stdout).unwrap()
+    };
+    let report = bench(&[]);
+    let model = &report["scenario"];
+    assert!(
+        model["role"].as_str().unwrap().contains("near impulse run"),
+        "{model}"
+    );
+    let key = model["key"].as_str().unwrap();
+    assert!(
+        cache.join("transfer").join(key).is_dir(),
+        "no cache entry {key} after the run"
+    );
+    let rows = report["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 1, "{report}");
+    let (row, steps) = (&rows[0], model["run_steps"].as_f64().unwrap());
+    assert_eq!(row["steps"], 3);
+    // The run's time is its steps at the timed rate.
+    let per_step = row["seconds"].as_f64().unwrap() / 3.0;
+    let run_seconds = row["run_seconds"].as_f64().unwrap();
+    assert!(
+        (run_seconds - steps * per_step).abs() <= 1e-9 * run_seconds,
+        "{row}"
+    );
+    assert!(row["limits"]["fraction_of_fma_peak"].as_f64().unwrap() > 0.0);
+
+    let direct = bench(&["--method", "direct"]);
+    let model = &direct["scenario"];
+    assert!(
+        model["role"]
+            .as_str()
+            .unwrap()
+            .starts_with("each passage's direct run"),
+        "{model}"
+    );
+    assert_eq!(
+        model["runs"], 1,
+        "the defect passage (the fixture has no reference)"
+    );
+    assert!(model.get("key").is_none());
+    // The direct run's model is the half model about the track's centre line, the
+    // impulse run's the quarter of it on one side of x = 0.
+    let elements = |r: &serde_json::Value| r["rows"][0]["elements"].as_u64().unwrap();
+    let ratio = elements(&direct) as f64 / elements(&report) as f64;
+    assert!((1.5..2.5).contains(&ratio), "{ratio}");
+}

@@ -456,7 +456,8 @@ fn many_runs_with_a_long_one_are_refused_without_yes_before_any_runs() {
 }
 
 /// Issue 32, reliability item 1: `railvib bench` refuses a case past the memory or 15
-/// minutes naming the option.
+/// minutes naming the option; `--scenario` (`--preset`) more steps than its run has, or
+/// the block's own options beside it.
 #[test]
 fn an_absurd_benchmark_is_refused_naming_the_option() {
     for (args, expected) in [
@@ -471,6 +472,18 @@ fn an_absurd_benchmark_is_refused_naming_the_option() {
         (
             &["--lamb", "0.001"][..],
             "--lamb 0.001: the benchmark's model would need about",
+        ),
+        (
+            &["--preset", "quick", "--steps", "1000000000000"][..],
+            "--steps 1000000000000: 1000000000002 steps of the scenario's model would take about",
+        ),
+        (
+            &["--preset", "quick", "--steps", "5000"][..],
+            "--steps 5000: the scenario's run of this model has only 1020 steps; give at most 1018",
+        ),
+        (
+            &["--preset", "quick", "--sizes", "1000"][..],
+            "the argument '--preset <PRESET>' cannot be used with '--sizes <SIZES>'",
         ),
     ] {
         let mut all = vec!["bench", "--cpu-only"];

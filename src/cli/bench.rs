@@ -1,17 +1,20 @@
 //! `railvib bench`: element-steps per second of every available backend (the CPU and each
 //! adapter wgpu finds) on the benchmark case ([`BenchCase`]) at a few sizes, the CPU's also
 //! as FLOP/s and bytes/s against this machine's measured FMA peak and triad bandwidth
-//! ([`MachineLimits`]); with
+//! ([`MachineLimits`]); with `--scenario`, the same on the model a scenario's run steps
+//! longest ([`SteppedModel`]); with
 //! `--dispersion` or `--lamb`, the accuracy of the stiffness rules instead
 //! ([`super::accuracy`]).
 
+use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::bail;
 use serde::Serialize;
 
+use crate::prediction::stepped_model::SteppedModel;
 use crate::scenario::{
-    LONG_RUN_S, MemoryLimit, duration, hex8_model_bytes, hex8_seconds, in_units,
+    LONG_RUN_S, MemoryLimit, SoilMethod, duration, hex8_model_bytes, hex8_seconds, in_units,
 };
 use crate::soil::loads::LoadSet;
 use crate::solver::backend::Backend;
@@ -20,7 +23,7 @@ use crate::solver::benchmark::spectral_case;
 use crate::solver::gpu::{AdapterRequest, GpuDevice, list_adapters};
 use crate::solver::machine::MachineLimits;
 use crate::solver::stepper::{BackendError, Stepper};
-use crate::solver::work::StepWork;
+use crate::solver::work::{StepWork, family};
 
 /// Steps run before timing (pipeline compilation, first-touch of memory).
 const WARM_UP_STEPS: usize = 2;
@@ -66,6 +69,26 @@ pub struct BenchArgs {
     /// the test case's 10 m): how much of the error the boundary's reflections make.
     #[arg(long)]
     pub margin: Option<f64>,
+    /// Instead of the bench's uniform block: the model this scenario's run steps longest
+    /// (the near impulse run's quarter model, or each passage's direct model), built as the
+    /// run builds it, its element family and order included, and timed `--steps` steps on
+    /// each backend, with the run's time at that rate.
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["preset", "sizes", "spectral_orders", "dispersion", "lamb", "lamb_sem"])]
+    pub scenario: Option<PathBuf>,
+    /// As `--scenario`, with a built-in scenario (`railvib init --list`).
+    #[arg(long, conflicts_with_all = ["sizes", "spectral_orders", "dispersion", "lamb", "lamb_sem"])]
+    pub preset: Option<String>,
+    /// The soil-stage method of `--scenario`, as `railvib run --method` (which model is
+    /// timed).
+    #[arg(long, value_enum)]
+    pub method: Option<SoilMethod>,
+}
+
+impl BenchArgs {
+    /// Whether a scenario's model is timed in place of the bench's block.
+    fn of_scenario(&self) -> bool {
+        self.scenario.is_some() || self.preset.is_some()
+    }
 }
 
 /// Refuses a benchmark past the machine's memory or [`LONG_RUN_S`] before anything is
@@ -134,6 +157,9 @@ pub struct BenchRow {
     /// Against the machine's measured limits (CPU rows: [`MachineLimits`]).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub limits: Option<Fractions>,
+    /// `--scenario`: the wall time (s) of the scenario's runs of this model at this rate.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub run_seconds: Option<f64>,
 }
 
 /// A run's arithmetic and memory rates and their fractions of the machine's measured
@@ -162,11 +188,104 @@ impl Fractions {
     }
 }
 
-/// What `--json` prints: the machine's limits and the rows.
+/// What `--json` prints: the machine's limits, the scenario's model (`--scenario`) and
+/// the rows.
 #[derive(Debug, Clone, Serialize)]
 struct BenchReport {
     machine: MachineLimits,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    scenario: Option<ScenarioModel>,
     rows: Vec<BenchRow>,
+}
+
+/// The model `--scenario` times.
+#[derive(Debug, Clone, Serialize)]
+struct ScenarioModel {
+    /// The scenario's name: its file's stem, or the preset's.
+    scenario: String,
+    /// The model's part in the scenario's run.
+    role: String,
+    /// The model, in words.
+    model: String,
+    /// Steps of one run of it.
+    run_steps: usize,
+    /// Runs of it (the passages of a direct run).
+    runs: usize,
+    /// The content key of the near impulse run's responses: its cache entry's name.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    key: Option<String>,
+}
+
+impl ScenarioModel {
+    fn describe(&self) -> String {
+        let runs = match self.runs {
+            1 => String::new(),
+            n => format!(", run {n} times"),
+        };
+        format!(
+            "scenario {}: {}{runs}\n  {}",
+            self.scenario, self.role, self.model
+        )
+    }
+}
+
+/// `--scenario`: the scenario's longest-stepped model, built as its run builds it, timed on
+/// each of `backends`; each row with the run's time at its rate. Refused before anything is
+/// built where the scenario's run would not fit in memory.
+fn scenario_rows(
+    args: &BenchArgs,
+    backends: &[Backend],
+    machine: &MachineLimits,
+    threads: &str,
+) -> anyhow::Result<(ScenarioModel, Vec<BenchRow>)> {
+    let (scenario, name) =
+        super::run::scenario_of(args.scenario.as_deref(), args.preset.as_deref())?;
+    let budget = scenario.budget(None)?;
+    if let Some(limit) = MemoryLimit::of(None) {
+        budget.check(limit)?;
+    }
+    let timed = args.steps.max(1) + WARM_UP_STEPS;
+    let seconds = hex8_seconds(budget.elements * timed as f64, rayon::current_num_threads());
+    if seconds.is_nan() || seconds > LONG_RUN_S {
+        bail!(
+            "--steps {}: {timed} steps of the scenario's model would take about {}; give fewer",
+            args.steps,
+            duration(seconds)
+        );
+    }
+    let model = SteppedModel::of(&scenario, args.method, &budget)?;
+    let ground = &model.ground;
+    let run_steps = ground.n_steps();
+    if run_steps < timed {
+        bail!(
+            "--steps {}: the scenario's run of this model has only {run_steps} steps; give at most {}",
+            args.steps,
+            run_steps.saturating_sub(WARM_UP_STEPS)
+        );
+    }
+    let steps = args.steps.max(1);
+    let mut rows = time_family(
+        &ground.family(),
+        (ground.elements(), ground.n_points()),
+        ground.work(),
+        steps,
+        backends,
+        machine,
+        threads,
+        |backend| model.stepper(backend),
+    )?;
+    for r in &mut rows {
+        r.run_seconds = Some((model.runs * run_steps) as f64 * r.seconds / steps as f64);
+    }
+    let about = ScenarioModel {
+        scenario: name,
+        role: model.role.clone(),
+        model: ground.in_words(),
+        run_steps,
+        runs: model.runs,
+        key: model.key.clone(),
+    };
+    Ok((about, rows))
 }
 
 /// One family's case of `elements` elements and `points` nodes or GLL points timed on each
@@ -211,6 +330,7 @@ fn time_family<'b: 'r, 'r>(
                 .device()
                 .is_none()
                 .then(|| Fractions::of(work, steps, seconds, machine)),
+            run_seconds: None,
         });
     }
     Ok(rows)
@@ -234,7 +354,7 @@ fn spectral_rows(
         .map(|i| 1e-6 * ((i % 97) as f32 / 97.0 - 0.5))
         .collect();
     time_family(
-        &format!("spectral N = {order}"),
+        &family(Some(order)),
         (model.corners.len(), model.n_points),
         StepWork::spectral(&model),
         steps,
@@ -282,7 +402,9 @@ fn devices(args: &BenchArgs) -> anyhow::Result<Vec<GpuDevice>> {
 
 /// Runs the benchmark and prints the table (or JSON).
 pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
-    check_size(args)?;
+    if !args.of_scenario() {
+        check_size(args)?;
+    }
     if args.dispersion {
         super::accuracy::dispersion();
     }
@@ -298,9 +420,36 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     }
     let backends = backends(args)?;
     let machine = MachineLimits::measure();
+    let threads = format!("{} threads", rayon::current_num_threads());
+    let (scenario, rows) = if args.of_scenario() {
+        let (about, rows) = scenario_rows(args, &backends, &machine, &threads)?;
+        (Some(about), rows)
+    } else {
+        (None, case_rows(args, &backends, &machine, &threads)?)
+    };
+    let report = BenchReport {
+        machine,
+        scenario,
+        rows,
+    };
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        print_table(&report);
+    }
+    Ok(())
+}
+
+/// The bench's block of each of `--sizes`, hex8 and each of `--spectral-orders`, timed on
+/// each of `backends`.
+fn case_rows(
+    args: &BenchArgs,
+    backends: &[Backend],
+    machine: &MachineLimits,
+    threads: &str,
+) -> anyhow::Result<Vec<BenchRow>> {
     let mut rows = Vec::new();
     let steps = args.steps.max(1);
-    let threads = format!("{} threads", rayon::current_num_threads());
     for &size in &args.sizes {
         let BenchCase {
             model,
@@ -308,13 +457,13 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
             receivers,
         } = BenchCase::new(size, steps + WARM_UP_STEPS).map_err(|e| anyhow::anyhow!(e))?;
         rows.extend(time_family(
-            "hex8",
+            &family(None),
             (model.connectivity.len(), model.n_nodes),
             StepWork::hex8(&model),
             steps,
-            &backends,
-            &machine,
-            &threads,
+            backends,
+            machine,
+            threads,
             |backend| {
                 let run = backend.stepper(&model, &loads, &receivers, steps + WARM_UP_STEPS)?;
                 Ok(run as Box<dyn Stepper>)
@@ -322,65 +471,92 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         )?);
         for &order in &args.spectral_orders {
             rows.extend(spectral_rows(
-                size, order, steps, &backends, &machine, &threads,
+                size, order, steps, backends, machine, threads,
             )?);
         }
         if !args.json {
             eprintln!("bench: {} elements done", model.connectivity.len());
         }
     }
-    if args.json {
-        let report = BenchReport { machine, rows };
-        println!("{}", serde_json::to_string_pretty(&report)?);
-    } else {
-        println!("{}", machine.describe());
+    Ok(rows)
+}
+
+/// The table of `report`: the machine's limits, the scenario's model, a row per run, and
+/// the scenario's run time at each row's rate.
+fn print_table(report: &BenchReport) {
+    println!("{}", report.machine.describe());
+    if let Some(s) = &report.scenario {
+        println!("{}", s.describe());
+    }
+    println!(
+        "{:<14} {:<4} {:<30} {:>9} {:>9} {:>6} {:>9} {:>16} {:>16} {:>15}",
+        "family",
+        "",
+        "device",
+        "elements",
+        "points",
+        "steps",
+        "time s",
+        "element-steps/s",
+        "GFLOP/s (peak)",
+        "GB/s (triad)"
+    );
+    for r in &report.rows {
+        let (flops, bytes) = r.limits.map_or(("-".into(), "-".into()), |f| {
+            (
+                format!(
+                    "{:.1} ({:.0} %)",
+                    f.flops_per_second / 1e9,
+                    100.0 * f.fraction_of_fma_peak
+                ),
+                format!(
+                    "{:.1} ({:.0} %)",
+                    f.bytes_per_second / 1e9,
+                    100.0 * f.fraction_of_bandwidth
+                ),
+            )
+        });
         println!(
-            "{:<14} {:<4} {:<30} {:>9} {:>9} {:>6} {:>9} {:>16} {:>16} {:>15}",
-            "family",
-            "",
-            "device",
-            "elements",
-            "points",
-            "steps",
-            "time s",
-            "element-steps/s",
-            "GFLOP/s (peak)",
-            "GB/s (triad)"
+            "{:<14} {:<4} {:<30} {:>9} {:>9} {:>6} {:>9.3} {:>16.3e} {:>16} {:>15}",
+            r.family,
+            r.backend,
+            r.device_name(),
+            r.elements,
+            r.nodes,
+            r.steps,
+            r.seconds,
+            r.element_steps_per_second,
+            flops,
+            bytes
         );
-        for r in &rows {
-            let device = if r.software {
-                format!("{} (software)", r.device)
-            } else {
-                r.device.clone()
-            };
-            let (flops, bytes) = r.limits.map_or(("-".into(), "-".into()), |f| {
-                (
-                    format!(
-                        "{:.1} ({:.0} %)",
-                        f.flops_per_second / 1e9,
-                        100.0 * f.fraction_of_fma_peak
-                    ),
-                    format!(
-                        "{:.1} ({:.0} %)",
-                        f.bytes_per_second / 1e9,
-                        100.0 * f.fraction_of_bandwidth
-                    ),
-                )
-            });
-            println!(
-                "{:<14} {:<4} {:<30} {:>9} {:>9} {:>6} {:>9.3} {:>16.3e} {:>16} {:>15}",
-                r.family,
-                r.backend,
-                device,
-                r.elements,
-                r.nodes,
-                r.steps,
-                r.seconds,
-                r.element_steps_per_second,
-                flops,
-                bytes
-            );
+    }
+    if let Some(s) = &report.scenario {
+        for r in &report.rows {
+            if let Some(t) = r.run_seconds {
+                println!(
+                    "{} {}: the run's {} steps{} at this rate: about {}",
+                    r.backend,
+                    r.device_name(),
+                    s.run_steps,
+                    if s.runs > 1 {
+                        format!(" x {}", s.runs)
+                    } else {
+                        String::new()
+                    },
+                    duration(t)
+                );
+            }
         }
     }
-    Ok(())
+}
+
+impl BenchRow {
+    /// The device, marked when it is a software adapter.
+    fn device_name(&self) -> String {
+        if self.software {
+            format!("{} (software)", self.device)
+        } else {
+            self.device.clone()
+        }
+    }
 }

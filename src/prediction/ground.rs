@@ -9,6 +9,7 @@ use super::transfer::key::KeyHasher;
 use crate::scenario::{BuildError, Built, SpectralBuilt};
 use crate::soil::loads::{LoadSet, Placement};
 use crate::solver::backend::{Backend, BackendError, Stepper};
+use crate::solver::work::{StepWork, family};
 
 /// A built soil stage on its element family.
 pub enum Ground {
@@ -50,6 +51,22 @@ impl Ground {
         match self {
             Ground::Hex8(b) => b.model.connectivity.len(),
             Ground::Spectral(_, sp) => sp.model.corners.len(),
+        }
+    }
+
+    /// Its element family in the bench's words ([`family`]).
+    pub fn family(&self) -> String {
+        family(match self {
+            Ground::Hex8(_) => None,
+            Ground::Spectral(_, sp) => Some(sp.model.order()),
+        })
+    }
+
+    /// The work of one of its steps, for the bench's rates.
+    pub fn work(&self) -> StepWork {
+        match self {
+            Ground::Hex8(b) => StepWork::hex8(&b.model),
+            Ground::Spectral(_, sp) => StepWork::spectral(&sp.model),
         }
     }
 

@@ -43,6 +43,19 @@ pub fn prepare_transfer(
     sleepers: &[f64],
     ctx: RunContext,
 ) -> Result<PreparedTransfer, PredictionError> {
+    let (plan, impulse_length) = near_plan(s, mesh, coupling, sleepers);
+    let given = ctx.opts.transfer_dir.clone();
+    impulse_run(s, mesh, plan, coupling, impulse_length, given, false, ctx)
+}
+
+/// The near impulse run's plan of `sleepers` on the invariant mesh `mesh`, and the length
+/// of its responses (s).
+fn near_plan(
+    s: &Scenario,
+    mesh: &MeshSpec,
+    coupling: &CouplingConfig,
+    sleepers: &[f64],
+) -> (TransferPlan, f64) {
     let cfg = s.transfer.clone().unwrap_or_default();
     // The surface grid is recorded whether or not this run writes surface fields, so that
     // the impulse model (and its cache key) does not depend on the outputs asked for.
@@ -57,9 +70,32 @@ pub fn prepare_transfer(
         s.defect_section(),
         with_map,
     );
-    let impulse_length = transfer::impulse::duration(s, &plan, &cfg);
-    let given = ctx.opts.transfer_dir.clone();
-    impulse_run(s, mesh, plan, coupling, impulse_length, given, false, ctx)
+    let length = transfer::impulse::duration(s, &plan, &cfg);
+    (plan, length)
+}
+
+/// The near impulse model of `sleepers` on the invariant mesh `mesh`, built as
+/// [`prepare_transfer`] builds it, not run.
+pub(super) fn near_impulse_model(
+    s: &Scenario,
+    mesh: &MeshSpec,
+    coupling: &CouplingConfig,
+    sleepers: &[f64],
+) -> Result<ImpulseModel, PredictionError> {
+    let (plan, length) = near_plan(s, mesh, coupling, sleepers);
+    build_impulse(s, mesh, &plan, coupling, length)
+}
+
+/// The impulse model of `plan` on `mesh`, a receiver outside it named as the user gave it.
+fn build_impulse(
+    s: &Scenario,
+    mesh: &MeshSpec,
+    plan: &TransferPlan,
+    coupling: &CouplingConfig,
+    length: f64,
+) -> Result<ImpulseModel, PredictionError> {
+    ImpulseModel::build(s, mesh, plan, coupling, length)
+        .map_err(|e| plan.name_receiver(e, &s.receivers).into())
 }
 
 /// The far model's impulse run for the sleepers at `sleepers` (the far stretch), serving
@@ -115,8 +151,7 @@ fn impulse_run(
         ("impulse model", "transfer functions")
     };
     let start = Instant::now();
-    let impulse = ImpulseModel::build(s, mesh, &plan, coupling, length)
-        .map_err(|e| plan.name_receiver(e, &s.receivers))?;
+    let impulse = build_impulse(s, mesh, &plan, coupling, length)?;
     for w in &impulse.ground.built().warnings {
         observer.warn(w.clone());
     }

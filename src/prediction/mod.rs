@@ -20,6 +20,7 @@ mod soil_method;
 pub mod soil_only;
 pub mod soil_run;
 mod soil_stage;
+pub mod stepped_model;
 mod track_stage;
 pub mod transfer;
 mod transfer_stage;
@@ -36,7 +37,7 @@ use crate::metrics::assessment::ReceiverIndicators;
 use crate::metrics::decay::DecayFit;
 use crate::metrics::spectrum::TrainGeometry;
 use crate::observe::Observer;
-use crate::scenario::{Built, Scenario, SoilMethod};
+use crate::scenario::{Built, CouplingConfig, Scenario, SoilMethod};
 use crate::solver::Traces;
 use crate::solver::backend::Backend;
 use crate::track::{SleeperLoads, StageOutput};
@@ -218,6 +219,24 @@ impl Scenario {
     }
 }
 
+/// The resolved scenario of a train scenario's prediction, written to its run folder: the
+/// defaults filled here (train tables, mesh sizes), and what each stage decides recorded
+/// into it after that stage; the stages only read it. With its coupling, checked, and the
+/// warnings of implausible values (found before the mesh sizes are filled).
+fn resolve(
+    scenario: &Scenario,
+) -> Result<(Scenario, CouplingConfig, Vec<String>), PredictionError> {
+    let mut s = scenario.clone();
+    s.resolve_train_tables();
+    let Some(coupling) = s.coupling.clone().filter(|_| s.train.is_some()) else {
+        return Err(PredictionError::NoTrain);
+    };
+    coupling.validate()?;
+    let implausible = s.warnings();
+    s.resolve_mesh_sizes();
+    Ok((s, coupling, implausible))
+}
+
 /// Runs the whole prediction of a train scenario on `backend`, reporting its stages,
 /// notes, warnings and progress to `observer` (it prints nothing).
 pub fn predict(
@@ -232,19 +251,10 @@ pub fn predict(
         opts,
         observer,
     };
-    // The resolved scenario, written to the run folder: the defaults filled here, and what
-    // each stage decides recorded into it after that stage; the stages only read it.
-    let mut s = scenario.clone();
-    s.resolve_train_tables();
-    let Some(coupling) = s.coupling.clone().filter(|_| s.train.is_some()) else {
-        return Err(PredictionError::NoTrain);
-    };
-    coupling.validate()?;
-    let implausible = s.warnings();
+    let (mut s, coupling, implausible) = resolve(scenario)?;
     for w in &implausible {
         observer.warn(w.clone());
     }
-    s.resolve_mesh_sizes();
     let mut stage_times = Vec::new();
 
     let (foundation, prepared) =

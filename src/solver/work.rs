@@ -1,13 +1,20 @@
 //! What one step of the soil run costs, counted from what its passes do, for `railvib
 //! bench` to set against the machine's measured limits (`machine`): f32 arithmetic (an FMA
-//! counts 2) and the bytes each pass streams to and from memory. Data that stays in cache
-//! (the element matrices, a few hundred shared by all elements; the spectral shapes'
-//! geometry on a regular mesh) and the receivers and PPV map (a few thousand points) are
-//! not counted.
+//! counts 2) and the bytes each pass streams to and from memory. The hex8 element matrices
+//! are counted once a step (a few hundred on a uniform mesh stay in cache, but a graded,
+//! layered site has thousands: 14 540 in the default's near model, 33 MB); the spectral
+//! shapes' geometry on a regular mesh and the receivers and PPV map (a few thousand points)
+//! are not counted.
 
-use crate::soil::element::DOFS;
+use crate::soil::element::{DOFS, MATRIX_LEN};
 use crate::soil::model::SoilModel;
 use crate::soil::spectral::SpectralModel;
+
+/// An element family as the bench's rows and the run's notes name it: "hex8", or
+/// "spectral N = 4" for spectral elements of `order`.
+pub fn family(order: Option<usize>) -> String {
+    order.map_or_else(|| "hex8".to_string(), |n| format!("spectral N = {n}"))
+}
 
 /// The work of one time step of a model: what the benchmark's GFLOP/s and GB/s are
 /// counted from.
@@ -21,12 +28,13 @@ pub struct StepWork {
 
 impl StepWork {
     /// A hex8 step: per element K w (24 x 24 FMAs) and w = u + r (u - q), and its
-    /// connectivity; the dof arrays (`StepWork::dofs`).
+    /// connectivity; each distinct element matrix; the dof arrays (`StepWork::dofs`).
     pub fn hex8(model: &SoilModel) -> Self {
         let (elements, dofs) = (model.connectivity.len() as f64, DOFS as f64);
+        let matrices = model.stiffnesses.len() * std::mem::size_of::<[f32; MATRIX_LEN]>();
         StepWork {
             flops: elements * (2.0 * dofs * dofs + 3.0 * dofs),
-            bytes: elements * std::mem::size_of::<[u32; 8]>() as f64,
+            bytes: elements * std::mem::size_of::<[u32; 8]>() as f64 + matrices as f64,
         }
         .plus(Self::dofs(3 * model.n_nodes, mechanisms(&model.beta_form)))
     }

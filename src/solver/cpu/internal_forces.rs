@@ -118,7 +118,10 @@ unsafe fn blocks_avx512(ctx: &Ctx, blocks: &[Block]) {
 unsafe fn blocks_body<const FMA: bool>(ctx: &Ctx, blocks: &[Block]) {
     let mut w = [[0.0f32; LANES]; DOFS];
     let mut out = [[0.0f32; LANES]; DOFS];
-    for b in blocks {
+    for (i, b) in blocks.iter().enumerate() {
+        if let (Some(prev), Some(next)) = (blocks.get(i + 1), blocks.get(i + 2)) {
+            unsafe { prefetch(ctx, next, prev.stiffness) };
+        }
         let stiffness = unsafe { ctx.stiffnesses.get_unchecked(b.stiffness as usize) };
         let r = stiffness.beta * ctx.inv_dt;
         let conn = unsafe {
@@ -138,6 +141,52 @@ unsafe fn blocks_body<const FMA: bool>(ctx: &Ctx, blocks: &[Block]) {
                 add_rows(ctx, &conn[0], &out);
             } else {
                 scatter_add(ctx, conn, &out);
+            }
+        }
+    }
+}
+
+/// Asks the caches for the data of block `b`, next in turn, while the current one (of
+/// stiffness `current`) computes: its element matrix when it is another, and for a
+/// contiguous block the rows it reads and adds to. A step streams far more than the last
+/// level cache holds (a graded site's thousands of matrices, the dof arrays), and the
+/// hardware prefetchers do not follow a block's two dozen short rows, so without this the
+/// kernel waits on each first touch.
+///
+/// # Safety
+/// As [`blocks_body`].
+#[inline(always)]
+unsafe fn prefetch(ctx: &Ctx, b: &Block, current: u32) {
+    #[cfg(target_arch = "x86_64")]
+    unsafe {
+        use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+        const LINE: usize = 64;
+        let fetch = |p: *const f32| _mm_prefetch::<_MM_HINT_T0>(p.cast::<i8>());
+        if b.stiffness != current {
+            let m = ctx
+                .stiffnesses
+                .as_ptr()
+                .add(b.stiffness as usize)
+                .cast::<u8>();
+            for at in (0..std::mem::size_of::<ElementStiffness>()).step_by(LINE) {
+                _mm_prefetch::<_MM_HINT_T0>(m.add(at).cast::<i8>());
+            }
+        }
+        if b.contiguous {
+            let first = &*ctx.conn.as_ptr().add(b.start as usize);
+            // The corners pair along x (nodes n and n + 1): a pair's two rows are the
+            // values n .. n + LANES, so the lower corner's fetches cover both.
+            for &node in first
+                .iter()
+                .filter(|&&n| !first.contains(&(n.wrapping_sub(1))))
+            {
+                for c in 0..3 {
+                    let i = c * ctx.n_nodes + node as usize;
+                    for row in [ctx.u, ctx.u_prev, ctx.f.cast_const()] {
+                        fetch(row.add(i));
+                        fetch(row.add(i + LANES));
+                    }
+                }
             }
         }
     }
