@@ -6,7 +6,7 @@ mod e2e_support;
 
 use std::path::Path;
 
-use e2e_support::{TINY, railvib, run_cpu, scratch, variant};
+use e2e_support::{TINY, railvib, railvib_json, run_cpu, scratch, variant};
 use railvib::report::plots::png_size;
 
 fn run_ok(args: &[&str]) {
@@ -567,16 +567,7 @@ fn bench_of_a_scenario_times_the_model_its_run_steps() {
         let mut args = vec!["bench", "--scenario", fixture, "--cpu-only", "--steps", "3"];
         args.extend(extra);
         args.push("--json");
-        let out = std::process::Command::new(env!("CARGO_BIN_EXE_railvib"))
-            .args(&args)
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        serde_json::from_slice::<serde_json::Value>(&out.stdout).unwrap()
+        railvib_json(&args)
     };
     let report = bench(&[]);
     let model = &report["scenario"];

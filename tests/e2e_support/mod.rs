@@ -24,6 +24,22 @@ pub fn railvib(args: &[&str]) -> (bool, String) {
     )
 }
 
+/// Runs railvib with `args`, which must succeed (else its stderr is the panic); returns
+/// what it printed, read as JSON.
+#[allow(dead_code)] // not every test file that shares this module uses it
+pub fn railvib_json(args: &[&str]) -> serde_json::Value {
+    let out = Command::new(env!("CARGO_BIN_EXE_railvib"))
+        .args(args)
+        .output()
+        .expect("railvib runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("railvib printed JSON")
+}
+
 /// Runs `scenario` on the CPU, quietly and without the cache, into `dir/name`.
 #[allow(dead_code)] // not every test file that shares this module uses it
 pub fn run_cpu(scenario: &Path, dir: &Path, name: &str) -> PathBuf {

@@ -237,15 +237,22 @@ unsafe fn gather(ctx: &Ctx, conn: &[Nodes], r: f32, w: &mut [[f32; LANES]; DOFS]
     }
 }
 
-/// out = K w, four rows at a time so each loaded w[j] feeds four FMAs.
+/// Rows of K the matvec takes at a time: each loaded w[j] feeds as many FMAs, in as many
+/// independent accumulator chains. 6 measured 1.03-1.05x 4 on AVX-512 once the loads were
+/// prefetched (12 accumulators with AVX2's 16 registers); 8 and 12 ran many times slower
+/// in a standalone test of the matvec.
+const MATVEC_ROWS: usize = 6;
+
+/// out = K w, [`MATVEC_ROWS`] rows at a time.
 #[inline(always)]
 fn apply_matrix<const FMA: bool>(
     k: &[f32],
     w: &[[f32; LANES]; DOFS],
     out: &mut [[f32; LANES]; DOFS],
 ) {
-    for ib in (0..DOFS).step_by(4) {
-        let mut acc = [[0.0f32; LANES]; 4];
+    const { assert!(DOFS % MATVEC_ROWS == 0) };
+    for ib in (0..DOFS).step_by(MATVEC_ROWS) {
+        let mut acc = [[0.0f32; LANES]; MATVEC_ROWS];
         for (j, wj) in w.iter().enumerate() {
             for (rr, accr) in acc.iter_mut().enumerate() {
                 let kij = k[(ib + rr) * DOFS + j];
@@ -258,7 +265,7 @@ fn apply_matrix<const FMA: bool>(
                 }
             }
         }
-        out[ib..ib + 4].copy_from_slice(&acc);
+        out[ib..ib + MATVEC_ROWS].copy_from_slice(&acc);
     }
 }
 
