@@ -250,7 +250,7 @@ fn apply_matrix<const FMA: bool>(
     w: &[[f32; LANES]; DOFS],
     out: &mut [[f32; LANES]; DOFS],
 ) {
-    const { assert!(DOFS % MATVEC_ROWS == 0) };
+    const { assert!(DOFS.is_multiple_of(MATVEC_ROWS)) };
     for ib in (0..DOFS).step_by(MATVEC_ROWS) {
         let mut acc = [[0.0f32; LANES]; MATVEC_ROWS];
         for (j, wj) in w.iter().enumerate() {
