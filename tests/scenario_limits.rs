@@ -485,6 +485,10 @@ fn an_absurd_benchmark_is_refused_naming_the_option() {
             &["--preset", "quick", "--sizes", "1000"][..],
             "the argument '--preset <PRESET>' cannot be used with '--sizes <SIZES>'",
         ),
+        (
+            &["--method", "direct"][..],
+            "--method: it chooses the model of --scenario or --preset; give one of them",
+        ),
     ] {
         let mut all = vec!["bench", "--cpu-only"];
         all.extend(args);

@@ -403,6 +403,9 @@ fn devices(args: &BenchArgs) -> anyhow::Result<Vec<GpuDevice>> {
 /// Runs the benchmark and prints the table (or JSON).
 pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     if !args.of_scenario() {
+        if args.method.is_some() {
+            bail!("--method: it chooses the model of --scenario or --preset; give one of them");
+        }
         check_size(args)?;
     }
     if args.dispersion {
