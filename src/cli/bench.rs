@@ -245,7 +245,7 @@ fn scenario_rows(
         budget.check(limit)?;
     }
     let timed = args.steps.max(1) + WARM_UP_STEPS;
-    let seconds = hex8_seconds(budget.elements * timed as f64, rayon::current_num_threads());
+    let seconds = budget.soil_seconds(timed as f64, rayon::current_num_threads());
     if seconds.is_nan() || seconds > LONG_RUN_S {
         bail!(
             "--steps {}: {timed} steps of the scenario's model would take about {}; give fewer",

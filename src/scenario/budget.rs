@@ -173,6 +173,13 @@ impl Budget {
         self.stages.iter().map(|s| s.thread_seconds).sum::<f64>() / threads.max(1) as f64
     }
 
+    /// Estimated wall time (s) of `steps` steps of the whole soil model (hex8 elements or
+    /// GLL points, at the calibrated rates) on `threads` CPU threads.
+    pub fn soil_seconds(&self, steps: f64, threads: usize) -> f64 {
+        let (work, rate) = step_rate(self.spectral_order, self.elements, self.nodes);
+        work * steps / (rate * threads.max(1) as f64)
+    }
+
     /// Why the run is past what a user would ask for by mistake (see [`LONG_RUN_S`] and the
     /// limits beside it) on `threads` threads under `limit`, naming what makes it so; None
     /// when it is not.
@@ -287,6 +294,16 @@ pub fn hex8_model_bytes(elements: f64, nodes: f64) -> f64 {
     elements * BYTES_PER_ELEMENT + nodes * BYTES_PER_NODE
 }
 
+/// The work of one step of a soil model of `elements` elements and `nodes` nodes (GLL
+/// points with spectral elements of `spectral_order`): element-steps (hex8) or GLL
+/// point-steps (spectral), and their rate per second of one thread.
+fn step_rate(spectral_order: Option<usize>, elements: f64, nodes: f64) -> (f64, f64) {
+    match spectral_order {
+        None => (elements, ELEMENT_STEPS_PER_THREAD_S),
+        Some(_) => (nodes, GLL_POINT_STEPS_PER_THREAD_S),
+    }
+}
+
 /// Estimated wall time (s) of `element_steps` hex8 element-steps on `threads` CPU threads.
 pub fn hex8_seconds(element_steps: f64, threads: usize) -> f64 {
     element_steps / (ELEMENT_STEPS_PER_THREAD_S * threads.max(1) as f64)
@@ -358,14 +375,6 @@ impl Scenario {
         hex8_model_bytes(soil.elements, soil.nodes)
             + soil.elements * 4.0 * per_point
             + soil.shapes * (BYTES_PER_SHAPE + 40.0 * per_point)
-    }
-
-    /// Element-steps (hex8) or GLL point-steps (spectral) per second of one thread.
-    fn step_rate(&self, soil: &SoilSize) -> (f64, f64) {
-        match self.solver.spectral_order {
-            None => (soil.elements, ELEMENT_STEPS_PER_THREAD_S),
-            Some(_) => (soil.nodes, GLL_POINT_STEPS_PER_THREAD_S),
-        }
     }
 
     /// Estimates the run's memory, wall time and field output before anything large is
@@ -518,7 +527,7 @@ impl Scenario {
             drivers: format!("{} loads x {} steps", count(n_loads), count(steps)),
         });
 
-        let (work, rate) = self.step_rate(&soil);
+        let (work, rate) = step_rate(self.solver.spectral_order, soil.elements, soil.nodes);
         let stage = Stage {
             what: "soil stage",
             thread_seconds: work * steps * passages as f64 / rate,

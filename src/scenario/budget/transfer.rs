@@ -4,7 +4,7 @@
 //! `prediction::transfer::plan` lays them out (the points of every sleeper-receiver pair and
 //! of the surface map on the sleeper grid).
 
-use super::{Part, SoilSize, Stage, count, min_edge};
+use super::{Part, SoilSize, Stage, count, min_edge, step_rate};
 use crate::scenario::{
     DEFAULT_COARSENING, MeshSpec, Scenario, ScenarioError, SoilMethod, far_mesh, impulse_quarter,
     invariant_mesh,
@@ -293,7 +293,11 @@ impl Scenario {
                 count(i.sleepers)
             ),
         });
-        let (work, rate) = self.step_rate(&i.quarter);
+        let (work, rate) = step_rate(
+            self.solver.spectral_order,
+            i.quarter.elements,
+            i.quarter.nodes,
+        );
         stages.push(Stage {
             what: label("impulse run", "far impulse run"),
             thread_seconds: work * i.steps / rate,

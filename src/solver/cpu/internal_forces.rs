@@ -119,8 +119,8 @@ unsafe fn blocks_body<const FMA: bool>(ctx: &Ctx, blocks: &[Block]) {
     let mut w = [[0.0f32; LANES]; DOFS];
     let mut out = [[0.0f32; LANES]; DOFS];
     for (i, b) in blocks.iter().enumerate() {
-        if let (Some(prev), Some(next)) = (blocks.get(i + 1), blocks.get(i + 2)) {
-            unsafe { prefetch(ctx, next, prev.stiffness) };
+        if let (Some(next), Some(after_next)) = (blocks.get(i + 1), blocks.get(i + 2)) {
+            unsafe { prefetch(ctx, after_next, next.stiffness) };
         }
         let stiffness = unsafe { ctx.stiffnesses.get_unchecked(b.stiffness as usize) };
         let r = stiffness.beta * ctx.inv_dt;
@@ -146,8 +146,8 @@ unsafe fn blocks_body<const FMA: bool>(ctx: &Ctx, blocks: &[Block]) {
     }
 }
 
-/// Asks the caches for the data of block `b`, next in turn, while the current one (of
-/// stiffness `current`) computes: its element matrix when it is another, and for a
+/// Asks the caches for the data of block `b` while an earlier one computes: its element
+/// matrix when it is not that of the block before it (`current`), and for a
 /// contiguous block the rows it reads and adds to. A step streams far more than the last
 /// level cache holds (a graded site's thousands of matrices, the dof arrays), and the
 /// hardware prefetchers do not follow a block's two dozen short rows, so without this the
@@ -169,7 +169,7 @@ unsafe fn prefetch(ctx: &Ctx, b: &Block, current: u32) {
                 .add(b.stiffness as usize)
                 .cast::<u8>();
             for at in (0..std::mem::size_of::<ElementStiffness>()).step_by(LINE) {
-                _mm_prefetch::<_MM_HINT_T0>(m.add(at).cast::<i8>());
+                fetch(m.add(at).cast());
             }
         }
         if b.contiguous {
