@@ -26,7 +26,7 @@
 //! integrator's contact loop; the step has converged when a sweep changes no sleeper's q by
 //! more than the contacts' tolerance.
 
-use super::factor::Factor;
+use super::band::Cholesky;
 use super::track::Track;
 
 /// Where the ballast surface under a sleeper is.
@@ -175,7 +175,7 @@ impl Tensionless {
 
     /// One Gauss-Seidel sweep over the sleepers at the end-of-step displacement `u1`, which
     /// it updates; returns the largest change of a correction force (N).
-    pub fn sweep(&mut self, u1: &mut [f64], factor: &mut Factor) -> f64 {
+    pub fn sweep(&mut self, u1: &mut [f64], factor: &Cholesky) -> f64 {
         let mut worst: f64 = 0.0;
         for i in 0..self.sleeper.len() {
             let delta = self.compression(i, u1);
@@ -204,7 +204,7 @@ impl Tensionless {
         worst
     }
 
-    fn ensure_column(&mut self, i: usize, factor: &mut Factor, n: usize) {
+    fn ensure_column(&mut self, i: usize, factor: &Cholesky, n: usize) {
         let (s, g) = (self.sleeper[i], self.foundation[i]);
         self.columns[i].get_or_insert_with(|| {
             let mut x = vec![0.0; n];
@@ -343,7 +343,7 @@ mod tests {
         let mut keff = k_t.clone();
         keff.extend(c_t.iter().map(|&(i, j, x)| (i, j, a1 * x)));
         keff.extend(m_t.iter().map(|&(i, j, x)| (i, j, a0 * x)));
-        let mut factor = Factor::new(n, &keff).unwrap();
+        let factor = Cholesky::new(n, &keff).unwrap();
         let s = track.sleeper[0];
         let (kb, cb) = track.ballast;
         let (ms, p0) = (config.sleeper_mass(), track.preload[0]);
@@ -366,7 +366,7 @@ mod tests {
                 .collect();
             factor.solve(&mut u1);
             b.begin_step(&u, &v);
-            while b.sweep(&mut u1, &mut factor) > 1e-9 * p0 {}
+            while b.sweep(&mut u1, &factor) > 1e-9 * p0 {}
             for i in 0..n {
                 let an = a0 * (u1[i] - u[i]) - 2.0 * a1 * v[i] - a[i];
                 v[i] += 0.5 * dt * (a[i] + an);

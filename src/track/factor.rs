@@ -1,5 +1,7 @@
-//! The sparse Cholesky factor of the vehicle/track stage's effective stiffness (faer),
-//! shared by the Newmark integrator and the tensionless ballast's rank updates.
+//! The sparse Cholesky factor (faer) of the vehicle/track stage's static stiffness: its
+//! Hertz contact springs tie each wheel's dof, numbered after the track's, to the rail dofs
+//! under it anywhere along the track, a pattern a general sparse factor orders well. The
+//! time loop's effective matrix has no such springs and takes the skyline factor.
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::sparse::linalg::cholesky::{LltRef, SymbolicCholesky, factorize_symbolic_cholesky};

@@ -2,7 +2,9 @@
 //!
 //! Newmark average acceleration (beta = 1/4, gamma = 1/2: unconditionally stable, no
 //! numerical damping). The linear part (track, vehicle, suspensions) has a constant effective
-//! matrix K + 2/dt C + 4/dt^2 M, factorised once by faer's sparse Cholesky; the Hertz
+//! matrix K + 2/dt C + 4/dt^2 M, factorised once in its skyline (the dofs run along the
+//! track, so it is a narrow band; the static equilibrium, whose contact springs tie each
+//! wheel to the rail anywhere, takes faer's general sparse Cholesky); the Hertz
 //! contacts enter as external forces on the wheel and, through the beam shape functions of the
 //! element under the wheel, on the rail, so the matrix pattern never changes as wheels move.
 //! Each step solves once for the free response (no contact forces), then finds the contact
@@ -13,6 +15,7 @@
 
 use super::TrackError;
 use super::ballast::{self, LiftOff, Tensionless};
+use super::band::Cholesky;
 use super::config::BallastLaw;
 use super::contact::Hertz;
 use super::defects::SeenProfile;
@@ -292,9 +295,9 @@ impl Simulation<'_> {
         let mut keff = k.clone();
         keff.extend(c.iter().map(|&(i, j, x)| (i, j, a1 * x)));
         keff.extend(m.iter().map(|&(i, j, x)| (i, j, a0 * x)));
-        let mut factor = Factor::new(n, &keff)?;
+        let factor = Cholesky::new(n, &keff)?;
         let mc = Csr::new(n, m, c);
-        let local = LocalResponse::new(self, &mut factor);
+        let local = LocalResponse::new(self, &factor);
         let mut tensionless = (self.track.ballast_law == BallastLaw::Tensionless)
             .then(|| Tensionless::new(self.track, dt, &u));
         assert!(
@@ -352,7 +355,7 @@ impl Simulation<'_> {
                 &mut u1,
                 &local,
                 tensionless.as_mut(),
-                &mut factor,
+                &factor,
             )?;
             h.max_iterations = h.max_iterations.max(iterations);
             newmark_corrector(dt, [&mut u, &mut v, &mut a], &u1);
@@ -560,8 +563,8 @@ mod tests {
         let mut keff = k;
         keff.extend(c.iter().map(|&(i, j, x)| (i, j, a1 * x)));
         keff.extend(m.iter().map(|&(i, j, x)| (i, j, a0 * x)));
-        let mut factor = Factor::new(p.n(), &keff).unwrap();
-        let local = LocalResponse::new(&p, &mut factor);
+        let factor = Cholesky::new(p.n(), &keff).unwrap();
+        let local = LocalResponse::new(&p, &factor);
         for (j, x) in [(0, -3.37), (2, 5.01), (3, 0.3)] {
             let pt = ContactPoint {
                 wheel: track.dofs + vehicle.wheels[j].dof,

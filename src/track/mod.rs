@@ -8,6 +8,7 @@
 //! [`moving_load`].
 
 mod ballast;
+mod band;
 pub mod config;
 pub mod contact;
 pub mod defects;

@@ -6,7 +6,7 @@
 use super::{History, Simulation};
 use crate::track::TrackError;
 use crate::track::ballast::Tensionless;
-use crate::track::factor::Factor;
+use crate::track::band::Cholesky;
 use crate::track::track::{RailPoint, Triplets};
 
 /// A contact force vector b: +1 on the wheel, -N on the rail dofs under it; the compression
@@ -72,7 +72,7 @@ impl Simulation<'_> {
         u1: &mut [f64],
         local: &LocalResponse,
         mut tensionless: Option<&mut Tensionless>,
-        factor: &mut Factor,
+        factor: &Cholesky,
     ) -> Result<usize, TrackError> {
         let StepContacts {
             points,
@@ -207,11 +207,11 @@ pub(super) struct LocalResponse {
 }
 
 impl LocalResponse {
-    pub(super) fn new(p: &Simulation, factor: &mut Factor) -> Self {
+    pub(super) fn new(p: &Simulation, factor: &Cholesky) -> Self {
         let n = p.n();
         let off = p.track.dofs;
         let mut x = vec![0.0; n];
-        let mut unit = |dof: usize, x: &mut Vec<f64>| {
+        let unit = |dof: usize, x: &mut Vec<f64>| {
             x.fill(0.0);
             x[dof] = 1.0;
             factor.solve(x);
