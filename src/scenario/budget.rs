@@ -35,15 +35,17 @@ const BYTES_PER_TRACK_DOF: f64 = 800.0;
 /// The program itself: libraries, runtime, the wgpu instance (21 MB resident measured on
 /// the tiny end-to-end scenario, whose model is a few hundred kB).
 const BYTES_BASE: f64 = 24e6;
-/// Element-steps per second of one CPU thread: the README's default run (89 k elements,
-/// 16 169 steps, 2 passages in 129 s on 2 threads).
-const ELEMENT_STEPS_PER_THREAD_S: f64 = 1.1e7;
+/// Element-steps per second of one CPU thread: the default's near impulse model (750 000
+/// hex8, 3 920 steps) took 62-103 s on 2 threads of the 2-core EPYC, 1.4-2.4e7 a thread as
+/// the machine swung (BENCHMARKS.md); the estimate takes the slow end's side.
+const ELEMENT_STEPS_PER_THREAD_S: f64 = 1.6e7;
 /// GLL point-steps per second of one CPU thread on spectral elements: 27-32 M on 2 threads
 /// at N = 2-3 (the default site, the Gmsh trench and embankment), 57 M at N = 4.
 const GLL_POINT_STEPS_PER_THREAD_S: f64 = 1.4e7;
-/// Track degree-of-freedom steps per second of one thread in the vehicle/track stage (the
-/// default's two passages, 9-10 s on 2 threads; BENCHMARKS.md).
-const TRACK_DOF_STEPS_PER_THREAD_S: f64 = 6.5e7;
+/// Track degree-of-freedom steps per second of one thread in the vehicle/track stage: the
+/// default's passages (2 616 dofs, 226 116 steps each) side by side on the 2-core EPYC,
+/// 3.0-3.9e7 a thread (the track_passage bench alone and beside a second copy).
+const TRACK_DOF_STEPS_PER_THREAD_S: f64 = 3.4e7;
 /// Bytes of a VTU surface frame per point (base64 coordinates, velocity, the quads) and
 /// per file (header, the .pvd's line).
 const VTU_BYTES_PER_POINT: f64 = 64.0;
@@ -139,14 +141,16 @@ pub struct BudgetError {
     pub parts: String,
 }
 
-/// Seconds as "42 s", "12.5 min", "3.2 h" or "4.1 days".
+/// Seconds as "0.35 s", "4.2 s", "42 s", "12.5 min", "3.2 h" or "4.1 days".
 pub fn duration(s: f64) -> String {
     match s {
         s if !s.is_finite() => "unbounded time".to_string(),
         s if s >= 2.0 * 86400.0 => format!("{:.1} days", s / 86400.0),
         s if s >= 2.0 * 3600.0 => format!("{:.1} h", s / 3600.0),
         s if s >= 120.0 => format!("{:.1} min", s / 60.0),
-        s => format!("{s:.0} s"),
+        s if s >= 10.0 => format!("{s:.0} s"),
+        s if s >= 1.0 => format!("{s:.1} s"),
+        s => format!("{s:.2} s"),
     }
 }
 

@@ -326,12 +326,11 @@ impl Simulation<'_> {
             tensionless.as_ref(),
             0,
         );
-        let (mut rhs, mut work, mut work_c, mut u1) =
-            (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        let (mut work, mut work_c, mut u1) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
         for step in 1..=self.steps {
             let t = step as f64 * dt;
-            // Newmark predictor: rhs = F + M (a0 u + a2 v + a) + C (a1 u + v).
-            self.external(t, bays, &mut rhs);
+            // Newmark predictor: K_eff u1 = F + M (a0 u + a2 v + a) + C (a1 u + v).
+            self.external(t, bays, &mut u1);
             for ((((wm, wc), ui), vi), ai) in work
                 .iter_mut()
                 .zip(work_c.iter_mut())
@@ -342,8 +341,7 @@ impl Simulation<'_> {
                 *wm = a0 * ui + 2.0 * a1 * vi + ai;
                 *wc = a1 * ui + vi;
             }
-            mc.mul_add(&work, &work_c, &mut rhs);
-            u1.copy_from_slice(&rhs);
+            mc.mul_add(&work, &work_c, &mut u1);
             factor.solve(&mut u1);
             let mut contacts = StepContacts::new(self.contact_points(t, bays), &local, &u1);
             if let Some(b) = tensionless.as_mut() {

@@ -1,7 +1,8 @@
 //! Receiver traces and surface fields of a passage from the impulse responses:
 //! v(n) = sum over sleepers k of sum_m h_k(n - m) F_k(m), with F_k sampled at the soil time
-//! step exactly as the direct run samples it, summed in the frequency domain (f64,
-//! zero-padded to at least the full linear convolution's length, so nothing wraps). The
+//! step exactly as the direct run samples it, summed in the frequency domain (f64 real
+//! transforms, zero-padded to at least the full linear convolution's length, so nothing
+//! wraps). The
 //! loads are low-passed before they get here, so the sum runs over the bins of their band
 //! only; the rest of each product is zero to the loads' round-off (their linear
 //! interpolation onto the soil step leaves images near the load table's rate, where the
@@ -12,8 +13,8 @@
 //! the sum is taken at the output's step over the passage's window of the record.
 
 use rayon::prelude::*;
-use rustfft::num_complex::Complex;
-use rustfft::{Fft, FftPlanner};
+use realfft::num_complex::Complex;
+use realfft::{ComplexToReal, RealFftPlanner, RealToComplex};
 use std::collections::HashMap;
 use std::sync::Arc;
 
@@ -57,18 +58,19 @@ pub(super) fn fft_size(n: usize) -> usize {
     best
 }
 
-/// FFTs of one size, shared by the threads.
+/// Real FFTs of one size (half the work of a complex one on real signals, their spectra
+/// bins 0..=size / 2), shared by the threads.
 struct Transforms {
     size: usize,
     /// Bins 0..=band carry the loads' band (the rest of each spectrum is dropped).
     band: usize,
-    forward: Arc<dyn Fft<f64>>,
-    inverse: Arc<dyn Fft<f64>>,
+    forward: Arc<dyn RealToComplex<f64>>,
+    inverse: Arc<dyn ComplexToReal<f64>>,
 }
 
 impl Transforms {
     fn new(size: usize, band: usize) -> Self {
-        let mut planner = FftPlanner::new();
+        let mut planner = RealFftPlanner::new();
         Transforms {
             size,
             band: band.min(size / 2),
@@ -78,24 +80,37 @@ impl Transforms {
     }
 
     fn spectrum(&self, samples: impl Iterator<Item = f64>) -> Spectrum {
-        let mut buf: Spectrum = samples.map(|v| Complex::new(v, 0.0)).collect();
-        buf.resize(self.size, Complex::default());
-        self.forward.process(&mut buf);
+        let mut buf: Vec<f64> = samples.collect();
+        buf.resize(self.size, 0.0);
+        let mut bins = self.forward.make_output_vec();
+        self.forward
+            .process(&mut buf, &mut bins)
+            .expect("buffers of the transform's own lengths");
         // A copy of the band alone: truncating would keep the whole transform's capacity
-        // (size / (band + 1) times the bytes: 0.8 GB over the default's loads and map).
-        buf[..=self.band].to_vec()
+        // (size / (2 band) times the bytes: 0.4 GB over the default's loads and map).
+        bins[..=self.band].to_vec()
     }
 
     /// The first `n` samples of the real signal whose bins 0..=band are `half`.
     fn samples(&self, half: Spectrum, n: usize) -> Vec<f64> {
         let mut spectrum = half;
-        spectrum.resize(self.size, Complex::default());
-        for k in 1..=self.band {
-            spectrum[self.size - k] = spectrum[k].conj();
+        spectrum.resize(self.size / 2 + 1, Complex::default());
+        // A real signal's bin 0 (and bin size / 2 of an even size) is real: what the sum
+        // leaves there is round-off.
+        spectrum[0].im = 0.0;
+        if self.size % 2 == 0 {
+            spectrum[self.size / 2].im = 0.0;
         }
-        self.inverse.process(&mut spectrum);
+        let mut out = self.inverse.make_output_vec();
+        self.inverse
+            .process(&mut spectrum, &mut out)
+            .expect("a real signal's spectrum in buffers of the transform's own lengths");
         let scale = 1.0 / self.size as f64;
-        spectrum[..n].iter().map(|c| c.re * scale).collect()
+        out.truncate(n);
+        for v in &mut out {
+            *v *= scale;
+        }
+        out
     }
 }
 
