@@ -1,8 +1,8 @@
 //! The highest eigenvalue of the assembled M^-1 K_w, K_w = sum_e w_e K_e (w_e = 1: the
 //! stiffness; w_e = beta_e: the stiffness-proportional damping), for the stable step:
 //! Lanczos on the symmetric M^-1/2 K_w M^-1/2 over the free dofs, matrix-free with the
-//! model's f32 element matrices. Deterministic for any thread count: each node gathers its
-//! element rows in element order, and dot products sum fixed chunks in order. The same for
+//! model's f32 element matrices. Deterministic for any thread count: each element's product
+//! is made alone and each node sums its elements' shares in element order, and dot products sum fixed chunks in order. The same for
 //! any numbering of the same mesh: the start vector is drawn from node positions, and the
 //! estimate is rounded up to a grid coarser than round-off.
 
@@ -14,8 +14,6 @@ use crate::soil::element::{DOFS, Nodes};
 
 /// Nodes per rayon task of the product, and dofs per partial sum of a dot product.
 const CHUNK: usize = 4096;
-/// Partial sums of an element row's dot product (divides `DOFS`).
-const LANES: usize = 8;
 /// Lanczos steps at least and at most.
 const MIN_STEPS: usize = 20;
 const MAX_STEPS: usize = 100;
@@ -97,41 +95,58 @@ impl<'a> Operator<'a> {
     }
 
     /// y = M^-1/2 (K_w + s K_d) M^-1/2 x (node-major, constrained dofs zero), `w` the
-    /// element weight, `s` that of the diagonal stiffness K_d.
+    /// element weight, `s` that of the diagonal stiffness K_d; `products` holds one row of
+    /// DOFS per element between the two passes.
     fn apply(
         &self,
         weight: &(impl Fn(&ElementStiffness) -> f64 + Sync),
         s: f64,
         x: &[f64],
         y: &mut [f64],
+        products: &mut [[f32; DOFS]],
     ) {
         let sx: Vec<f64> = x.iter().zip(&self.scale).map(|(x, s)| x * s).collect();
-        y.par_chunks_mut(3 * CHUNK).enumerate().for_each(|(t, ys)| {
-            for (i, yi) in ys.chunks_exact_mut(3).enumerate() {
-                let node = t * CHUNK + i;
-                let mut acc = [0.0f64; 3];
-                for (e, a) in self.incidence.at(node) {
+        // Each element's w K_e x_e once, then each node sums its elements' rows in element
+        // order. Gathering K_e's rows at each of its 8 nodes instead streams every matrix 8
+        // times (1.9x slower on the default's 750 k elements). The products are kept in
+        // f32, as the matrices are: half the memory, and a relative error of 6e-8 per
+        // contribution against the estimate's margin of 5e-3.
+        products
+            .par_chunks_mut(CHUNK)
+            .enumerate()
+            .for_each(|(t, chunk)| {
+                for (i, out) in chunk.iter_mut().enumerate() {
+                    let e = t * CHUNK + i;
                     let k = &self.matrices[self.stiffness_of[e] as usize];
                     let w = weight(k);
                     if w == 0.0 {
+                        *out = [0.0; DOFS];
                         continue;
                     }
                     let mut xe = [0.0f64; DOFS];
                     for (b, &nb) in self.conn[e].iter().enumerate() {
                         xe[3 * b..3 * b + 3].copy_from_slice(&sx[3 * nb as usize..][..3]);
                     }
-                    // Rows 3a..3a+3 of the row-major element matrix are contiguous. Each dot
-                    // product in LANES partial sums, in a fixed order: one running sum
-                    // would chain every add on the one before (latency-bound, 4x slower).
-                    let rows = &k.matrix[3 * a * DOFS..(3 * a + 3) * DOFS];
-                    for (c, row) in rows.chunks_exact(DOFS).enumerate() {
-                        let mut part = [0.0f64; LANES];
-                        for (kc, xc) in row.chunks_exact(LANES).zip(xe.chunks_exact(LANES)) {
-                            for l in 0..LANES {
-                                part[l] += f64::from(kc[l]) * xc[l];
-                            }
+                    // K_e is symmetric: its row c is its column c, so the product adds
+                    // whole columns, one independent lane per output row (a dot product
+                    // per row would chain each add on the one before).
+                    let mut acc = [0.0f64; DOFS];
+                    for (column, &xc) in k.matrix.chunks_exact(DOFS).zip(&xe) {
+                        for (a, &kc) in acc.iter_mut().zip(column) {
+                            *a += f64::from(kc) * xc;
                         }
-                        acc[c] += w * part.iter().sum::<f64>();
+                    }
+                    *out = acc.map(|v| (w * v) as f32);
+                }
+            });
+        let products = &*products;
+        y.par_chunks_mut(3 * CHUNK).enumerate().for_each(|(t, ys)| {
+            for (i, yi) in ys.chunks_exact_mut(3).enumerate() {
+                let node = t * CHUNK + i;
+                let mut acc = [0.0f64; 3];
+                for (e, a) in self.incidence.at(node) {
+                    for (c, v) in acc.iter_mut().zip(&products[e][3 * a..3 * a + 3]) {
+                        *c += f64::from(*v);
                     }
                 }
                 for c in 0..3 {
@@ -171,10 +186,11 @@ impl<'a> Operator<'a> {
         q.iter_mut().for_each(|v| *v /= norm);
         let mut q_prev = vec![0.0; q.len()];
         let mut w = vec![0.0; q.len()];
+        let mut products = vec![[0.0f32; DOFS]; self.conn.len()];
         let (mut alpha, mut beta) = (Vec::new(), Vec::new());
         let mut theta = Vec::new();
         for step in 1..=MAX_STEPS {
-            self.apply(&weight, s, &q, &mut w);
+            self.apply(&weight, s, &q, &mut w, &mut products);
             let b_prev = beta.last().copied().unwrap_or(0.0);
             let a = dot(&q, &w);
             w.par_iter_mut()
