@@ -25,7 +25,34 @@ use crate::soil::loads::TimeFunction;
 use crate::solver::Traces;
 use crate::track::SleeperLoads;
 
-type Spectrum = Vec<Complex<f64>>;
+/// Bins 0..=band of a real signal's transform, real and imaginary parts apart: the sums
+/// over sleepers then vectorise without the shuffles interleaved complex numbers take.
+#[derive(Clone)]
+struct Spectrum {
+    re: Vec<f64>,
+    im: Vec<f64>,
+}
+
+impl Spectrum {
+    fn zeros(bins: usize) -> Self {
+        Spectrum {
+            re: vec![0.0; bins],
+            im: vec![0.0; bins],
+        }
+    }
+
+    /// self += sign h f, bin by bin.
+    fn add_product(&mut self, h: &Spectrum, f: &Spectrum, sign: f64) {
+        let n = self.re.len();
+        let (re, im) = (&mut self.re[..n], &mut self.im[..n]);
+        let (hr, hi, fr, fi) = (&h.re[..n], &h.im[..n], &f.re[..n], &f.im[..n]);
+        for k in 0..n {
+            let (a, b) = (sign * fr[k], sign * fi[k]);
+            re[k] += hr[k] * a - hi[k] * b;
+            im[k] += hr[k] * b + hi[k] * a;
+        }
+    }
+}
 /// One passage's map row: peak per point, and per frame the row's velocities.
 type RowFields = (Vec<f32>, Vec<Vec<[f32; 3]>>);
 
@@ -88,17 +115,23 @@ impl Transforms {
             .expect("buffers of the transform's own lengths");
         // A copy of the band alone: truncating would keep the whole transform's capacity
         // (size / (2 band) times the bytes: 0.4 GB over the default's loads and map).
-        bins[..=self.band].to_vec()
+        let band = &bins[..=self.band];
+        Spectrum {
+            re: band.iter().map(|c| c.re).collect(),
+            im: band.iter().map(|c| c.im).collect(),
+        }
     }
 
     /// The first `n` samples of the real signal whose bins 0..=band are `half`.
-    fn samples(&self, half: Spectrum, n: usize) -> Vec<f64> {
-        let mut spectrum = half;
+    fn samples(&self, half: &Spectrum, n: usize) -> Vec<f64> {
+        let mut spectrum: Vec<Complex<f64>> = (half.re.iter().zip(&half.im))
+            .map(|(&re, &im)| Complex::new(re, im))
+            .collect();
         spectrum.resize(self.size / 2 + 1, Complex::default());
         // A real signal's bin 0 (and bin size / 2 of an even size) is real: what the sum
         // leaves there is round-off.
         spectrum[0].im = 0.0;
-        if self.size % 2 == 0 {
+        if self.size.is_multiple_of(2) {
             spectrum[self.size / 2].im = 0.0;
         }
         let mut out = self.inverse.make_output_vec();
@@ -142,16 +175,14 @@ fn sum_over_sleepers(
     h: &HashMap<u32, [Spectrum; 3]>,
     n: usize,
 ) -> [Vec<f64>; 3] {
-    let mut acc: [Spectrum; 3] = std::array::from_fn(|_| vec![Complex::default(); fft.band + 1]);
+    let mut acc: [Spectrum; 3] = std::array::from_fn(|_| Spectrum::zeros(fft.band + 1));
     for (tap, f) in taps.iter().zip(loads) {
         let hs = &h[&tap.point];
         for (c, sign) in tap.signs().into_iter().enumerate() {
-            for ((a, hv), fv) in acc[c].iter_mut().zip(&hs[c]).zip(f) {
-                *a += hv * fv * sign;
-            }
+            acc[c].add_product(&hs[c], f, sign);
         }
     }
-    acc.map(|a| fft.samples(a, n))
+    acc.map(|a| fft.samples(&a, n))
 }
 
 /// The sleeper forces sampled at t = n dt, n < `n_steps`, as the direct run samples them.
@@ -248,17 +279,21 @@ fn add_resampled(acc: &mut [f64], v: &[f64], ratio: f64) {
         }
         return;
     }
+    // v with a zero on either side: index m + 1 of it, m = (n + 1/2) ratio - 1/2 >= -1/2,
+    // is positive, so a truncating cast floors it (f64::floor is a libm call on the
+    // baseline x86-64 target, the loop's largest cost).
+    let mut padded = Vec::with_capacity(v.len() + 2);
+    padded.push(0.0);
+    padded.extend_from_slice(v);
+    padded.push(0.0);
     for (n, a) in acc.iter_mut().enumerate() {
-        let m = (n as f64 + 0.5) * ratio - 0.5;
-        let (i, frac) = (m.floor(), m - m.floor());
-        let at = |k: f64| {
-            if k < 0.0 {
-                0.0
-            } else {
-                v.get(k as usize).copied().unwrap_or(0.0)
-            }
-        };
-        *a += at(i) * (1.0 - frac) + at(i + 1.0) * frac;
+        let m = (n as f64 + 0.5) * ratio + 0.5;
+        let i = m as usize;
+        if i + 1 >= padded.len() {
+            break; // past v's last sample: the rest adds nothing
+        }
+        let frac = m - i as f64;
+        *a += padded[i] * (1.0 - frac) + padded[i + 1] * frac;
     }
 }
 

@@ -111,33 +111,13 @@ impl<'a> Operator<'a> {
         // times (1.9x slower on the default's 750 k elements). The products are kept in
         // f32, as the matrices are: half the memory, and a relative error of 6e-8 per
         // contribution against the estimate's margin of 5e-3.
+        let element_products = select_element_products();
         products
             .par_chunks_mut(CHUNK)
             .enumerate()
-            .for_each(|(t, chunk)| {
-                for (i, out) in chunk.iter_mut().enumerate() {
-                    let e = t * CHUNK + i;
-                    let k = &self.matrices[self.stiffness_of[e] as usize];
-                    let w = weight(k);
-                    if w == 0.0 {
-                        *out = [0.0; DOFS];
-                        continue;
-                    }
-                    let mut xe = [0.0f64; DOFS];
-                    for (b, &nb) in self.conn[e].iter().enumerate() {
-                        xe[3 * b..3 * b + 3].copy_from_slice(&sx[3 * nb as usize..][..3]);
-                    }
-                    // K_e is symmetric: its row c is its column c, so the product adds
-                    // whole columns, one independent lane per output row (a dot product
-                    // per row would chain each add on the one before).
-                    let mut acc = [0.0f64; DOFS];
-                    for (column, &xc) in k.matrix.chunks_exact(DOFS).zip(&xe) {
-                        for (a, &kc) in acc.iter_mut().zip(column) {
-                            *a += f64::from(kc) * xc;
-                        }
-                    }
-                    *out = acc.map(|v| (w * v) as f32);
-                }
+            // SAFETY: the variant matches the CPU's features.
+            .for_each(|(t, chunk)| unsafe {
+                element_products(self, weight, &sx, t * CHUNK, chunk)
             });
         let products = &*products;
         y.par_chunks_mut(3 * CHUNK).enumerate().for_each(|(t, ys)| {
@@ -220,6 +200,79 @@ impl<'a> Operator<'a> {
             q.par_iter_mut().zip(&w).for_each(|(q, w)| *q = w / b);
         }
         unreachable!("the loop returns at MAX_STEPS")
+    }
+}
+
+/// w K_e x_e for the elements `first..first + out.len()`, `sx` the scaled x.
+type ElementProducts<W> = unsafe fn(&Operator, &W, &[f64], usize, &mut [[f32; DOFS]]);
+
+/// The widest variant this CPU runs: AVX2 takes four lanes where the baseline x86-64
+/// target has two, with the same operations in the same order (no fused multiply-adds),
+/// so the same bits.
+fn select_element_products<W: Fn(&ElementStiffness) -> f64>() -> ElementProducts<W> {
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx2") {
+        return element_products_avx2;
+    }
+    element_products_portable
+}
+
+/// # Safety
+/// None beyond the type's: safe code in an unsafe signature, to share the type.
+unsafe fn element_products_portable<W: Fn(&ElementStiffness) -> f64>(
+    op: &Operator,
+    weight: &W,
+    sx: &[f64],
+    first: usize,
+    out: &mut [[f32; DOFS]],
+) {
+    element_products_body(op, weight, sx, first, out);
+}
+
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn element_products_avx2<W: Fn(&ElementStiffness) -> f64>(
+    op: &Operator,
+    weight: &W,
+    sx: &[f64],
+    first: usize,
+    out: &mut [[f32; DOFS]],
+) {
+    element_products_body(op, weight, sx, first, out);
+}
+
+#[inline(always)]
+fn element_products_body<W: Fn(&ElementStiffness) -> f64>(
+    op: &Operator,
+    weight: &W,
+    sx: &[f64],
+    first: usize,
+    out: &mut [[f32; DOFS]],
+) {
+    for (i, out) in out.iter_mut().enumerate() {
+        let e = first + i;
+        let k = &op.matrices[op.stiffness_of[e] as usize];
+        let w = weight(k);
+        if w == 0.0 {
+            *out = [0.0; DOFS];
+            continue;
+        }
+        let mut xe = [0.0f64; DOFS];
+        for (b, &nb) in op.conn[e].iter().enumerate() {
+            xe[3 * b..3 * b + 3].copy_from_slice(&sx[3 * nb as usize..][..3]);
+        }
+        // K_e is symmetric: its row c is its column c, so the product adds whole columns,
+        // one independent lane per output row (a dot product per row would chain each add
+        // on the one before).
+        let mut acc = [0.0f64; DOFS];
+        for (column, &xc) in k.matrix.chunks_exact(DOFS).zip(&xe) {
+            for (a, &kc) in acc.iter_mut().zip(column) {
+                *a += f64::from(kc) * xc;
+            }
+        }
+        *out = acc.map(|v| (w * v) as f32);
     }
 }
 
