@@ -111,12 +111,17 @@ impl<'a> Operator<'a> {
         // times (1.9x slower on the default's 750 k elements). The products are kept in
         // f32, as the matrices are: half the memory, and a relative error of 6e-8 per
         // contribution against the estimate's margin of 5e-3.
-        let element_products = select_element_products();
+        #[cfg(target_arch = "x86_64")]
+        let avx2 = std::is_x86_feature_detected!("avx2");
         products
             .par_chunks_mut(CHUNK)
             .enumerate()
-            // SAFETY: the variant matches the CPU's features.
-            .for_each(|(t, chunk)| unsafe {
+            .for_each(|(t, chunk)| {
+                #[cfg(target_arch = "x86_64")]
+                if avx2 {
+                    // SAFETY: the CPU supports AVX2 (checked above).
+                    return unsafe { element_products_avx2(self, weight, &sx, t * CHUNK, chunk) };
+                }
                 element_products(self, weight, &sx, t * CHUNK, chunk)
             });
         let products = &*products;
@@ -203,32 +208,10 @@ impl<'a> Operator<'a> {
     }
 }
 
-/// w K_e x_e for the elements `first..first + out.len()`, `sx` the scaled x.
-type ElementProducts<W> = unsafe fn(&Operator, &W, &[f64], usize, &mut [[f32; DOFS]]);
-
-/// The widest variant this CPU runs: AVX2 takes four lanes where the baseline x86-64
-/// target has two, with the same operations in the same order (no fused multiply-adds),
-/// so the same bits.
-fn select_element_products<W: Fn(&ElementStiffness) -> f64>() -> ElementProducts<W> {
-    #[cfg(target_arch = "x86_64")]
-    if std::is_x86_feature_detected!("avx2") {
-        return element_products_avx2;
-    }
-    element_products_portable
-}
-
-/// # Safety
-/// None beyond the type's: safe code in an unsafe signature, to share the type.
-unsafe fn element_products_portable<W: Fn(&ElementStiffness) -> f64>(
-    op: &Operator,
-    weight: &W,
-    sx: &[f64],
-    first: usize,
-    out: &mut [[f32; DOFS]],
-) {
-    element_products_body(op, weight, sx, first, out);
-}
-
+/// [`element_products`] compiled for AVX2: four lanes where the baseline x86-64 target
+/// has two, the same operations in the same order (no fused multiply-adds), so the same
+/// bits.
+///
 /// # Safety
 /// The CPU must support AVX2.
 #[cfg(target_arch = "x86_64")]
@@ -240,11 +223,12 @@ unsafe fn element_products_avx2<W: Fn(&ElementStiffness) -> f64>(
     first: usize,
     out: &mut [[f32; DOFS]],
 ) {
-    element_products_body(op, weight, sx, first, out);
+    element_products(op, weight, sx, first, out);
 }
 
+/// w K_e x_e for the elements `first..first + out.len()`, `sx` the scaled x.
 #[inline(always)]
-fn element_products_body<W: Fn(&ElementStiffness) -> f64>(
+fn element_products<W: Fn(&ElementStiffness) -> f64>(
     op: &Operator,
     weight: &W,
     sx: &[f64],
