@@ -328,6 +328,18 @@ impl DefectConfig {
                 DefectSpec::StepUp { x, height } | DefectSpec::StepDown { x, height } => {
                     finite(&format!("{at}.x"), x)?;
                     positive(&format!("{at}.height"), height)?;
+                    // A step's leading edge is a chord of sqrt(2 R h), which sets the
+                    // automatic step: below a micrometre (rail roughness, not a step) it
+                    // would ask for steps too short to integrate.
+                    if height < MIN_STEP_HEIGHT {
+                        return Err(TrackError::Field(FieldError::new(
+                            format!("{at}.height"),
+                            height,
+                            format!(
+                                "a step must be at least {MIN_STEP_HEIGHT} m high (lower is roughness: [track.roughness])"
+                            ),
+                        )));
+                    }
                     if height >= wheel_radius {
                         return Err(TrackError::Field(FieldError::new(
                             format!("{at}.height"),
@@ -448,6 +460,9 @@ const CHORD: crate::field::Bounds = crate::field::Bounds::within(1e-3, 1e5, "m")
 
 /// Shortest slope of a joint or crossing (m).
 const MIN_SLOPE_LENGTH: f64 = 1e-3;
+
+/// Lowest step (m): its edge's chord sqrt(2 R h) is then about 1 mm on a 0.46 m wheel.
+const MIN_STEP_HEIGHT: f64 = 1e-6;
 
 /// The schema's bounds of what `validate` checks by [`local`] and [`slope`]: a defect's
 /// height or depth, a dip angle, a joint's or crossing's slope length.
