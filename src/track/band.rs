@@ -1,12 +1,11 @@
-//! The Cholesky factor of the vehicle/track stage's effective matrix in band storage, for
+//! The Cholesky factor of the vehicle/track stage's effective matrix in its skyline, for
 //! its time loop's one solve per step. The track's dofs are numbered bay by bay along the
-//! rail, so its matrix is a band (9 wide with the paper's track: the foundation masses'
-//! coupling spans a bay), and the vehicle's dofs are a block of their own after it (no
-//! stiffness couples them to the track: the contacts enter as forces). Each such diagonal
-//! block is stored as a band of its own width, rows end to end with the diagonal last, so
-//! a row is a fixed-length dense run: the solve is plain loops of one trip count per block
-//! (no index lookups, no branch that changes from row to row), unlike a general sparse
-//! factor's.
+//! rail, so each row of the lower triangle reaches back a few dofs only (1-9 on the
+//! paper's track: the foundation masses' coupling spans a bay), and the vehicle's dofs are
+//! a block of their own after it (no stiffness couples them to the track: the contacts
+//! enter as forces). Each row is stored as one contiguous run from its first entry to the
+//! diagonal, rows end to end: the factor has no fill outside the runs, and the solves are
+//! plain loops over them, without a general sparse factor's index lookups.
 
 use super::TrackError;
 use super::track::Triplets;

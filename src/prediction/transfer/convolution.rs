@@ -2,9 +2,8 @@
 //! v(n) = sum over sleepers k of sum_m h_k(n - m) F_k(m), with F_k sampled at the soil time
 //! step exactly as the direct run samples it, summed in the frequency domain (f64 real
 //! transforms, zero-padded to at least the full linear convolution's length, so nothing
-//! wraps). The
-//! loads are low-passed before they get here, so the sum runs over the bins of their band
-//! only; the rest of each product is zero to the loads' round-off (their linear
+//! wraps). The loads are low-passed before they get here, so the sum runs over the bins of
+//! their band only; the rest of each product is zero to the loads' round-off (their linear
 //! interpolation onto the soil step leaves images near the load table's rate, where the
 //! damped soil answers nothing).
 //!

@@ -1,10 +1,11 @@
 //! The highest eigenvalue of the assembled M^-1 K_w, K_w = sum_e w_e K_e (w_e = 1: the
 //! stiffness; w_e = beta_e: the stiffness-proportional damping), for the stable step:
 //! Lanczos on the symmetric M^-1/2 K_w M^-1/2 over the free dofs, matrix-free with the
-//! model's f32 element matrices. Deterministic for any thread count: each element's product
-//! is made alone and each node sums its elements' shares in element order, and dot products sum fixed chunks in order. The same for
-//! any numbering of the same mesh: the start vector is drawn from node positions, and the
-//! estimate is rounded up to a grid coarser than round-off.
+//! model's f32 element matrices. Deterministic for any thread count: each element's
+//! product is made alone, each node sums its elements' shares in element order, and dot
+//! products sum fixed chunks in order. The same for any numbering of the same mesh: the
+//! start vector is drawn from node positions, and the estimate is rounded up to a grid
+//! coarser than round-off.
 
 use rayon::prelude::*;
 
