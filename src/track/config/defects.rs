@@ -327,27 +327,7 @@ impl DefectConfig {
                 }
                 DefectSpec::StepUp { x, height } | DefectSpec::StepDown { x, height } => {
                     finite(&format!("{at}.x"), x)?;
-                    positive(&format!("{at}.height"), height)?;
-                    // A step's leading edge is a chord of sqrt(2 R h), which sets the
-                    // automatic step: below a micrometre (rail roughness, not a step) it
-                    // would ask for steps too short to integrate.
-                    if height < MIN_STEP_HEIGHT {
-                        return Err(TrackError::Field(FieldError::new(
-                            format!("{at}.height"),
-                            height,
-                            format!(
-                                "a step must be at least {MIN_STEP_HEIGHT} m high (lower is roughness: [track.roughness])"
-                            ),
-                        )));
-                    }
-                    if height >= wheel_radius {
-                        return Err(TrackError::Field(FieldError::new(
-                            format!("{at}.height"),
-                            height,
-                            format!("a step must be lower than the wheel radius {wheel_radius}"),
-                        )));
-                    }
-                    local(&format!("{at}.height"), height, MAX_DEFECT_HEIGHT)?;
+                    step_height(&format!("{at}.height"), height, wheel_radius)?;
                 }
                 DefectSpec::Gap { x, length } => {
                     finite(&format!("{at}.x"), x)?;
@@ -470,6 +450,31 @@ const HEIGHT: crate::field::Bounds = crate::field::Bounds::positive(MAX_DEFECT_H
 const DIP_ANGLE: crate::field::Bounds = crate::field::Bounds::positive(MAX_DIP_ANGLE, "rad");
 const SLOPE_LENGTH: crate::field::Bounds =
     crate::field::Bounds::within(MIN_SLOPE_LENGTH, MAX_JOINT_SLOPE_LENGTH, "m");
+
+/// A step's height: positive, at least [`MIN_STEP_HEIGHT`], below the wheel radius and at
+/// most [`MAX_DEFECT_HEIGHT`].
+fn step_height(field: &str, height: f64, wheel_radius: f64) -> Result<(), TrackError> {
+    positive(field, height)?;
+    // The edge is a chord of sqrt(2 R h), which sets the automatic step: below a
+    // micrometre (rail roughness, not a step) it would ask for steps too short to integrate.
+    if height < MIN_STEP_HEIGHT {
+        return Err(TrackError::Field(FieldError::new(
+            field,
+            height,
+            format!(
+                "a step must be at least {MIN_STEP_HEIGHT} m high (lower is roughness: [track.roughness])"
+            ),
+        )));
+    }
+    if height >= wheel_radius {
+        return Err(TrackError::Field(FieldError::new(
+            field,
+            height,
+            format!("a step must be lower than the wheel radius {wheel_radius}"),
+        )));
+    }
+    local(field, height, MAX_DEFECT_HEIGHT)
+}
 
 /// A joint's or crossing's slope length `length` (m), what it is in words, at most
 /// [`MAX_JOINT_SLOPE_LENGTH`].
