@@ -110,6 +110,8 @@ impl ContactForces {
 pub struct StageSummary {
     /// Integration time step in s.
     pub time_step: f64,
+    /// Whether it is the automatic step (`track.time_step` left out).
+    pub time_step_automatic: bool,
     /// Number of steps.
     pub steps: usize,
     /// Track extent in m: from the model's rear end at the start to its front end at the
@@ -145,6 +147,13 @@ pub struct StageSummary {
     pub wall_seconds: f64,
 }
 
+/// The Hertz energy error (of the contact work) above which a run's step is called too
+/// coarse. It is a loose gauge of the loads (the convergence study of [`CONTACT_STEP`] in
+/// docs/method/vehicle-track.md): the automatic step's 1.7 % at a step-up and 2.1 % at a
+/// wheel flat went with indicators within 0.4 % of a four times shorter step's, and 1.8 to
+/// 7.3 % (1.5 and 2 times that step) with up to 1.8 %.
+pub const MAX_ENERGY_ERROR: f64 = 0.03;
+
 /// Everything the stage produces.
 #[derive(Debug, Clone)]
 pub struct StageOutput {
@@ -172,16 +181,25 @@ impl StageOutput {
     }
 
     /// What makes this run's loads untrustworthy, as sentences naming the field to change:
-    /// a Hertz energy error above 1 % (the step is too coarse for the contact), and loads
-    /// sampled below 250 Hz (they cannot carry the indicators' band up to 80-100 Hz).
+    /// a Hertz energy error above [`MAX_ENERGY_ERROR`] (the step is too coarse for the
+    /// contact), and loads sampled below 250 Hz (they cannot carry the indicators' band up
+    /// to 80-100 Hz).
     pub fn quality_warnings(&self) -> Vec<String> {
         let mut w = Vec::new();
-        let e = self.summary.contact_energy_error;
-        if e > 0.01 {
+        let (e, dt) = (self.summary.contact_energy_error, self.summary.time_step);
+        if e > MAX_ENERGY_ERROR {
+            let remedy = if self.summary.time_step_automatic {
+                format!(
+                    "the automatic step is too coarse for this contact: set track.time_step to {:.1e} s or less",
+                    0.5 * dt
+                )
+            } else {
+                "leave it out for the automatic step".to_string()
+            };
             w.push(format!(
-                "vehicle/track stage: the Hertz contact's energy error is {:.1} % of the contact work (above 1 %): track.time_step = {:.3e} s is too coarse for the contact; leave it out for the automatic step",
+                "vehicle/track stage: the Hertz contact's energy error is {:.1} % of the contact work (above {:.0} %): track.time_step = {dt:.3e} s is too coarse for the contact; {remedy}",
                 100.0 * e,
-                self.summary.time_step
+                100.0 * MAX_ENERGY_ERROR,
             ));
         }
         // The contact forces are sampled with the loads (which a prediction moves out).
@@ -253,6 +271,8 @@ struct Setup {
     first_axle: f64,
     duration: f64,
     dt: f64,
+    /// `dt` is the automatic step (`track.time_step` left out).
+    automatic_step: bool,
     sleepers: Vec<usize>,
     /// The moving window's front margin (`track.moving_window`), if on.
     window: Option<f64>,
@@ -365,6 +385,7 @@ impl Setup {
             first_axle,
             duration: travel / speed,
             dt,
+            automatic_step: track.time_step.is_none(),
             sleepers,
             window: track.window(),
         })
@@ -394,9 +415,16 @@ impl Setup {
     }
 }
 
-/// Time step for the contact dynamics: 0.3 / omega of a wheel on the Hertz spring against one
-/// bay of rail (about 20 steps per period: Newmark period error below 1 %), and at least eight
-/// steps across the shortest defect feature.
+/// omega dt of the automatic step at the contact's frequency (a wheel on the linearised
+/// Hertz spring against one bay of rail): about 10 steps per period, whose period error (3 %
+/// at about 1 kHz for AM96) the trapezoidal rule keeps without amplitude error. The loads
+/// the soil takes lie far below it: at a ramp, a step-up and a wheel flat the indicators
+/// were within 0.4 % of those of a step four times shorter, the peak contact forces within
+/// 1.7 % (docs/method/vehicle-track.md); 0.3 (20 steps a period) took twice the time.
+const CONTACT_STEP: f64 = 0.6;
+
+/// Time step for the contact dynamics: [`CONTACT_STEP`] / omega of the contact, and at
+/// least eight steps across the shortest defect feature.
 fn auto_time_step(
     hertz: &Hertz,
     wheel_load: f64,
@@ -408,7 +436,7 @@ fn auto_time_step(
     let k = hertz.tangent(hertz.compression(wheel_load));
     let rail = track.rail_mass * track.sleeper_spacing;
     let omega = (k * (1.0 / wheel_mass + 1.0 / rail)).sqrt();
-    let contact = 0.3 / omega;
+    let contact = CONTACT_STEP / omega;
     feature.map_or(contact, |l| contact.min(l / (8.0 * speed)))
 }
 
@@ -604,6 +632,7 @@ fn output(setup: &Setup, h: History, steps: usize, wall: f64) -> StageOutput {
     };
     let summary = StageSummary {
         time_step: setup.dt,
+        time_step_automatic: setup.automatic_step,
         steps,
         track_from: setup.track.x0,
         track_to: setup.track.end() + h.moved_bays as f64 * setup.track.spacing(),

@@ -43,7 +43,7 @@ pub enum DefectSpec {
         #[schemars(transform = crate::field::COORDINATE.schema())]
         x: f64,
         /// Rise of the rail level (m).
-        #[schemars(transform = HEIGHT.schema())]
+        #[schemars(transform = STEP_HEIGHT.schema())]
         height: f64,
     },
     /// Rail level drops by `height` at `x`.
@@ -53,7 +53,7 @@ pub enum DefectSpec {
         #[schemars(transform = crate::field::COORDINATE.schema())]
         x: f64,
         /// Drop of the rail level (m).
-        #[schemars(transform = HEIGHT.schema())]
+        #[schemars(transform = STEP_HEIGHT.schema())]
         height: f64,
     },
     /// A bump of `height` and `length` starting at `x`.
@@ -443,6 +443,10 @@ const MIN_SLOPE_LENGTH: f64 = 1e-3;
 
 /// Lowest step (m): its edge's chord sqrt(2 R h) is then about 1 mm on a 0.46 m wheel.
 const MIN_STEP_HEIGHT: f64 = 1e-6;
+/// The schema's bounds of a step's height, as [`step_height`] checks them (the wheel
+/// radius, a bound of its own, aside).
+const STEP_HEIGHT: crate::field::Bounds =
+    crate::field::Bounds::within(MIN_STEP_HEIGHT, MAX_DEFECT_HEIGHT, "m");
 
 /// The schema's bounds of what `validate` checks by [`local`] and [`slope`]: a defect's
 /// height or depth, a dip angle, a joint's or crossing's slope length.
