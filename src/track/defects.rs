@@ -267,10 +267,15 @@ impl SeenProfile {
         self.rail_seen(x) + self.flat_seen(wheelset, x)
     }
 
-    /// Shortest length along x over which a defect acts (m), for the time step choice.
+    /// Shortest length along x over which a defect acts (m), for the time step choice: what
+    /// the wheel's centre sees. It climbs a step's or a bump's corner on an arc of chord
+    /// sqrt(2 R h), however short the bump (its top is level); it spans a gap and dips over
+    /// the gap's length; it follows a ramp or a dip over theirs.
     pub fn shortest_feature(&self) -> Option<f64> {
+        let chord = |height: f64| (2.0 * self.radius * height.abs()).sqrt();
         let rail = self.rail.iter().map(|d| match d.kind {
-            RailKind::Step { height } => (2.0 * self.radius * height.abs()).sqrt(),
+            RailKind::Step { height } => chord(height),
+            RailKind::Pulse { height } if height > 0.0 => chord(height),
             _ => d.to - d.from,
         });
         let flats = self.flats.iter().map(|f| 2.0 * f.half_angle * self.radius);

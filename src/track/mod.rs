@@ -418,13 +418,15 @@ impl Setup {
 /// omega dt of the automatic step at the contact's frequency (a wheel on the linearised
 /// Hertz spring against one bay of rail): about 10 steps per period, whose period error (3 %
 /// at about 1 kHz for AM96) the trapezoidal rule keeps without amplitude error. The loads
-/// the soil takes lie far below it: at a ramp, a step-up and a wheel flat the indicators
-/// were within 0.4 % of those of a step four times shorter, the peak contact forces within
-/// 1.7 % (docs/method/vehicle-track.md); 0.3 (20 steps a period) took twice the time.
+/// the soil takes lie far below it: at a ramp, a step-up, a bump and a wheel flat the
+/// indicators were within 1 % of those of a step four to ten times shorter, the peak
+/// contact forces within 1.8 % (docs/method/vehicle-track.md); 0.3 (20 steps a period) took
+/// twice the time.
 const CONTACT_STEP: f64 = 0.6;
 
 /// Time step for the contact dynamics: [`CONTACT_STEP`] / omega of the contact, and at
-/// least eight steps across the shortest defect feature.
+/// least eight steps across the shortest defect feature the wheel's centre sees
+/// ([`SeenProfile::shortest_feature`]).
 fn auto_time_step(
     hertz: &Hertz,
     wheel_load: f64,

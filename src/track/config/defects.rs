@@ -62,7 +62,7 @@ pub enum DefectSpec {
         #[schemars(transform = crate::field::COORDINATE.schema())]
         x: f64,
         /// Height of the bump (m).
-        #[schemars(transform = HEIGHT.schema())]
+        #[schemars(transform = STEP_HEIGHT.schema())]
         height: f64,
         /// Length of the bump (m).
         #[schemars(transform = RAMP_LENGTH.schema())]
@@ -319,15 +319,19 @@ impl DefectConfig {
         for (i, d) in self.list.iter().enumerate() {
             let at = format!("defects.list[{i}]");
             match *d {
-                DefectSpec::Ramp { x, height, length }
-                | DefectSpec::Pulse { x, height, length } => {
+                DefectSpec::Ramp { x, height, length } => {
                     finite(&format!("{at}.x"), x)?;
                     local(&format!("{at}.height"), height, MAX_DEFECT_HEIGHT)?;
                     RAMP_LENGTH.check(&format!("{at}.length"), length)?;
                 }
+                DefectSpec::Pulse { x, height, length } => {
+                    finite(&format!("{at}.x"), x)?;
+                    corner_height(&format!("{at}.height"), height, wheel_radius, "a bump")?;
+                    RAMP_LENGTH.check(&format!("{at}.length"), length)?;
+                }
                 DefectSpec::StepUp { x, height } | DefectSpec::StepDown { x, height } => {
                     finite(&format!("{at}.x"), x)?;
-                    step_height(&format!("{at}.height"), height, wheel_radius)?;
+                    corner_height(&format!("{at}.height"), height, wheel_radius, "a step")?;
                 }
                 DefectSpec::Gap { x, length } => {
                     finite(&format!("{at}.x"), x)?;
@@ -441,10 +445,11 @@ const CHORD: crate::field::Bounds = crate::field::Bounds::within(1e-3, 1e5, "m")
 /// Shortest slope of a joint or crossing (m).
 const MIN_SLOPE_LENGTH: f64 = 1e-3;
 
-/// Lowest step (m): its edge's chord sqrt(2 R h) is then about 1 mm on a 0.46 m wheel.
+/// Lowest step or bump (m): its corner's chord sqrt(2 R h) is then about 1 mm on a 0.46 m
+/// wheel.
 const MIN_STEP_HEIGHT: f64 = 1e-6;
-/// The schema's bounds of a step's height, as [`step_height`] checks them (the wheel
-/// radius, a bound of its own, aside).
+/// The schema's bounds of a step's or a bump's height, as [`corner_height`] checks them
+/// (the wheel radius, a bound of its own, aside).
 const STEP_HEIGHT: crate::field::Bounds =
     crate::field::Bounds::within(MIN_STEP_HEIGHT, MAX_DEFECT_HEIGHT, "m");
 
@@ -455,18 +460,23 @@ const DIP_ANGLE: crate::field::Bounds = crate::field::Bounds::positive(MAX_DIP_A
 const SLOPE_LENGTH: crate::field::Bounds =
     crate::field::Bounds::within(MIN_SLOPE_LENGTH, MAX_JOINT_SLOPE_LENGTH, "m");
 
-/// A step's height: positive, at least [`MIN_STEP_HEIGHT`], below the wheel radius and at
-/// most [`MAX_DEFECT_HEIGHT`].
-fn step_height(field: &str, height: f64, wheel_radius: f64) -> Result<(), TrackError> {
+/// The height of a step or a bump (`what`, in words): positive, at least
+/// [`MIN_STEP_HEIGHT`], below the wheel radius and at most [`MAX_DEFECT_HEIGHT`].
+fn corner_height(
+    field: &str,
+    height: f64,
+    wheel_radius: f64,
+    what: &str,
+) -> Result<(), TrackError> {
     positive(field, height)?;
-    // The edge is a chord of sqrt(2 R h), which sets the automatic step: below a
-    // micrometre (rail roughness, not a step) it would ask for steps too short to integrate.
+    // The wheel climbs the corner on a chord of sqrt(2 R h), which sets the automatic step:
+    // below a micrometre (rail roughness) it would ask for steps too short to integrate.
     if height < MIN_STEP_HEIGHT {
         return Err(TrackError::Field(FieldError::new(
             field,
             height,
             format!(
-                "a step must be at least {MIN_STEP_HEIGHT} m high (lower is roughness: [track.roughness])"
+                "{what} must be at least {MIN_STEP_HEIGHT} m high (lower is roughness: [track.roughness])"
             ),
         )));
     }
@@ -474,7 +484,7 @@ fn step_height(field: &str, height: f64, wheel_radius: f64) -> Result<(), TrackE
         return Err(TrackError::Field(FieldError::new(
             field,
             height,
-            format!("a step must be lower than the wheel radius {wheel_radius}"),
+            format!("{what} must be lower than the wheel radius {wheel_radius}"),
         )));
     }
     local(field, height, MAX_DEFECT_HEIGHT)
