@@ -149,10 +149,10 @@ pub struct StageSummary {
 
 /// The Hertz energy error (of the contact work) above which a run's step is called too
 /// coarse. It is a loose gauge of the loads (the convergence study of [`CONTACT_STEP`] in
-/// docs/method/vehicle-track.md): the automatic step's 1.7 % at a step-up and 2.1 % at a
-/// wheel flat went with indicators within 0.4 % of a four times shorter step's, and 1.8 to
-/// 7.3 % (1.5 and 2 times that step) with up to 1.8 %.
-pub const MAX_ENERGY_ERROR: f64 = 0.03;
+/// docs/method/vehicle-track.md): the automatic step's 1.7-2.1 % at a step-up, a bump and a
+/// wheel flat went with indicators within 1 % of a four to ten times shorter step's, and 1.8
+/// to 7.3 % (1.5 and 2 times that step) with up to 1.8 %.
+const MAX_ENERGY_ERROR: f64 = 0.03;
 
 /// Everything the stage produces.
 #[derive(Debug, Clone)]
@@ -181,7 +181,7 @@ impl StageOutput {
     }
 
     /// What makes this run's loads untrustworthy, as sentences naming the field to change:
-    /// a Hertz energy error above [`MAX_ENERGY_ERROR`] (the step is too coarse for the
+    /// a Hertz energy error above 3 % of the contact work (the step is too coarse for the
     /// contact), and loads sampled below 250 Hz (they cannot carry the indicators' band up
     /// to 80-100 Hz).
     pub fn quality_warnings(&self) -> Vec<String> {
