@@ -16,12 +16,14 @@ fn one_car() -> TrainConfig {
     }
 }
 
-/// The same track model for both laws: the whole travel (the tensionless ballast always
-/// has it; the linear one would otherwise take the moving window).
+/// The same track model and steps for both laws: the whole travel and the contact's step
+/// throughout (the tensionless ballast always has them; the linear one would otherwise take
+/// the moving window, and coarse steps away from the defects).
 fn track(ballast: BallastLaw) -> TrackConfig {
     TrackConfig {
         ballast,
         moving_window: false,
+        time_step: Some(1e-4),
         export_from: -3.0,
         export_to: 3.0,
         lead_in: 1.0,

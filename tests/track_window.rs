@@ -2,25 +2,16 @@
 //! the train that moves with it bay by bay gives the loads, contact forces and vehicle
 //! motion of one model of the whole travel, with far fewer dofs.
 
-use railvib::track::{
-    self, BallastLaw, DefectConfig, DefectSpec, Speed, StageOutput, TrackConfig, TrainConfig,
-};
+mod track_support;
 
-/// One AM96 unit (three cars, 12 axles): long enough that the window moves many bays while
-/// the train is on the exported sleepers.
-fn unit() -> TrainConfig {
-    TrainConfig {
-        speed_kmh: Speed::from_kmh(120.0),
-        units: Some(1),
-        cars: railvib::track::TrainPreset::Am96.entry().unit(),
-        ..Default::default()
-    }
-}
+use railvib::track::{BallastLaw, DefectSpec, TrackConfig};
+use track_support::{difference, run};
 
 fn track(ballast: BallastLaw, moving_window: bool) -> TrackConfig {
     TrackConfig {
         ballast,
         moving_window,
+        time_step: Some(1e-4),
         export_from: -30.0,
         export_to: 30.0,
         lead_in: 2.0,
@@ -28,39 +19,10 @@ fn track(ballast: BallastLaw, moving_window: bool) -> TrackConfig {
     }
 }
 
-fn run(t: &TrackConfig, defect: DefectSpec) -> StageOutput {
-    track::run(
-        &unit(),
-        t,
-        &DefectConfig { list: vec![defect] },
-        &railvib::observe::Silent,
-        "vehicle/track",
-    )
-    .unwrap()
-}
-
-fn peak(series: &[Vec<f64>]) -> f64 {
-    series.iter().flatten().fold(0.0f64, |a, b| a.max(b.abs()))
-}
-
-/// Largest difference between two sets of series, relative to the first's peak.
-fn difference(a: &[Vec<f64>], b: &[Vec<f64>]) -> f64 {
-    assert_eq!(a.len(), b.len());
-    let worst = a
-        .iter()
-        .zip(b)
-        .flat_map(|(x, y)| {
-            assert_eq!(x.len(), y.len());
-            x.iter().zip(y).map(|(p, q)| (p - q).abs())
-        })
-        .fold(0.0f64, f64::max);
-    worst / peak(a)
-}
-
 /// Runs the whole-track and the moving-window model of one passage and compares them.
 fn compare(ballast: BallastLaw, defect: DefectSpec, bound: f64) {
-    let whole = run(&track(ballast, false), defect.clone());
-    let window = run(&track(ballast, true), defect);
+    let whole = run(&track(ballast, false), vec![defect.clone()]);
+    let window = run(&track(ballast, true), vec![defect]);
     let (w, m) = (&whole.summary, &window.summary);
     let loads = difference(&whole.sleeper_loads.force, &window.sleeper_loads.force);
     let contact = difference(&whole.contact.force, &window.contact.force);
@@ -100,9 +62,10 @@ fn compare(ballast: BallastLaw, defect: DefectSpec, bound: f64) {
 /// leaves the window is the rail 20 m behind the last axle, whose motion has died out by
 /// then, and what enters at the front is rail at rest, as in the whole model. What differs
 /// is where the rail's waves meet a model end: 20 m from the outermost axles all the time
-/// with the window, up to the whole travel away in the whole model (measured 6e-5 of the
-/// peak in the sleeper loads and 7e-5 in the contact forces for the step-down, 1.1e-4 and
-/// 2.8e-4 for the step-up; 4.5e-5 and 1.1e-4 with 30 m margins).
+/// with the window, up to the whole travel away in the whole model (measured at the 1e-4 s
+/// step 3.8e-5 of the peak in the sleeper loads and 9.9e-5 in the contact forces for the
+/// step-down, 2.0e-4 and 3.5e-4 for the step-up; measured before at a finer automatic step:
+/// 6e-5 / 7e-5 and 1.1e-4 / 2.8e-4, and 4.5e-5 and 1.1e-4 with 30 m margins).
 #[test]
 fn the_moving_window_gives_the_whole_tracks_passage() {
     for defect in [
@@ -129,8 +92,8 @@ fn the_tensionless_ballast_keeps_the_whole_track() {
         x: 0.0,
         height: 0.005,
     };
-    let whole = run(&track(BallastLaw::Tensionless, false), step.clone());
-    let asked = run(&track(BallastLaw::Tensionless, true), step);
+    let whole = run(&track(BallastLaw::Tensionless, false), vec![step.clone()]);
+    let asked = run(&track(BallastLaw::Tensionless, true), vec![step]);
     assert!(
         whole.summary.ballast_unloaded_sleepers > 0,
         "no sleeper lifted off"

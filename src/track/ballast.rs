@@ -50,9 +50,9 @@ struct Column {
 /// force was below zero (linear law) or zero (tensionless, lifted off).
 #[derive(Debug, Clone, Default)]
 pub struct LiftOff {
-    running: Vec<usize>,
-    /// Longest continuous run of such steps on any sleeper.
-    pub longest_steps: usize,
+    running: Vec<f64>,
+    /// Longest continuous time of such steps on any sleeper (s).
+    pub longest: f64,
     /// Sleepers that had at least one such step.
     pub sleepers: usize,
     seen: Vec<bool>,
@@ -65,26 +65,26 @@ impl LiftOff {
     /// No lift-off yet over `sleepers` sleepers.
     pub fn new(sleepers: usize) -> Self {
         Self {
-            running: vec![0; sleepers],
+            running: vec![0.0; sleepers],
             seen: vec![false; sleepers],
             min_force: f64::INFINITY,
             ..Default::default()
         }
     }
 
-    /// One step: `unloaded` says whether sleeper k is in tension or off the ballast,
-    /// `force` its total ballast force.
-    pub fn step(&mut self, k: usize, unloaded: bool, force: f64) {
+    /// One step of `dt`: `unloaded` says whether sleeper k is in tension or off the
+    /// ballast, `force` its total ballast force.
+    pub fn step(&mut self, k: usize, unloaded: bool, force: f64, dt: f64) {
         self.min_force = self.min_force.min(force);
         if unloaded {
-            self.running[k] += 1;
-            self.longest_steps = self.longest_steps.max(self.running[k]);
+            self.running[k] += dt;
+            self.longest = self.longest.max(self.running[k]);
             if !self.seen[k] {
                 self.seen[k] = true;
                 self.sleepers += 1;
             }
         } else {
-            self.running[k] = 0;
+            self.running[k] = 0.0;
         }
     }
 }

@@ -94,8 +94,14 @@ struct Cluster {
 }
 
 impl Cluster {
+    /// The stretch of x its table spans: beyond it the seen profile is the rail level.
+    fn span(&self) -> (f64, f64) {
+        (self.x0, self.x0 + GRID * (self.values.len() - 1) as f64)
+    }
+
     fn covers(&self, x: f64) -> bool {
-        x >= self.x0 && x <= self.x0 + GRID * (self.values.len() - 1) as f64
+        let (a, b) = self.span();
+        x >= a && x <= b
     }
 
     fn eval(&self, x: f64) -> f64 {
@@ -265,6 +271,20 @@ impl SeenProfile {
     /// Seen profile of wheelset `wheelset` at `x`: rail defects plus its own flats.
     pub fn seen(&self, wheelset: usize, x: f64) -> f64 {
         self.rail_seen(x) + self.flat_seen(wheelset, x)
+    }
+
+    /// The stretches of x (m) over which the rail's defects shape what the wheels' centres
+    /// see (each cluster of defects with its corners' reach), sorted, for the integrator's
+    /// longer steps elsewhere; beyond them the profile is level (a ramp's or step's new
+    /// level included). `None` when a feature acts anywhere along the track: a wheel flat
+    /// turns with its wheel, a roughness covers the rail.
+    pub fn rail_spans(&self) -> Option<Vec<(f64, f64)>> {
+        if !self.flats.is_empty() || self.roughness.is_some() {
+            return None;
+        }
+        let mut spans: Vec<(f64, f64)> = self.clusters.iter().map(Cluster::span).collect();
+        spans.sort_by(|a, b| a.0.total_cmp(&b.0));
+        Some(spans)
     }
 
     /// Shortest length along x over which a defect acts (m), for the time step choice: what

@@ -15,7 +15,6 @@
 
 use super::TrackError;
 use super::ballast::{self, LiftOff, Tensionless};
-use super::band::Cholesky;
 use super::config::BallastLaw;
 use super::contact::Hertz;
 use super::defects::SeenProfile;
@@ -23,9 +22,11 @@ use super::factor::Factor;
 use super::track::{RailPoint, Track, Triplets};
 use super::vehicle::Vehicle;
 use crate::observe::Progress;
-use contacts::{LocalResponse, StepContacts, WheelAccount};
+use contacts::{StepContacts, WheelAccount};
+use steps::{Inside, Rates, predictor};
 
 mod contacts;
+mod steps;
 
 /// Newmark corrector (average acceleration, step `dt`): the step's velocity and
 /// acceleration from its displacement `u1`, and `u1` as the new displacement.
@@ -130,9 +131,16 @@ pub struct Simulation<'a> {
     /// track stays where it is. Linear ballast only (the tensionless one keeps its sleepers'
     /// contact states, which the window does not carry).
     pub window: Option<f64>,
+    /// Coarse steps of this many steps `dt` while no wheel is near a
+    /// rail defect (`steps::Rates`); `None`: `dt` throughout. Linear
+    /// ballast only (the tensionless one's state is tied to its step).
+    pub coarse: Option<usize>,
     /// Where the steps done are counted (None: nowhere).
     pub progress: Option<&'a dyn Progress>,
 }
+
+/// Steps between progress updates.
+const PROGRESS_STEPS: usize = 2000;
 
 /// Recorded histories of a simulation (per rail).
 #[derive(Debug, Clone, Default)]
@@ -151,8 +159,8 @@ pub struct History {
     pub contact_max: Vec<f64>,
     /// Smallest contact force per wheel over all steps (N).
     pub contact_min: Vec<f64>,
-    /// Steps each wheel spent out of contact.
-    pub lost_steps: Vec<usize>,
+    /// Time each wheel spent out of contact (s).
+    pub lost_time: Vec<f64>,
     /// Static contact force per wheel (N).
     pub static_contact: Vec<f64>,
     /// Static compression per wheel (m).
@@ -170,6 +178,10 @@ pub struct History {
     pub max_iterations: usize,
     /// Bays the track model moved forward (`Simulation::window`).
     pub moved_bays: usize,
+    /// Steps taken, and how many of them were coarse (`Simulation::coarse`).
+    pub steps_taken: usize,
+    /// Steps taken at the coarse step.
+    pub coarse_steps: usize,
     /// Hertz energy not accounted for by the trapezoidal rule, relative to the contact work.
     pub contact_energy_error: f64,
 }
@@ -286,29 +298,23 @@ impl Simulation<'_> {
     /// Runs the simulation from static equilibrium.
     pub fn run(&self) -> Result<History, TrackError> {
         let n = self.n();
-        let dt = self.dt;
         let (m, c, k) = self.matrices();
         let (mut u, static_forces) = self.static_state(&k)?;
         let mut v = vec![0.0; n];
         let mut a = vec![0.0; n];
-        let (a0, a1) = (4.0 / (dt * dt), 2.0 / dt);
-        let mut keff = k.clone();
-        keff.extend(c.iter().map(|&(i, j, x)| (i, j, a1 * x)));
-        keff.extend(m.iter().map(|&(i, j, x)| (i, j, a0 * x)));
-        let factor = Cholesky::new(n, &keff)?;
+        let mut rates = Rates::new(self, [&m, &c, &k])?;
         let mc = Csr::new(n, m, c);
-        let local = LocalResponse::new(self, &factor);
         let mut tensionless = (self.track.ballast_law == BallastLaw::Tensionless)
-            .then(|| Tensionless::new(self.track, dt, &u));
+            .then(|| Tensionless::new(self.track, self.dt, &u));
         assert!(
-            tensionless.is_none() || self.window.is_none(),
-            "the moving window carries no tensionless ballast state"
+            tensionless.is_none() || (self.window.is_none() && self.coarse.is_none()),
+            "the moving window and the coarse steps carry no tensionless ballast state"
         );
 
         // Bays the track model has moved forward, and at most will.
         let mut bays = 0;
         let moves = self.window.map_or(0, |_| {
-            let travel = self.speed * self.steps as f64 * dt;
+            let travel = self.speed * self.steps as f64 * self.dt;
             (travel / self.track.spacing()).ceil() as usize + 1
         });
         let mut h = self.static_history(&u, &v, &static_forces, tensionless.as_ref(), moves);
@@ -326,24 +332,23 @@ impl Simulation<'_> {
             tensionless.as_ref(),
             0,
         );
-        let (mut work, mut work_c, mut u1) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-        for step in 1..=self.steps {
-            let t = step as f64 * dt;
-            // Newmark predictor: K_eff u1 = F + M (a0 u + a2 v + a) + C (a1 u + v).
-            self.external(t, bays, &mut u1);
-            for ((((wm, wc), ui), vi), ai) in work
-                .iter_mut()
-                .zip(work_c.iter_mut())
-                .zip(&u)
-                .zip(&v)
-                .zip(&a)
-            {
-                *wm = a0 * ui + 2.0 * a1 * vi + ai;
-                *wc = a1 * ui + vi;
+        let mut work = [vec![0.0; n], vec![0.0; n]];
+        let mut u1 = vec![0.0; n];
+        let mut inside = Inside::new(n);
+        // `step` counts fine steps (the records are every `stride` of them): a coarse step
+        // advances it by its ratio.
+        let mut step = 0;
+        while step < self.steps {
+            let (rate, advance) = rates.next(step, self.steps, self.dt);
+            let inside_steps = step + 1..step + advance;
+            if inside_steps.clone().any(|s| s % self.stride == 0) {
+                inside.keep([&u, &v, &a], &wheels.forces);
             }
-            mc.mul_add(&work, &work_c, &mut u1);
-            factor.solve(&mut u1);
-            let mut contacts = StepContacts::new(self.contact_points(t, bays), &local, &u1);
+            step += advance;
+            let (dt, t) = (rate.dt, step as f64 * self.dt);
+            self.external(t, bays, &mut u1);
+            predictor(rate, &mc, [&u, &v, &a], &mut work, &mut u1);
+            let mut contacts = StepContacts::new(self.contact_points(t, bays), &rate.local, &u1);
             if let Some(b) = tensionless.as_mut() {
                 b.begin_step(&u, &v);
             }
@@ -351,17 +356,28 @@ impl Simulation<'_> {
                 t,
                 &mut contacts,
                 &mut u1,
-                &local,
+                &rate.local,
                 tensionless.as_mut(),
-                &factor,
+                &rate.factor,
             )?;
             h.max_iterations = h.max_iterations.max(iterations);
             newmark_corrector(dt, [&mut u, &mut v, &mut a], &u1);
             if let Some(b) = tensionless.as_mut() {
                 b.end_step();
             }
-            self.track_lift_off(&mut h.lift_off, [&u, &v], tensionless.as_ref(), bays);
-            self.account_wheels(&mut h, &mut wheels, &contacts, &u);
+            self.track_lift_off(&mut h.lift_off, [&u, &v], tensionless.as_ref(), bays, dt);
+            self.account_wheels(&mut h, &mut wheels, &contacts, &u, dt);
+            if wheels.forces.contains(&0.0) {
+                rates.lost_contact(t);
+            }
+            if advance > 1 {
+                h.coarse_steps += 1;
+            }
+            for s in inside_steps.filter(|s| s % self.stride == 0) {
+                let tau = (s + advance - step) as f64 * self.dt;
+                let (state, forces) = inside.at([tau, dt], &a, &wheels.forces);
+                self.record(&mut h, s as f64 * self.dt, state, &forces, None, bays);
+            }
             if step % self.stride == 0 {
                 if u.iter().any(|x| !x.is_finite()) {
                     return Err(TrackError::Unstable { time: t });
@@ -382,11 +398,12 @@ impl Simulation<'_> {
                     bays += 1;
                 }
             }
-            if step % 2000 == 0
+            if step / PROGRESS_STEPS > (step - advance) / PROGRESS_STEPS
                 && let Some(p) = self.progress
             {
                 p.set(step as u64);
             }
+            h.steps_taken += 1;
         }
         h.moved_bays = bays;
         h.final_rail = self.rail_deflection(&u);
@@ -399,13 +416,14 @@ impl Simulation<'_> {
     }
 
     /// Each sleeper's total ballast force at the step's state `[u, v]`, and whether it is
-    /// off the ballast, into `lift_off` (the track model has moved `bays` bays).
+    /// off the ballast, into `lift_off` (the track model has moved `bays` bays; the step took `dt`).
     fn track_lift_off(
         &self,
         lift_off: &mut LiftOff,
         [u, v]: [&[f64]; 2],
         tensionless: Option<&Tensionless>,
         bays: usize,
+        dt: f64,
     ) {
         for k in 0..self.track.sleeper.len() {
             let total = self.track.preload[k] + self.ballast_force(k, u, v, tensionless);
@@ -413,7 +431,7 @@ impl Simulation<'_> {
                 Some(b) => b.is_off(k),
                 None => total < 0.0,
             };
-            lift_off.step(bays + k, unloaded, total);
+            lift_off.step(bays + k, unloaded, total, dt);
         }
     }
 
@@ -441,7 +459,7 @@ impl Simulation<'_> {
             vehicle_acceleration: vec![Vec::new(); self.vehicle.dofs()],
             contact_max: static_forces.to_vec(),
             contact_min: static_forces.to_vec(),
-            lost_steps: vec![0; nw],
+            lost_time: vec![0.0; nw],
             static_compression: self
                 .contact_points(0.0, 0)
                 .iter()
@@ -529,8 +547,9 @@ impl Simulation<'_> {
 
 #[cfg(test)]
 mod tests {
-    use super::contacts::ContactPoint;
+    use super::contacts::{ContactPoint, LocalResponse};
     use super::*;
+    use crate::track::band::Cholesky;
     use crate::track::config::{TrackConfig, TrainPreset};
 
     /// The local columns reproduce a full solve of K_eff^-1 b for a contact anywhere in an
@@ -554,6 +573,7 @@ mod tests {
             stride: 1,
             sleepers: Vec::new(),
             window: None,
+            coarse: None,
             progress: None,
         };
         let (m, c, k) = p.matrices();

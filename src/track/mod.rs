@@ -112,8 +112,13 @@ pub struct StageSummary {
     pub time_step: f64,
     /// Whether it is the automatic step (`track.time_step` left out).
     pub time_step_automatic: bool,
-    /// Number of steps.
+    /// The longer step taken where no wheel is near a rail defect (s), if any (see
+    /// `Setup::coarse`).
+    pub coarse_time_step: Option<f64>,
+    /// Steps taken, fine and coarse.
     pub steps: usize,
+    /// Of them, steps at `coarse_time_step`.
+    pub coarse_steps: usize,
     /// Track extent in m: from the model's rear end at the start to its front end at the
     /// end (with `track.moving_window` it covers less of this at any time).
     pub track_from: f64,
@@ -391,6 +396,18 @@ impl Setup {
         })
     }
 
+    /// The coarse steps' length in steps (`Simulation::coarse`): with the automatic step,
+    /// linear ballast and no feature that acts everywhere (a wheel flat, a roughness), the
+    /// whole number of steps nearest [`COARSE_STEP`], if at least 2. A given
+    /// `track.time_step` is the step throughout.
+    fn coarse(&self) -> Option<usize> {
+        let q = (COARSE_STEP / self.dt).round() as usize;
+        let eligible = self.automatic_step
+            && self.track.ballast_law == BallastLaw::Linear
+            && self.profile.rail_spans().is_some();
+        (eligible && q >= 2).then_some(q)
+    }
+
     fn simulation<'a>(
         &'a self,
         steps: usize,
@@ -410,6 +427,7 @@ impl Setup {
             stride,
             sleepers: self.sleepers.clone(),
             window: self.window,
+            coarse: self.coarse(),
             progress,
         }
     }
@@ -423,6 +441,14 @@ impl Setup {
 /// contact forces within 1.8 % (docs/method/vehicle-track.md); 0.3 (20 steps a period) took
 /// twice the time.
 const CONTACT_STEP: f64 = 0.6;
+
+/// The step away from rail defects (s; the whole number of fine steps nearest it), where
+/// the wheels roll on level rail: the loads there are the train's weight passing the
+/// sleepers (55 Hz at 120 km/h) and the track's response to it, 20 steps a period at
+/// 100 Hz. The smooth-track passage, every step coarse, moved the indicators by under
+/// 0.5 % against the contact's 1e-4 s throughout (docs/method/vehicle-track.md, "Coarse
+/// steps away from the defects").
+const COARSE_STEP: f64 = 5e-4;
 
 /// Time step for the contact dynamics: [`CONTACT_STEP`] / omega of the contact, and at
 /// least eight steps across the shortest defect feature the wheel's centre sees
@@ -515,9 +541,11 @@ pub fn run(
     let stride = ((track.output_interval / setup.dt).round() as usize).max(1);
     let start = Instant::now();
     let progress = observer.progress(stage, steps as u64);
-    let history = setup.simulation(steps, stride, Some(&*progress)).run()?;
+    let simulation = setup.simulation(steps, stride, Some(&*progress));
+    let coarse = simulation.coarse.map(|q| q as f64 * setup.dt);
+    let history = simulation.run()?;
     let wall = start.elapsed().as_secs_f64();
-    Ok(output(&setup, history, steps, wall))
+    Ok(output(&setup, history, coarse, wall))
 }
 
 /// Positions (m) of the sleepers whose loads the stage exports, in the order of its
@@ -584,6 +612,7 @@ pub fn moving_load(
         stride: steps.max(1),
         sleepers: Vec::new(),
         window: None,
+        coarse: None,
         progress: None,
     };
     let h = simulation.run()?;
@@ -597,7 +626,7 @@ pub fn moving_load(
     })
 }
 
-fn output(setup: &Setup, h: History, steps: usize, wall: f64) -> StageOutput {
+fn output(setup: &Setup, h: History, coarse_step: Option<f64>, wall: f64) -> StageOutput {
     let sleeper_loads = SleeperLoads {
         times: h.times.clone(),
         x: setup
@@ -624,7 +653,7 @@ fn output(setup: &Setup, h: History, steps: usize, wall: f64) -> StageOutput {
         static_compression: h.static_compression,
         max: h.contact_max,
         min: h.contact_min,
-        time_without_contact: h.lost_steps.iter().map(|&n| n as f64 * setup.dt).collect(),
+        time_without_contact: h.lost_time,
     };
     let vehicle = VehicleResponse {
         times: h.times,
@@ -635,7 +664,9 @@ fn output(setup: &Setup, h: History, steps: usize, wall: f64) -> StageOutput {
     let summary = StageSummary {
         time_step: setup.dt,
         time_step_automatic: setup.automatic_step,
-        steps,
+        coarse_time_step: coarse_step,
+        steps: h.steps_taken,
+        coarse_steps: h.coarse_steps,
         track_from: setup.track.x0,
         track_to: setup.track.end() + h.moved_bays as f64 * setup.track.spacing(),
         track_model_length: setup.track.end() - setup.track.x0,
@@ -647,7 +678,7 @@ fn output(setup: &Setup, h: History, steps: usize, wall: f64) -> StageOutput {
         contact_energy_error: h.contact_energy_error,
         ballast: setup.track.ballast_law,
         ballast_unloaded_sleepers: h.lift_off.sleepers,
-        ballast_longest_unloaded_s: h.lift_off.longest_steps as f64 * setup.dt,
+        ballast_longest_unloaded_s: h.lift_off.longest,
         ballast_min_total_force_n: h.lift_off.min_force,
         wall_seconds: wall,
     };

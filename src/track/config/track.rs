@@ -156,7 +156,9 @@ pub struct TrackConfig {
     /// ahead of and behind the train (the rail's waves after an impact), which a window
     /// would cut; nor with a floating slab ([`TrackConfig::window`]).
     pub moving_window: bool,
-    /// Time step in s; default: chosen from the contact dynamics and the defect lengths.
+    /// Time step in s, taken throughout; default: chosen from the contact dynamics and the
+    /// defect lengths, with coarse steps of about 5e-4 s while no wheel is near a rail
+    /// defect (linear ballast, no wheel flat or roughness).
     #[schemars(transform = TIME_STEP.schema())]
     pub time_step: Option<f64>,
     /// Interval of the recorded outputs in s (sleeper loads, contact forces, vehicle);

@@ -120,13 +120,14 @@ impl Simulation<'_> {
     }
 
     /// Closes the step's contacts at the corrected `u`: each wheel's Hertz energy against
-    /// the trapezoidal work, its extreme forces and its steps out of contact.
+    /// the trapezoidal work, its extreme forces and its time out of contact (steps of `dt`).
     pub(super) fn account_wheels(
         &self,
         h: &mut History,
         wheels: &mut WheelAccount,
         contacts: &StepContacts,
         u: &[f64],
+        dt: f64,
     ) {
         for (j, &(pt, p)) in contacts.points.iter().enumerate() {
             let delta = pt.compression(u, p);
@@ -142,7 +143,7 @@ impl Simulation<'_> {
             h.contact_max[j] = h.contact_max[j].max(f1);
             h.contact_min[j] = h.contact_min[j].min(f1);
             if f1 == 0.0 {
-                h.lost_steps[j] += 1;
+                h.lost_time[j] += dt;
             }
         }
     }

@@ -1,0 +1,46 @@
+//! Shared pieces of the vehicle/track stage's tests: one AM96 unit, a passage of it, and
+//! how far two passages' series are apart.
+
+use railvib::track::{
+    self, DefectConfig, DefectSpec, Speed, StageOutput, TrackConfig, TrainConfig,
+};
+
+/// One AM96 unit (three cars, 12 axles) at 120 km/h.
+pub fn unit() -> TrainConfig {
+    TrainConfig {
+        speed_kmh: Speed::from_kmh(120.0),
+        units: Some(1),
+        cars: railvib::track::TrainPreset::Am96.entry().unit(),
+        ..Default::default()
+    }
+}
+
+/// The unit's passage over `list` on track `t`.
+pub fn run(t: &TrackConfig, list: Vec<DefectSpec>) -> StageOutput {
+    track::run(
+        &unit(),
+        t,
+        &DefectConfig { list },
+        &railvib::observe::Silent,
+        "vehicle/track",
+    )
+    .unwrap()
+}
+
+fn peak(series: &[Vec<f64>]) -> f64 {
+    series.iter().flatten().fold(0.0f64, |a, b| a.max(b.abs()))
+}
+
+/// Largest difference between two sets of series, relative to the first's peak.
+pub fn difference(a: &[Vec<f64>], b: &[Vec<f64>]) -> f64 {
+    assert_eq!(a.len(), b.len());
+    let worst = a
+        .iter()
+        .zip(b)
+        .flat_map(|(x, y)| {
+            assert_eq!(x.len(), y.len());
+            x.iter().zip(y).map(|(p, q)| (p - q).abs())
+        })
+        .fold(0.0f64, f64::max);
+    worst / peak(a)
+}
