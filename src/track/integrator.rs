@@ -178,7 +178,7 @@ pub struct History {
     pub max_iterations: usize,
     /// Bays the track model moved forward (`Simulation::window`).
     pub moved_bays: usize,
-    /// Steps taken, and how many of them were coarse (`Simulation::coarse`).
+    /// Steps taken, fine and coarse (`Simulation::coarse`).
     pub steps_taken: usize,
     /// Steps taken at the coarse step.
     pub coarse_steps: usize,
@@ -376,7 +376,7 @@ impl Simulation<'_> {
             for s in inside_steps.filter(|s| s % self.stride == 0) {
                 let tau = (s + advance - step) as f64 * self.dt;
                 let (state, forces) = inside.at([tau, dt], &a, &wheels.forces);
-                self.record(&mut h, s as f64 * self.dt, state, &forces, None, bays);
+                self.record(&mut h, s as f64 * self.dt, state, forces, None, bays);
             }
             if step % self.stride == 0 {
                 if u.iter().any(|x| !x.is_finite()) {

@@ -6,7 +6,7 @@ use railvib::track::{
 };
 
 /// One AM96 unit (three cars, 12 axles) at 120 km/h.
-pub fn unit() -> TrainConfig {
+fn unit() -> TrainConfig {
     TrainConfig {
         speed_kmh: Speed::from_kmh(120.0),
         units: Some(1),

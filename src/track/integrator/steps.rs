@@ -141,6 +141,7 @@ pub(super) struct Inside {
     start: [Vec<f64>; 3],
     forces: Vec<f64>,
     state: [Vec<f64>; 3],
+    forces_at: Vec<f64>,
 }
 
 impl Inside {
@@ -149,6 +150,7 @@ impl Inside {
             start: [vec![0.0; n], vec![0.0; n], vec![0.0; n]],
             forces: Vec::new(),
             state: [vec![0.0; n], vec![0.0; n], vec![0.0; n]],
+            forces_at: Vec::new(),
         }
     }
 
@@ -170,7 +172,7 @@ impl Inside {
         [tau, dt]: [f64; 2],
         a1: &[f64],
         forces1: &[f64],
-    ) -> ([&[f64]; 3], Vec<f64>) {
+    ) -> ([&[f64]; 3], &[f64]) {
         let s = tau / dt;
         let [u, v, a] = &self.start;
         let [ui, vi, ai] = &mut self.state;
@@ -180,14 +182,12 @@ impl Inside {
             vi[i] = v[i] + tau * mean;
             ai[i] = a[i] + s * (a1[i] - a[i]);
         }
-        let forces = self
-            .forces
-            .iter()
-            .zip(forces1)
-            .map(|(f0, f1)| f0 + (f1 - f0) * s)
-            .collect();
+        self.forces_at.clear();
+        let between = self.forces.iter().zip(forces1);
+        self.forces_at
+            .extend(between.map(|(f0, f1)| f0 + (f1 - f0) * s));
         let [ui, vi, ai] = &self.state;
-        ([ui, vi, ai], forces)
+        ([ui, vi, ai], &self.forces_at)
     }
 }
 
