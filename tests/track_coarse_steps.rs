@@ -7,8 +7,23 @@
 mod track_support;
 
 use railvib::track::roughness::{RoughnessConfig, RoughnessSpectrum};
-use railvib::track::{DefectSpec, StageOutput, TrackConfig};
-use track_support::{difference, run};
+use railvib::track::{DefectConfig, DefectSpec, StageOutput, TrackConfig};
+use track_support::{difference, run, run_of, train};
+
+/// A 5 mm step-up, a 10 mm gap and a 50 mm wheel flat at x = 0.
+const STEP_UP: DefectSpec = DefectSpec::StepUp {
+    x: 0.0,
+    height: 0.005,
+};
+const GAP: DefectSpec = DefectSpec::Gap {
+    x: 0.0,
+    length: 0.01,
+};
+const FLAT: DefectSpec = DefectSpec::WheelFlat {
+    x: 0.0,
+    length: 0.05,
+    wheelset: 0,
+};
 
 /// The default track exporting +/-30 m, the step automatic or `time_step`.
 fn track(time_step: Option<f64>) -> TrackConfig {
@@ -33,19 +48,13 @@ fn track(time_step: Option<f64>) -> TrackConfig {
 #[test]
 fn coarse_steps_keep_the_fine_steps_passage() {
     let defects = [
-        DefectSpec::StepUp {
-            x: 0.0,
-            height: 0.005,
-        },
+        STEP_UP,
         DefectSpec::Pulse {
             x: 0.0,
             height: 0.005,
             length: 0.01,
         },
-        DefectSpec::Gap {
-            x: 0.0,
-            length: 0.01,
-        },
+        GAP,
         DefectSpec::Ramp {
             x: 0.0,
             height: 0.015,
@@ -127,19 +136,57 @@ fn a_smooth_track_takes_coarse_steps_throughout() {
     );
 }
 
+/// The plan (`track::plan`, nothing run: what the run's budget counts) finds the coarse and
+/// fine steps a passage takes from where each wheel of the consist starts: one and two
+/// units over a step-up and a gap, two on level rail, and a flat (fine throughout). Both
+/// span the passage; the coarse steps agree to 1 % where the wheels stay on the rail
+/// (measured: the gap 5 996 planned, 5 989 taken; level rail 12 811 both). Where a wheel
+/// leaves it (the step-up) the run stays fine for 0.1 s after each landing, so the plan
+/// has more coarse steps (5 846 against 4 899 for one unit).
+#[test]
+fn the_plan_counts_the_steps_a_passage_takes() {
+    let cases = [
+        (1, vec![STEP_UP]),
+        (2, vec![STEP_UP]),
+        (1, vec![GAP]),
+        (2, Vec::new()),
+        (1, vec![FLAT]),
+    ];
+    for (units, list) in cases {
+        let t = track(None);
+        let plan =
+            railvib::track::plan(&train(units), &t, &DefectConfig { list: list.clone() }).unwrap();
+        let out = run_of(&train(units), &t, list.clone());
+        let s = &out.summary;
+        let (coarse, fine) = (s.coarse_steps as f64, (s.steps - s.coarse_steps) as f64);
+        let case = format!("{units} units over {list:?}");
+        let q = s
+            .coarse_time_step
+            .map_or(1.0, |c| (c / s.time_step).round());
+        assert!(
+            (plan.fine_steps + q * plan.coarse_steps - (fine + q * coarse)).abs() <= q,
+            "{case}: the plan spans {} steps of dt, the run {}",
+            plan.fine_steps + q * plan.coarse_steps,
+            fine + q * coarse
+        );
+        let airborne: f64 = out.contact.time_without_contact.iter().sum();
+        if airborne > 0.0 {
+            // The steps stay fine for 0.1 s after each landing, which the plan cannot see.
+            assert!(plan.coarse_steps >= coarse, "{case}: {}", plan.coarse_steps);
+        } else {
+            assert!(
+                (plan.coarse_steps - coarse).abs() <= 0.01 * coarse + 2.0,
+                "{case}: {} coarse steps planned, {coarse} taken",
+                plan.coarse_steps
+            );
+        }
+    }
+}
+
 /// A wheel flat strikes once a revolution anywhere along the track, a roughness covers the
 /// rail, and a given `track.time_step` is the step asked for: one step throughout.
 #[test]
 fn flats_roughness_and_a_given_step_keep_one_step() {
-    let flat = DefectSpec::WheelFlat {
-        x: 0.0,
-        length: 0.05,
-        wheelset: 0,
-    };
-    let step_up = DefectSpec::StepUp {
-        x: 0.0,
-        height: 0.005,
-    };
     let rough = TrackConfig {
         roughness: Some(RoughnessConfig {
             wavelengths: Some([0.5, 5.0]),
@@ -148,9 +195,9 @@ fn flats_roughness_and_a_given_step_keep_one_step() {
         ..track(None)
     };
     for (t, list) in [
-        (track(None), vec![flat]),
-        (rough, vec![step_up.clone()]),
-        (track(Some(1e-4)), vec![step_up]),
+        (track(None), vec![FLAT]),
+        (rough, vec![STEP_UP]),
+        (track(Some(1e-4)), vec![STEP_UP]),
     ] {
         let s = run(&t, list).summary;
         assert!(s.coarse_time_step.is_none() && s.coarse_steps == 0);

@@ -46,6 +46,10 @@ const GLL_POINT_STEPS_PER_THREAD_S: f64 = 1.4e7;
 /// default's passages (2 616 dofs, 226 116 steps each) side by side on the 2-core EPYC,
 /// 3.0-3.9e7 a thread (the track_passage bench alone and beside a second copy).
 const TRACK_DOF_STEPS_PER_THREAD_S: f64 = 3.4e7;
+/// A coarse vehicle/track step's cost in fine ones: its contact's local responses are
+/// longer and it takes more contact iterations (164 against 68 us a step on the default's
+/// smooth passage, docs/method/vehicle-track.md "Coarse steps away from the defects").
+const COARSE_STEP_COST: f64 = 2.4;
 /// Bytes of a VTU surface frame per point (base64 coordinates, velocity, the quads) and
 /// per file (header, the .pvd's line).
 const VTU_BYTES_PER_POINT: f64 = 64.0;
@@ -643,14 +647,17 @@ impl Scenario {
         };
         let stage = Stage {
             what: "vehicle/track stage",
-            thread_seconds: passages as f64 * plan.steps * plan.track_dofs
+            thread_seconds: passages as f64
+                * (plan.fine_steps + COARSE_STEP_COST * plan.coarse_steps)
+                * plan.track_dofs
                 / TRACK_DOF_STEPS_PER_THREAD_S,
             drivers: format!(
-                "{} steps of {:.3e} s over {:.1} s x {} track dofs: the train's travel \
-                 (track.lead_in, export_from..export_to, the train's length) / \
-                 train.speed_kmh; {sizes}",
-                count(plan.steps),
+                "{} steps of {:.3e} s and {} coarse ones (away from the rail defects) over \
+                 {:.1} s x {} track dofs: the train's travel (track.lead_in, \
+                 export_from..export_to, the train's length) / train.speed_kmh; {sizes}",
+                count(plan.fine_steps),
                 plan.dt,
+                count(plan.coarse_steps),
                 plan.duration,
                 count(plan.track_dofs)
             ),

@@ -23,6 +23,7 @@ use super::track::{RailPoint, Track, Triplets};
 use super::vehicle::Vehicle;
 use crate::observe::Progress;
 use contacts::{StepContacts, WheelAccount};
+pub(super) use steps::fine_spans;
 use steps::{Inside, Rates, predictor};
 
 mod contacts;

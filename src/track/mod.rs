@@ -18,6 +18,7 @@ pub mod foundation_fit;
 mod integrator;
 pub mod loads;
 pub mod roughness;
+mod step;
 #[allow(clippy::module_inception)]
 pub mod track;
 pub mod vehicle;
@@ -38,6 +39,7 @@ use crate::observe::{Observer, Progress};
 use contact::Hertz;
 use defects::SeenProfile;
 use integrator::{History, Simulation};
+use step::{coarse_factor, contact_and_step};
 use track::Track;
 use vehicle::Vehicle;
 
@@ -299,50 +301,6 @@ fn reach_ahead(track: &TrackConfig, travel: f64) -> f64 {
     }
 }
 
-/// The Hertz contact, the defect profile the wheels see and the integration step
-/// (`track.time_step` or the automatic one). `vehicle` is the whole consist or one unit of
-/// it: the lightest wheelset and the mean wheel load are the same. `span` is the train's
-/// from its first axle to its last: the wheels run over the stretch a measured roughness
-/// profile must cover.
-fn contact_and_step(
-    train: &TrainConfig,
-    track: &TrackConfig,
-    defects: &DefectConfig,
-    vehicle: &Vehicle,
-    span: f64,
-) -> Result<(SeenProfile, Hertz, f64), TrackError> {
-    let roughness = match &track.roughness {
-        Some(r) => {
-            let r = roughness::Roughness::new(r)?;
-            let first_axle = track.export_from - track.lead_in;
-            r.check_covers([first_axle - span, first_axle + travel(track, span)])?;
-            Some(r)
-        }
-        None => None,
-    };
-    let profile = SeenProfile::new(&defects.list, train.wheel_radius()).with_roughness(roughness);
-    let hertz = Hertz {
-        constant: contact::hertz_constant(&track.contact, train.wheel_radius()),
-    };
-    let wheel_mass = vehicle
-        .wheels
-        .iter()
-        .map(|w| vehicle.mass[w.dof])
-        .fold(f64::INFINITY, f64::min);
-    let wheel_load = 0.5 * vehicle.weight / vehicle.wheels.len() as f64;
-    let dt = track.time_step.unwrap_or_else(|| {
-        auto_time_step(
-            &hertz,
-            wheel_load,
-            wheel_mass,
-            track,
-            profile.shortest_feature(),
-            train.speed(),
-        )
-    });
-    Ok((profile, hertz, dt))
-}
-
 impl Setup {
     fn new(
         train: &TrainConfig,
@@ -401,11 +359,12 @@ impl Setup {
     /// whole number of steps nearest [`COARSE_STEP`], if at least 2. A given
     /// `track.time_step` is the step throughout.
     fn coarse(&self) -> Option<usize> {
-        let q = (COARSE_STEP / self.dt).round() as usize;
-        let eligible = self.automatic_step
-            && self.track.ballast_law == BallastLaw::Linear
-            && self.profile.rail_spans().is_some();
-        (eligible && q >= 2).then_some(q)
+        coarse_factor(
+            self.dt,
+            self.automatic_step,
+            self.track.ballast_law,
+            &self.profile,
+        )
     }
 
     fn simulation<'a>(
@@ -433,41 +392,6 @@ impl Setup {
     }
 }
 
-/// omega dt of the automatic step at the contact's frequency (a wheel on the linearised
-/// Hertz spring against one bay of rail): about 10 steps per period, whose period error (3 %
-/// at about 1 kHz for AM96) the trapezoidal rule keeps without amplitude error. The loads
-/// the soil takes lie far below it: at a ramp, a step-up, a bump and a wheel flat the
-/// indicators were within 1 % of those of a step four to ten times shorter, the peak
-/// contact forces within 1.8 % (docs/method/vehicle-track.md); 0.3 (20 steps a period) took
-/// twice the time.
-const CONTACT_STEP: f64 = 0.6;
-
-/// The step away from rail defects (s; the whole number of fine steps nearest it), where
-/// the wheels roll on level rail: the loads there are the train's weight passing the
-/// sleepers (55 Hz at 120 km/h) and the track's response to it, 20 steps a period at
-/// 100 Hz. The smooth-track passage, every step coarse, moved the indicators by under
-/// 0.5 % against the contact's 1e-4 s throughout (docs/method/vehicle-track.md, "Coarse
-/// steps away from the defects").
-const COARSE_STEP: f64 = 5e-4;
-
-/// Time step for the contact dynamics: [`CONTACT_STEP`] / omega of the contact, and at
-/// least eight steps across the shortest defect feature the wheel's centre sees
-/// ([`SeenProfile::shortest_feature`]).
-fn auto_time_step(
-    hertz: &Hertz,
-    wheel_load: f64,
-    wheel_mass: f64,
-    track: &TrackConfig,
-    feature: Option<f64>,
-    speed: f64,
-) -> f64 {
-    let k = hertz.tangent(hertz.compression(wheel_load));
-    let rail = track.rail_mass * track.sleeper_spacing;
-    let omega = (k * (1.0 / wheel_mass + 1.0 / rail)).sqrt();
-    let contact = CONTACT_STEP / omega;
-    feature.map_or(contact, |l| contact.min(l / (8.0 * speed)))
-}
-
 /// The sizes of a passage, known before anything is allocated (the run's budget).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PassagePlan {
@@ -475,8 +399,14 @@ pub struct PassagePlan {
     pub duration: f64,
     /// Time step (s): `track.time_step` or the automatic one.
     pub dt: f64,
-    /// Time steps of the passage.
+    /// Time steps of `dt` the passage spans.
     pub steps: f64,
+    /// About how many of them it takes as coarse steps away from the rail defects (each
+    /// several `dt`: `track_summary.json`'s `coarse_time_step`), from where each wheel is
+    /// when (a wheel thrown off the rail and the steps' alignment make a few more fine).
+    pub coarse_steps: f64,
+    /// The steps of `dt` it takes: `steps` less those the coarse steps span.
+    pub fine_steps: f64,
     /// Output rows (one every `track.output_interval`).
     pub rows: f64,
     /// Sleepers whose loads go to the soil.
@@ -507,9 +437,27 @@ pub fn plan(
     let span = (units - 1.0) * unit_length + unit.axle_span;
     let travel = travel(track, span);
     let speed = train.speed();
-    let (_, _, dt) = contact_and_step(train, track, defects, &unit, span)?;
+    let (profile, _, dt) = contact_and_step(train, track, defects, &unit, span)?;
     let duration = travel / speed;
     let steps = (duration / dt).ceil();
+    let first_axle = track.export_from - track.lead_in;
+    let starts = (0..train.units()).flat_map(|k| {
+        unit.wheels
+            .iter()
+            .map(move |w| first_axle + w.offset - k as f64 * unit_length)
+    });
+    let coarse = coarse_factor(dt, track.time_step.is_none(), track.ballast, &profile);
+    let coarse_steps = match (coarse, profile.rail_spans()) {
+        (Some(q), Some(stretches)) if speed > 0.0 => {
+            let fine: f64 = integrator::fine_spans(&stretches, starts, speed)
+                .iter()
+                .map(|&(a, b)| (b.min(duration) - a.max(0.0)).max(0.0))
+                .sum();
+            ((duration - fine) / (q as f64 * dt)).floor()
+        }
+        _ => 0.0,
+    };
+    let coarse = coarse.unwrap_or(1) as f64;
     let modelled = reach_ahead(track, travel) + span + 2.0 * track.end_margin;
     let sleepers = (modelled / track.sleeper_spacing).ceil() + 2.0;
     let nodes = (sleepers - 1.0) * track.elements_per_bay as f64 + 1.0;
@@ -517,6 +465,8 @@ pub fn plan(
         duration,
         dt,
         steps,
+        coarse_steps,
+        fine_steps: (steps - coarse * coarse_steps).max(0.0),
         rows: steps / (track.output_interval / dt).round().max(1.0),
         exported_sleepers: ((track.export_to - track.export_from) / track.sleeper_spacing).floor()
             + 1.0,

@@ -1,24 +1,29 @@
-//! Shared pieces of the vehicle/track stage's tests: one AM96 unit, a passage of it, and
+//! Shared pieces of the vehicle/track stage's tests: AM96 units, a passage of them, and
 //! how far two passages' series are apart.
 
 use railvib::track::{
     self, DefectConfig, DefectSpec, Speed, StageOutput, TrackConfig, TrainConfig,
 };
 
-/// One AM96 unit (three cars, 12 axles) at 120 km/h.
-fn unit() -> TrainConfig {
+/// `units` AM96 units (three cars, 12 axles each) at 120 km/h.
+pub fn train(units: usize) -> TrainConfig {
     TrainConfig {
         speed_kmh: Speed::from_kmh(120.0),
-        units: Some(1),
+        units: Some(units),
         cars: railvib::track::TrainPreset::Am96.entry().unit(),
         ..Default::default()
     }
 }
 
-/// The unit's passage over `list` on track `t`.
+/// The passage of one unit over `list` on track `t`.
 pub fn run(t: &TrackConfig, list: Vec<DefectSpec>) -> StageOutput {
+    run_of(&train(1), t, list)
+}
+
+/// The passage of `train` over `list` on track `t`.
+pub fn run_of(train: &TrainConfig, t: &TrackConfig, list: Vec<DefectSpec>) -> StageOutput {
     track::run(
-        &unit(),
+        train,
         t,
         &DefectConfig { list },
         &railvib::observe::Silent,

@@ -193,36 +193,49 @@ impl Inside {
 
 impl Simulation<'_> {
     /// The times (s) at which some wheel is within reach of a rail defect's stretch
-    /// (`SeenProfile::rail_spans`): from [`LEAD_TIME`] before it reaches the stretch
-    /// until [`RING_TIME`] after it leaves, merged; empty on level rail. All time when a
-    /// feature acts anywhere (a flat, a roughness) or the train stands (`Setup::coarse`
-    /// asks for no coarse step then).
+    /// ([`fine_spans`]); all time when a feature acts anywhere (a flat, a roughness) or the
+    /// train stands (`Setup::coarse` asks for no coarse step then).
     pub(super) fn fine_spans(&self) -> Vec<(f64, f64)> {
-        let Some(stretches) = self.profile.rail_spans().filter(|_| self.speed > 0.0) else {
-            return vec![(f64::NEG_INFINITY, f64::INFINITY)];
-        };
-        let mut spans: Vec<(f64, f64)> = stretches
-            .iter()
-            .flat_map(|&(from, to)| {
-                (0..self.vehicle.wheels.len()).map(move |j| {
-                    let x0 = self.wheel_x(j, 0.0);
-                    (
-                        (from - x0) / self.speed - LEAD_TIME,
-                        (to - x0) / self.speed + RING_TIME,
-                    )
-                })
-            })
-            .collect();
-        spans.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let mut merged: Vec<(f64, f64)> = Vec::new();
-        for (a, b) in spans {
-            match merged.last_mut() {
-                Some(last) if a <= last.1 => last.1 = last.1.max(b),
-                _ => merged.push((a, b)),
-            }
+        match self.profile.rail_spans().filter(|_| self.speed > 0.0) {
+            Some(stretches) => fine_spans(
+                &stretches,
+                (0..self.vehicle.wheels.len()).map(|j| self.wheel_x(j, 0.0)),
+                self.speed,
+            ),
+            None => vec![(f64::NEG_INFINITY, f64::INFINITY)],
         }
-        merged
     }
+}
+
+/// The times (s) at which a wheel starting at one of `starts` (m, at t = 0) and running at
+/// `speed` (m/s, > 0) is within reach of one of the rail defects' `stretches`
+/// (`SeenProfile::rail_spans`): from [`LEAD_TIME`] before it reaches the stretch until
+/// [`RING_TIME`] after it leaves, merged, in increasing time; empty on level rail.
+pub(in crate::track) fn fine_spans(
+    stretches: &[(f64, f64)],
+    starts: impl Iterator<Item = f64> + Clone,
+    speed: f64,
+) -> Vec<(f64, f64)> {
+    let mut spans: Vec<(f64, f64)> = stretches
+        .iter()
+        .flat_map(|&(from, to)| {
+            starts.clone().map(move |x0| {
+                (
+                    (from - x0) / speed - LEAD_TIME,
+                    (to - x0) / speed + RING_TIME,
+                )
+            })
+        })
+        .collect();
+    spans.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut merged: Vec<(f64, f64)> = Vec::new();
+    for (a, b) in spans {
+        match merged.last_mut() {
+            Some(last) if a <= last.1 => last.1 = last.1.max(b),
+            _ => merged.push((a, b)),
+        }
+    }
+    merged
 }
 
 #[cfg(test)]
