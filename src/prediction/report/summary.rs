@@ -177,6 +177,9 @@ fn model_facts(p: &Prediction) -> Vec<(String, String)> {
     if let Some(f) = &p.foundation {
         mesh.push(("track foundation".to_string(), f.describe()));
     }
+    if let Some(steps) = track_steps(p) {
+        mesh.push(("vehicle/track step".to_string(), steps));
+    }
     let taper = s.coupling.as_ref().map_or(0.0, |c| c.taper_length);
     mesh.push((
         "sleeper loads on the soil".to_string(),
@@ -186,6 +189,34 @@ fn model_facts(p: &Prediction) -> Vec<(String, String)> {
         ),
     ));
     mesh
+}
+
+/// The vehicle/track stage's step and, where it took them, its coarse steps away from the
+/// rail defects, per passage; None when the loads were given.
+fn track_steps(p: &Prediction) -> Option<String> {
+    let runs: Vec<_> = p
+        .passages
+        .iter()
+        .filter_map(|r| r.track.as_ref().map(|t| (r.kind.label(), &t.summary)))
+        .collect();
+    let (_, first) = runs.first()?;
+    let how = if first.time_step_automatic {
+        "automatic: the contact's"
+    } else {
+        "track.time_step"
+    };
+    let mut out = format!("{:.4e} s ({how})", first.time_step);
+    if let Some(coarse) = first.coarse_time_step {
+        let taken: Vec<String> = runs
+            .iter()
+            .map(|(label, s)| format!("{label} passage {} of {}", s.coarse_steps, s.steps))
+            .collect();
+        out += &format!(
+            "; {coarse:.4e} s away from the rail defects: {} steps coarse",
+            taken.join(", ")
+        );
+    }
+    Some(out)
 }
 
 /// The indicators' columns and one row per receiver and passage (mm/s, mm/s^2, dB).
