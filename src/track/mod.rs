@@ -401,9 +401,10 @@ pub struct PassagePlan {
     pub dt: f64,
     /// Time steps of `dt` the passage spans.
     pub steps: f64,
-    /// About how many of them it takes as coarse steps away from the rail defects (each
-    /// several `dt`: `track_summary.json`'s `coarse_time_step`), from where each wheel is
-    /// when (a wheel thrown off the rail and the steps' alignment make a few more fine).
+    /// About how many coarse steps (each several `dt`: `track_summary.json`'s
+    /// `coarse_time_step`) it takes away from the rail defects, from when each wheel of the
+    /// consist is near one; a wheel thrown off the rail keeps the steps fine for longer
+    /// than this counts.
     pub coarse_steps: f64,
     /// The steps of `dt` it takes: `steps` less those the coarse steps span.
     pub fine_steps: f64,
