@@ -138,7 +138,8 @@ fn a_smooth_track_takes_coarse_steps_throughout() {
 
 /// The plan (`track::plan`, nothing run: what the run's budget counts) finds the coarse and
 /// fine steps a passage takes from where each wheel of the consist starts: one and two
-/// units over a step-up and a gap, two on level rail, and a flat (fine throughout). Both
+/// units over a step-up and a gap (two units: the second's wheels one unit length behind),
+/// two on level rail, and a flat (fine throughout). Both
 /// span the passage; the coarse steps agree to 1 % where the wheels stay on the rail
 /// (measured: the gap 5 996 planned, 5 989 taken; level rail 12 811 both). Where a wheel
 /// leaves it (the step-up) the run stays fine for 0.1 s after each landing, so the plan
@@ -149,6 +150,7 @@ fn the_plan_counts_the_steps_a_passage_takes() {
         (1, vec![STEP_UP]),
         (2, vec![STEP_UP]),
         (1, vec![GAP]),
+        (2, vec![GAP]),
         (2, Vec::new()),
         (1, vec![FLAT]),
     ];

@@ -447,8 +447,8 @@ pub fn plan(
             .iter()
             .map(move |w| first_axle + w.offset - k as f64 * unit_length)
     });
-    let coarse = coarse_factor(dt, track.time_step.is_none(), track.ballast, &profile);
-    let coarse_steps = match (coarse, profile.rail_spans()) {
+    let factor = coarse_factor(dt, track.time_step.is_none(), track.ballast, &profile);
+    let coarse_steps = match (factor, profile.rail_spans()) {
         (Some(q), Some(stretches)) if speed > 0.0 => {
             let fine: f64 = integrator::fine_spans(&stretches, starts, speed)
                 .iter()
@@ -458,7 +458,6 @@ pub fn plan(
         }
         _ => 0.0,
     };
-    let coarse = coarse.unwrap_or(1) as f64;
     let modelled = reach_ahead(track, travel) + span + 2.0 * track.end_margin;
     let sleepers = (modelled / track.sleeper_spacing).ceil() + 2.0;
     let nodes = (sleepers - 1.0) * track.elements_per_bay as f64 + 1.0;
@@ -467,7 +466,7 @@ pub fn plan(
         dt,
         steps,
         coarse_steps,
-        fine_steps: (steps - coarse * coarse_steps).max(0.0),
+        fine_steps: (steps - factor.unwrap_or(1) as f64 * coarse_steps).max(0.0),
         rows: steps / (track.output_interval / dt).round().max(1.0),
         exported_sleepers: ((track.export_to - track.export_from) / track.sleeper_spacing).floor()
             + 1.0,
