@@ -73,73 +73,107 @@ fn waves(s: &Stratum, k: f64, omega: f64, xi: f64) -> [Wave; 4] {
     ]
 }
 
-/// Solves `a x = b` in place by Gaussian elimination with partial pivoting; returns the
-/// determinant of `a` (0 when singular, `b` then left as it is).
-fn solve(a: &mut [Vec<C>], b: &mut [Vec<C>]) -> C {
-    let n = a.len();
-    let mut det = C::from(1.0);
-    for col in 0..n {
-        let Some(p) = (col..n).max_by(|&x, &y| a[x][col].norm().total_cmp(&a[y][col].norm()))
-        else {
-            return C::from(0.0);
-        };
-        if a[p][col].norm() == 0.0 {
-            return C::from(0.0);
-        }
-        if p != col {
-            a.swap(p, col);
-            b.swap(p, col);
-            det = -det;
-        }
-        let pivot = a[col][col];
-        det *= pivot;
-        let (pivot_row, pivot_b) = (a[col].clone(), b[col].clone());
-        for row in col + 1..n {
-            let f = a[row][col] / pivot;
-            if f.norm() == 0.0 {
-                continue;
-            }
-            for (x, p) in a[row][col..].iter_mut().zip(&pivot_row[col..]) {
-                *x -= f * p;
-            }
-            for (x, p) in b[row].iter_mut().zip(&pivot_b) {
-                *x -= f * p;
-            }
-        }
-    }
-    for row in (0..n).rev() {
-        for c in 0..b[row].len() {
-            let mut v = b[row][c];
-            for j in row + 1..n {
-                v -= a[row][j] * b[j][c];
-            }
-            b[row][c] = v / a[row][row];
-        }
-    }
-    det
+/// A square matrix of `n` rows and `m` right-hand sides beside it, row-major in one buffer
+/// each: the stack's matrices are small (4 x 4 per layer) and built a million times per
+/// site, so they live in two allocations instead of one per row.
+struct System {
+    n: usize,
+    m: usize,
+    a: Vec<C>,
+    b: Vec<C>,
 }
 
-/// `t u^-1` for square `u`, `t` (rows of u's size): the stiffness of waves whose face
-/// displacements are `u` and face forces `t`.
-fn stiffness_of(u: Vec<Vec<C>>, t: Vec<Vec<C>>) -> Vec<Vec<C>> {
+impl System {
+    fn zeros(n: usize, m: usize) -> Self {
+        System {
+            n,
+            m,
+            a: vec![C::from(0.0); n * n],
+            b: vec![C::from(0.0); n * m],
+        }
+    }
+
+    /// Solves `a x = b` in place by Gaussian elimination with partial pivoting (x left in
+    /// `b`); returns the determinant of `a` (0 when singular, `b` then left as it is).
+    fn solve(&mut self) -> C {
+        let System { n, m, a, b } = self;
+        let (n, m) = (*n, *m);
+        let zero = |z: C| z.re == 0.0 && z.im == 0.0;
+        let mut det = C::from(1.0);
+        for col in 0..n {
+            // |z|^2 orders the pivots as |z| does, without its square root.
+            let Some(p) = (col..n).max_by(|&x, &y| {
+                a[x * n + col]
+                    .norm_sqr()
+                    .total_cmp(&a[y * n + col].norm_sqr())
+            }) else {
+                return C::from(0.0);
+            };
+            if zero(a[p * n + col]) {
+                return C::from(0.0);
+            }
+            if p != col {
+                for j in 0..n {
+                    a.swap(p * n + j, col * n + j);
+                }
+                for j in 0..m {
+                    b.swap(p * m + j, col * m + j);
+                }
+                det = -det;
+            }
+            let pivot = a[col * n + col];
+            det *= pivot;
+            for row in col + 1..n {
+                let f = a[row * n + col] / pivot;
+                if zero(f) {
+                    continue;
+                }
+                for j in col..n {
+                    let p = a[col * n + j];
+                    a[row * n + j] -= f * p;
+                }
+                for j in 0..m {
+                    let p = b[col * m + j];
+                    b[row * m + j] -= f * p;
+                }
+            }
+        }
+        for row in (0..n).rev() {
+            for c in 0..m {
+                let mut v = b[row * m + c];
+                for j in row + 1..n {
+                    v -= a[row * n + j] * b[j * m + c];
+                }
+                b[row * m + c] = v / a[row * n + row];
+            }
+        }
+        det
+    }
+}
+
+/// `t u^-1` for square `u`, `t` (`n` x `n`, row-major): the stiffness of waves whose face
+/// displacements are `u` and face forces `t`, row-major.
+fn stiffness_of(n: usize, u: &[C], t: &[C]) -> Vec<C> {
     // K = T U^-1  <=>  U^T K^T = T^T.
-    let n = u.len();
-    let mut ut: Vec<Vec<C>> = (0..n).map(|i| (0..n).map(|j| u[j][i]).collect()).collect();
-    let mut tt: Vec<Vec<C>> = (0..n).map(|i| (0..n).map(|j| t[j][i]).collect()).collect();
-    solve(&mut ut, &mut tt);
-    (0..n).map(|i| (0..n).map(|j| tt[j][i]).collect()).collect()
+    let mut system = System::zeros(n, n);
+    for i in 0..n {
+        for j in 0..n {
+            system.a[i * n + j] = u[j * n + i];
+            system.b[i * n + j] = t[j * n + i];
+        }
+    }
+    system.solve();
+    let kt = &system.b;
+    (0..n * n).map(|ij| kt[(ij % n) * n + ij / n]).collect()
 }
 
 /// The 4x4 stiffness of a layer of `thickness` (dofs: u_x, u_z at the top, then at the
-/// bottom; forces on the layer per unit area).
-fn layer(s: &Stratum, thickness: f64, k: f64, omega: f64, xi: f64) -> Vec<Vec<C>> {
+/// bottom; forces on the layer per unit area), row-major.
+fn layer(s: &Stratum, thickness: f64, k: f64, omega: f64, xi: f64) -> Vec<C> {
     let w = waves(s, k, omega, xi);
     // Down-going waves are referenced at the top, up-going ones at the bottom: every
     // factor is e^{-k h r} or 1.
-    let (mut u, mut t) = (
-        vec![vec![C::from(0.0); 4]; 4],
-        vec![vec![C::from(0.0); 4]; 4],
-    );
+    let (mut u, mut t) = ([C::from(0.0); 16], [C::from(0.0); 16]);
     for (j, wave) in w.iter().enumerate() {
         let down = j % 2 == 0;
         let across = (wave.gamma * if down { k * thickness } else { -k * thickness }).exp();
@@ -149,46 +183,44 @@ fn layer(s: &Stratum, thickness: f64, k: f64, omega: f64, xi: f64) -> Vec<Vec<C>
             (across, C::from(1.0))
         };
         for d in 0..2 {
-            u[d][j] = wave.u[d] * top;
-            u[2 + d][j] = wave.u[d] * bottom;
-            t[d][j] = -wave.t[d] * top;
-            t[2 + d][j] = wave.t[d] * bottom;
+            u[d * 4 + j] = wave.u[d] * top;
+            u[(2 + d) * 4 + j] = wave.u[d] * bottom;
+            t[d * 4 + j] = -wave.t[d] * top;
+            t[(2 + d) * 4 + j] = wave.t[d] * bottom;
         }
     }
-    stiffness_of(u, t)
+    stiffness_of(4, &u, &t)
 }
 
-/// The 2x2 stiffness of the half-space at its top (its down-going waves only).
-fn half_space(s: &Stratum, k: f64, omega: f64, xi: f64) -> Vec<Vec<C>> {
+/// The 2x2 stiffness of the half-space at its top (its down-going waves only), row-major.
+fn half_space(s: &Stratum, k: f64, omega: f64, xi: f64) -> Vec<C> {
     let w = waves(s, k, omega, xi);
-    let (mut u, mut t) = (
-        vec![vec![C::from(0.0); 2]; 2],
-        vec![vec![C::from(0.0); 2]; 2],
-    );
+    let (mut u, mut t) = ([C::from(0.0); 4], [C::from(0.0); 4]);
     for (j, wave) in [&w[0], &w[2]].into_iter().enumerate() {
         for d in 0..2 {
-            u[d][j] = wave.u[d];
-            t[d][j] = -wave.t[d];
+            u[d * 2 + j] = wave.u[d];
+            t[d * 2 + j] = -wave.t[d];
         }
     }
-    stiffness_of(u, t)
+    stiffness_of(2, &u, &t)
 }
 
-/// The assembled stiffness of the stack (2 dofs per interface, the surface first).
-fn assembled(p: &Profile, k: f64, omega: f64, xi: f64) -> Vec<Vec<C>> {
+/// The assembled stiffness of the stack (2 dofs per interface, the surface first), with
+/// `rhs` right-hand sides at zero beside it.
+fn assembled(p: &Profile, k: f64, omega: f64, xi: f64, rhs: usize) -> System {
     let n = 2 * (p.layers.len() + 1);
-    let mut g = vec![vec![C::from(0.0); n]; n];
-    let mut add = |at: usize, m: &[Vec<C>]| {
-        for (i, row) in m.iter().enumerate() {
-            for (j, v) in row.iter().enumerate() {
-                g[at + i][at + j] += v;
+    let mut g = System::zeros(n, rhs);
+    let mut add = |at: usize, size: usize, m: &[C]| {
+        for i in 0..size {
+            for j in 0..size {
+                g.a[(at + i) * n + at + j] += m[i * size + j];
             }
         }
     };
     for (j, (s, h)) in p.layers.iter().enumerate() {
-        add(2 * j, &layer(s, *h, k, omega, xi));
+        add(2 * j, 4, &layer(s, *h, k, omega, xi));
     }
-    add(n - 2, &half_space(&p.half_space, k, omega, xi));
+    add(n - 2, 2, &half_space(&p.half_space, k, omega, xi));
     g
 }
 
@@ -197,25 +229,21 @@ fn assembled(p: &Profile, k: f64, omega: f64, xi: f64) -> Vec<Vec<C>> {
 /// displacements in quadrature with the horizontal ones make K Hermitian-congruent to a
 /// real matrix); its zeros are the modes, its poles the layers' clamped-clamped resonances.
 pub fn secular(p: &Profile, k: f64, c: f64) -> f64 {
-    let mut g = assembled(p, k, k * c, 0.0);
-    let mut none: Vec<Vec<C>> = vec![Vec::new(); g.len()];
+    let mut g = assembled(p, k, k * c, 0.0, 0);
     // Scaled by the half-space's S modulus and k per dof, so the value stays near 1.
     let scale = C::from(p.half_space.density * p.half_space.cs.powi(2) * k);
-    for row in g.iter_mut() {
-        for v in row.iter_mut() {
-            *v /= scale;
-        }
+    for v in g.a.iter_mut() {
+        *v /= scale;
     }
-    solve(&mut g, &mut none).re
+    g.solve().re
 }
 
 /// The vertical surface displacement under a unit vertical traction e^{i(omega t - k x)}
 /// (m/Pa) on the stack with hysteretic damping `xi`: the ground's Green's function at
 /// radial wavenumber k.
 pub fn surface_compliance(p: &Profile, k: f64, omega: f64, xi: f64) -> C {
-    let mut g = assembled(p, k, omega, xi);
-    let mut f = vec![vec![C::from(0.0)]; g.len()];
-    f[1][0] = C::from(1.0);
-    solve(&mut g, &mut f);
-    f[1][0]
+    let mut g = assembled(p, k, omega, xi, 1);
+    g.b[1] = C::from(1.0);
+    g.solve();
+    g.b[1]
 }

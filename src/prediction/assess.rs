@@ -1,6 +1,8 @@
 //! The indicators of a prediction: every passage's receivers assessed (ISO 2631-2, DIN
 //! 4150, FTA, PPV, spectra) and the PPV decay with distance fitted.
 
+use rayon::prelude::*;
+
 use super::soil_method::SoilPassage;
 use super::track_stage::Passage;
 use super::{PassageResult, PredictionError, train_geometry};
@@ -25,22 +27,29 @@ pub(super) fn passages(
         let kind = p.kind;
         let traces = &out.traces;
         let dt = traces.time.get(1).map_or(dt, |t1| t1 - traces.time[0]);
-        let mut indicators = Vec::new();
-        let mut records = Vec::new();
-        for (r, name) in traces.names.iter().enumerate() {
-            let [vx, vy, vz] = [0, 1, 2].map(|c| traces.component(r, c));
-            let trace = ReceiverTrace::xyz(name, &vx, &vy, &vz);
-            indicators.push(assess_receiver(&trace, dt, &acfg).map_err(|source| {
-                PredictionError::Indicators {
+        let components = |r: usize| [0, 1, 2].map(|c| traces.component(r, c));
+        // Each receiver's indicators are a few filters and spectra of its own record.
+        let indicators = (traces.names.par_iter().enumerate())
+            .map(|(r, name)| {
+                let [vx, vy, vz] = components(r);
+                let trace = ReceiverTrace::xyz(name, &vx, &vy, &vz);
+                assess_receiver(&trace, dt, &acfg).map_err(|source| PredictionError::Indicators {
                     receiver: name.clone(),
                     passage: kind,
                     source,
-                }
-            })?);
-            if built.resolved.buildings.iter().any(|b| &b.receiver == name) {
-                records.push((name, [vx, vy, vz]));
-            }
-        }
+                })
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let records: Vec<_> = (traces.names.iter().enumerate())
+            .filter(|(_, name)| {
+                built
+                    .resolved
+                    .buildings
+                    .iter()
+                    .any(|b| &b.receiver == *name)
+            })
+            .map(|(r, name)| (name, components(r)))
+            .collect();
         let receivers: Vec<ReceiverTrace> = records
             .iter()
             .map(|(name, [vx, vy, vz])| ReceiverTrace::xyz(name, vx, vy, vz))

@@ -37,6 +37,8 @@ pub mod spectral;
 pub mod stepper;
 pub mod work;
 
+use std::fmt::Write as _;
+
 use rayon::prelude::*;
 
 use crate::soil::loads::LoadSet;
@@ -116,14 +118,14 @@ impl Traces {
         }
         s.push('\n');
         let n = self.names.len();
-        for (i, t) in self.time.iter().enumerate() {
-            s.push_str(&format!("{t:.9e}"));
+        let rows = crate::io::csv::rows(self.time.len(), |i, row| {
+            write!(row, "{:.9e}", self.time[i]).unwrap();
             for v in &self.data[i * n..(i + 1) * n] {
-                s.push_str(&format!(",{:.6e},{:.6e},{:.6e}", v[0], v[1], v[2]));
+                write!(row, ",{:.6e},{:.6e},{:.6e}", v[0], v[1], v[2]).unwrap();
             }
-            s.push('\n');
-        }
-        s
+            row.push('\n');
+        });
+        s + &rows.concat()
     }
 }
 

@@ -1,6 +1,7 @@
 //! Sleeper load time histories: the stage's output consumed by the soil stage.
 
 use std::fmt::Write as _;
+use std::io::Write as _;
 use std::path::Path;
 
 use super::TrackError;
@@ -229,17 +230,19 @@ pub fn write_columns(
     times: &[f64],
     columns: &[Vec<f64>],
 ) -> Result<(), TrackError> {
-    let mut out = String::from("time_s");
-    for h in headers {
-        write!(out, ",{h}").unwrap();
-    }
-    out.push('\n');
-    for (n, t) in times.iter().enumerate() {
-        write!(out, "{t:.9e}").unwrap();
+    let io = |e| TrackError::Io(path.display().to_string(), e);
+    let mut out = std::io::BufWriter::new(std::fs::File::create(path).map_err(io)?);
+    let header = std::iter::once("time_s").chain(headers.iter().map(String::as_str));
+    writeln!(out, "{}", header.collect::<Vec<_>>().join(",")).map_err(io)?;
+    let rows = crate::io::csv::rows(times.len(), |n, row| {
+        write!(row, "{:.9e}", times[n]).unwrap();
         for c in columns {
-            write!(out, ",{:.9e}", c[n]).unwrap();
+            write!(row, ",{:.9e}", c[n]).unwrap();
         }
-        out.push('\n');
+        row.push('\n');
+    });
+    for chunk in rows {
+        out.write_all(chunk.as_bytes()).map_err(io)?;
     }
-    std::fs::write(path, out).map_err(|e| TrackError::Io(path.display().to_string(), e))
+    out.flush().map_err(io)
 }
