@@ -1,8 +1,8 @@
 //! Receiver traces and surface fields of a passage from the impulse responses:
 //! v(n) = sum over sleepers k of sum_m h_k(n - m) F_k(m), with F_k sampled at the soil time
-//! step exactly as the direct run samples it, summed in the frequency domain (f64 real
-//! transforms, zero-padded to at least the full linear convolution's length, so nothing
-//! wraps). The loads are low-passed before they get here, so the sum runs over the bins of
+//! step exactly as the direct run samples it, summed in the frequency domain (real
+//! transforms in [`Real`] precision, zero-padded to at least the full linear convolution's
+//! length, so nothing wraps). The loads are low-passed before they get here, so the sum runs over the bins of
 //! their band only; the rest of each product is zero to the loads' round-off (their linear
 //! interpolation onto the soil step leaves images near the load table's rate, where the
 //! damped soil answers nothing).
@@ -24,12 +24,20 @@ use crate::soil::loads::TimeFunction;
 use crate::solver::Traces;
 use crate::track::SleeperLoads;
 
+/// The precision of the transforms and the sums over sleepers: f32, as the responses it
+/// convolves (the impulse runs record f32) and the traces it gives. On the default scenario
+/// the traces stay within 2e-5 of each trace's peak of the f64 transforms' (1.8e-5 at the
+/// smooth passage's farthest receivers, 1e-6 on the defect passage; its indicators the
+/// same to 0.01 %), and the convolution takes 4.9 s instead of 6.4 s; the unit test
+/// `the_f32_transforms_give_the_f64_direct_sum` holds it against the f64 sum.
+pub(crate) type Real = f32;
+
 /// Bins 0..=band of a real signal's transform, real and imaginary parts apart: the sums
 /// over sleepers then vectorise without the shuffles interleaved complex numbers take.
 #[derive(Clone)]
 struct Spectrum {
-    re: Vec<f64>,
-    im: Vec<f64>,
+    re: Vec<Real>,
+    im: Vec<Real>,
 }
 
 impl Spectrum {
@@ -41,7 +49,7 @@ impl Spectrum {
     }
 
     /// self += sign h f, bin by bin.
-    fn add_product(&mut self, h: &Spectrum, f: &Spectrum, sign: f64) {
+    fn add_product(&mut self, h: &Spectrum, f: &Spectrum, sign: Real) {
         let n = self.re.len();
         let (re, im) = (&mut self.re[..n], &mut self.im[..n]);
         let (hr, hi, fr, fi) = (&h.re[..n], &h.im[..n], &f.re[..n], &f.im[..n]);
@@ -90,8 +98,8 @@ struct Transforms {
     size: usize,
     /// Bins 0..=band carry the loads' band (the rest of each spectrum is dropped).
     band: usize,
-    forward: Arc<dyn RealToComplex<f64>>,
-    inverse: Arc<dyn ComplexToReal<f64>>,
+    forward: Arc<dyn RealToComplex<Real>>,
+    inverse: Arc<dyn ComplexToReal<Real>>,
 }
 
 impl Transforms {
@@ -105,8 +113,8 @@ impl Transforms {
         }
     }
 
-    fn spectrum(&self, samples: impl Iterator<Item = f64>) -> Spectrum {
-        let mut buf: Vec<f64> = samples.collect();
+    fn spectrum(&self, samples: impl Iterator<Item = Real>) -> Spectrum {
+        let mut buf: Vec<Real> = samples.collect();
         buf.resize(self.size, 0.0);
         let mut bins = self.forward.make_output_vec();
         self.forward
@@ -122,8 +130,8 @@ impl Transforms {
     }
 
     /// The first `n` samples of the real signal whose bins 0..=band are `half`.
-    fn samples(&self, half: &Spectrum, n: usize) -> Vec<f64> {
-        let mut spectrum: Vec<Complex<f64>> = (half.re.iter().zip(&half.im))
+    fn samples(&self, half: &Spectrum, n: usize) -> Vec<Real> {
+        let mut spectrum: Vec<Complex<Real>> = (half.re.iter().zip(&half.im))
             .map(|(&re, &im)| Complex::new(re, im))
             .collect();
         spectrum.resize(self.size / 2 + 1, Complex::default());
@@ -137,7 +145,7 @@ impl Transforms {
         self.inverse
             .process(&mut spectrum, &mut out)
             .expect("a real signal's spectrum in buffers of the transform's own lengths");
-        let scale = 1.0 / self.size as f64;
+        let scale = 1.0 / self.size as Real;
         out.truncate(n);
         for v in &mut out {
             *v *= scale;
@@ -149,7 +157,7 @@ impl Transforms {
 /// Spectra of the three components of one recorded point's response.
 fn point_spectra(t: &TransferFunctions, fft: &Transforms, point: usize) -> [Spectrum; 3] {
     let np = t.points.len();
-    [0, 1, 2].map(|c| fft.spectrum((0..t.steps).map(|n| t.data[n * np + point][c] as f64)))
+    [0, 1, 2].map(|c| fft.spectrum((0..t.steps).map(|n| t.data[n * np + point][c])))
 }
 
 /// The spectra of every point the `taps` use.
@@ -173,12 +181,12 @@ fn sum_over_sleepers(
     fft: &Transforms,
     h: &HashMap<u32, [Spectrum; 3]>,
     n: usize,
-) -> [Vec<f64>; 3] {
+) -> [Vec<Real>; 3] {
     let mut acc: [Spectrum; 3] = std::array::from_fn(|_| Spectrum::zeros(fft.band + 1));
     for (tap, f) in taps.iter().zip(loads) {
         let hs = &h[&tap.point];
         for (c, sign) in tap.signs().into_iter().enumerate() {
-            acc[c].add_product(&hs[c], f, sign);
+            acc[c].add_product(&hs[c], f, sign as Real);
         }
     }
     acc.map(|a| fft.samples(&a, n))
@@ -237,7 +245,7 @@ impl<'a> Prepared<'a> {
             .iter()
             .map(|p| {
                 p.par_iter()
-                    .map(|f| fft.spectrum(f.iter().copied()))
+                    .map(|f| fft.spectrum(f.iter().map(|&v| v as Real)))
                     .collect()
             })
             .collect();
@@ -271,10 +279,10 @@ impl<'a> Prepared<'a> {
 /// `ratio` = dt / dt_s: as they are on the same grid, else linearly interpolated (the far
 /// model's band is far below its sampling rate: at 1/50 of it linear interpolation is
 /// within 0.2 % of the band-limited signal; before the first sample v rises from 0).
-fn add_resampled(acc: &mut [f64], v: &[f64], ratio: f64) {
+fn add_resampled(acc: &mut [f64], v: &[Real], ratio: f64) {
     if ratio == 1.0 {
-        for (a, v) in acc.iter_mut().zip(v) {
-            *a += v;
+        for (a, &v) in acc.iter_mut().zip(v) {
+            *a += f64::from(v);
         }
         return;
     }
@@ -283,7 +291,7 @@ fn add_resampled(acc: &mut [f64], v: &[f64], ratio: f64) {
     // baseline x86-64 target, the loop's largest cost).
     let mut padded = Vec::with_capacity(v.len() + 2);
     padded.push(0.0);
-    padded.extend_from_slice(v);
+    padded.extend(v.iter().map(|&v| f64::from(v)));
     padded.push(0.0);
     for (n, a) in acc.iter_mut().enumerate() {
         let m = (n as f64 + 0.5) * ratio + 0.5;
@@ -414,12 +422,99 @@ pub(crate) fn respond(
 
 #[cfg(test)]
 mod tests {
-    use super::{add_resampled, fft_size};
+    use super::{Real, Share, add_resampled, fft_size, respond};
+    use crate::prediction::transfer::TransferFunctions;
+    use crate::prediction::transfer::plan::{MapGrid, Tap, TransferPlan};
+
+    /// The transforms' precision: a passage of 60 sleepers, each loaded by an axle's 80 kN
+    /// bump with a 2 kN ripple (the static load the smooth passage's quasi-static field
+    /// nearly cancels), through velocity responses that integrate to zero, against the
+    /// linear convolution summed directly in f64: measured 4.4e-7 of the peak (f32
+    /// round-off, 6e-8 per operation, over the transform's 13 stages and the sum).
+    #[test]
+    fn the_f32_transforms_give_the_f64_direct_sum() {
+        let (dt, steps, n, sleepers) = (2e-4, 600, 3000, 60);
+        let points: Vec<[f64; 2]> = (0..4).map(|p| [p as f64, 5.0]).collect();
+        let response = |p: usize, m: usize| -> [f32; 3] {
+            // The derivative of a pulse arriving later at farther points, and a ring.
+            let (a, w) = (40.0 + 30.0 * p as f64, 12.0);
+            let x = (m as f64 - a) / w;
+            let pulse = -x * (-0.5 * x * x).exp();
+            let ring = (-(m as f64) / 150.0).exp() * (m as f64 * 0.09).sin() * 0.05;
+            [0.3, 0.1, 1.0].map(|s| (1e-9 * s * (pulse + ring)) as f32)
+        };
+        let data = (0..steps)
+            .flat_map(|m| (0..points.len()).map(move |p| response(p, m)))
+            .collect();
+        let functions = TransferFunctions {
+            key: String::new(),
+            dt,
+            steps,
+            points: points.clone(),
+            data,
+        };
+        let taps: Vec<Tap> = (0..sleepers)
+            .map(|k| Tap {
+                point: (k % 4) as u32,
+                mirror_x: k % 3 == 0,
+                mirror_y: k % 5 == 0,
+            })
+            .collect();
+        let plan = TransferPlan {
+            points,
+            sleepers: (0..sleepers).map(|k| 0.6 * k as f64).collect(),
+            receivers: vec![taps.clone()],
+            map: MapGrid::default(),
+            footprints: Vec::new(),
+        };
+        let loads: Vec<Vec<f64>> = (0..sleepers)
+            .map(|k| {
+                (0..n)
+                    .map(|m| {
+                        let x = (m as f64 - 400.0 - 35.0 * k as f64) / 60.0;
+                        8e4 * (-x * x).exp() + 2e3 * (m as f64 * 0.37 + k as f64).sin()
+                    })
+                    .collect()
+            })
+            .collect();
+        let share = Share {
+            functions: &functions,
+            plan: &plan,
+            loads: vec![loads.clone()],
+            band_hz: 0.5 / dt,
+        };
+        let out = respond(&[share], dt, 0..n, &[], &["r".to_string()], false);
+        let traces = &out[0].traces;
+        let mut worst = 0.0f64;
+        let mut peak = 0.0f64;
+        for i in 0..n {
+            let mut direct = [0.0f64; 3];
+            for (tap, f) in taps.iter().zip(&loads) {
+                let sign = tap.signs();
+                let first = i.saturating_sub(steps - 1);
+                for (m, &fm) in f.iter().enumerate().take(i + 1).skip(first) {
+                    let h = response(tap.point as usize, i - m);
+                    for ((d, s), h) in direct.iter_mut().zip(sign).zip(h) {
+                        *d += s * f64::from(h) * fm;
+                    }
+                }
+            }
+            for (d, v) in direct.iter().zip(traces.data[i]) {
+                peak = peak.max(d.abs());
+                worst = worst.max((f64::from(v) - d).abs());
+            }
+        }
+        eprintln!(
+            "f32 transforms against the f64 sum: {:.2e} of the peak",
+            worst / peak
+        );
+        assert!(worst < 1e-5 * peak, "{:.2e} of the peak", worst / peak);
+    }
 
     #[test]
     fn resampling_interpolates_between_grids() {
         // A line sampled at (m + 1/2) * 3 onto (n + 1/2) * 1: exact inside, 0 before.
-        let v: Vec<f64> = (0..10).map(|m| (m as f64 + 0.5) * 3.0).collect();
+        let v: Vec<Real> = (0..10).map(|m| (m as Real + 0.5) * 3.0).collect();
         let mut acc = vec![0.0; 20];
         add_resampled(&mut acc, &v, 1.0 / 3.0);
         for (n, a) in acc.iter().enumerate().skip(2) {
