@@ -11,7 +11,7 @@ use crate::soil::model::{
     AbsorbingLayers, ModelError, ModelOptions, Resolution, SoilModel, SourceLine,
     element_materials, resolution_of,
 };
-use crate::soil::receivers::{Receiver, ReceiverOutside};
+use crate::soil::receivers::{Receiver, ReceiverOutside, SurfaceLocator};
 use crate::soil::spectral::{SpectralError, SpectralModel, SpectralOptions, SurfacePoints};
 use crate::solver::cpu::apply_spectral_stiffness;
 use crate::solver::spectral::SpectralReceiver;
@@ -368,10 +368,11 @@ impl Scenario {
         let n_steps = (r.solver.duration.unwrap_or(0.0) / model.dt).ceil() as usize;
         let mut loads = r.place_loads((&model).into(), &mesh)?;
         loads.resample(model.dt, n_steps);
+        let surface = SurfaceLocator::new(&model);
         let receivers = r
             .receivers
             .iter()
-            .map(|s| Receiver::on_surface(&model, &s.name, s.x, s.y))
+            .map(|s| surface.locate(&s.name, s.x, s.y))
             .collect::<Result<Vec<_>, _>>()?;
         Ok(Built {
             resolved: r,
