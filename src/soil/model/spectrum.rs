@@ -109,9 +109,10 @@ impl<'a> Operator<'a> {
         let sx: Vec<f64> = x.iter().zip(&self.scale).map(|(x, s)| x * s).collect();
         // Each element's w K_e x_e once, then each node sums its elements' rows in element
         // order. Gathering K_e's rows at each of its 8 nodes instead streams every matrix 8
-        // times (1.9x slower on the default's 750 k elements). The products are kept in
-        // f32, as the matrices are: half the memory, and a relative error of 6e-8 per
-        // contribution against the estimate's margin of 5e-3.
+        // times (1.9x slower on the default's 750 k elements). The products are computed
+        // and kept in f32, as the matrices are: half the memory, no conversion per entry
+        // (1.85 -> 1.39 s for the default's 41 products), and a relative error of 6e-8
+        // per operation against the estimate's margin of 5e-3.
         #[cfg(target_arch = "x86_64")]
         let avx2 = std::is_x86_feature_detected!("avx2");
         products
@@ -244,20 +245,26 @@ fn element_products<W: Fn(&ElementStiffness) -> f64>(
             *out = [0.0; DOFS];
             continue;
         }
-        let mut xe = [0.0f64; DOFS];
+        let mut xe = [0.0f32; DOFS];
         for (b, &nb) in op.conn[e].iter().enumerate() {
-            xe[3 * b..3 * b + 3].copy_from_slice(&sx[3 * nb as usize..][..3]);
+            for (x, &v) in xe[3 * b..3 * b + 3]
+                .iter_mut()
+                .zip(&sx[3 * nb as usize..][..3])
+            {
+                *x = v as f32;
+            }
         }
         // K_e is symmetric: its row c is its column c, so the product adds whole columns,
         // one independent lane per output row (a dot product per row would chain each add
         // on the one before).
-        let mut acc = [0.0f64; DOFS];
+        let mut acc = [0.0f32; DOFS];
         for (column, &xc) in k.matrix.chunks_exact(DOFS).zip(&xe) {
             for (a, &kc) in acc.iter_mut().zip(column) {
-                *a += f64::from(kc) * xc;
+                *a += kc * xc;
             }
         }
-        *out = acc.map(|v| (w * v) as f32);
+        let w = w as f32;
+        *out = acc.map(|v| w * v);
     }
 }
 
