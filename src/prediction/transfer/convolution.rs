@@ -1,7 +1,7 @@
 //! Receiver traces and surface fields of a passage from the impulse responses:
 //! v(n) = sum over sleepers k of sum_m h_k(n - m) F_k(m), with F_k sampled at the soil time
 //! step exactly as the direct run samples it, summed in the frequency domain (real
-//! transforms in [`Real`] precision, zero-padded to at least the full linear convolution's
+//! transforms in f32 (`Real`), zero-padded to at least the full linear convolution's
 //! length, so nothing wraps). The loads are low-passed before they get here, so the sum runs over the bins of
 //! their band only; the rest of each product is zero to the loads' round-off (their linear
 //! interpolation onto the soil step leaves images near the load table's rate, where the
