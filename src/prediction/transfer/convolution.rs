@@ -1,11 +1,11 @@
 //! Receiver traces and surface fields of a passage from the impulse responses:
 //! v(n) = sum over sleepers k of sum_m h_k(n - m) F_k(m), with F_k sampled at the soil time
 //! step exactly as the direct run samples it, summed in the frequency domain (real
-//! transforms in f32 (`Real`), zero-padded to at least the full linear convolution's
-//! length, so nothing wraps). The loads are low-passed before they get here, so the sum runs over the bins of
-//! their band only; the rest of each product is zero to the loads' round-off (their linear
-//! interpolation onto the soil step leaves images near the load table's rate, where the
-//! damped soil answers nothing).
+//! transforms in f32, `Real`, zero-padded to at least the full linear convolution's length,
+//! so nothing wraps). The loads are low-passed before they get here, so the sum runs over
+//! the bins of their band only; the rest of each product is zero to the loads' round-off
+//! (their linear interpolation onto the soil step leaves images near the load table's
+//! rate, where the damped soil answers nothing).
 //!
 //! A prediction may have several models' shares (the near model and the far stretch's
 //! coarser far model, [`super::far`]): each is convolved at its own step and its band, and
