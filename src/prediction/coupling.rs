@@ -2,6 +2,8 @@
 //! acts as a uniform traction over that sleeper's footprint on the embankment crest of the
 //! soil model.
 
+use rayon::prelude::*;
+
 use crate::scenario::CouplingConfig;
 use crate::soil::loads::{Footprint, LoadError, LoadSet, Placement, TimeFunction};
 use crate::track::SleeperLoads;
@@ -112,8 +114,9 @@ pub fn condition(
             low_pass_gain(f, cutoff)
         })
         .collect();
+    // Each sleeper's transform pair on its own (the far model's share is some 340 of them).
     let force = sleepers
-        .iter()
+        .par_iter()
         .map(|&k| {
             let w = weight[k];
             let mut buf: Vec<rustfft::num_complex::Complex<f64>> = loads.force[k]

@@ -196,7 +196,7 @@ fn sum_over_sleepers(
 pub fn sample_loads(loads: &SleeperLoads, dt: f64, n_steps: usize) -> Vec<Vec<f64>> {
     loads
         .force
-        .iter()
+        .par_iter()
         .map(|f| {
             let tf = TimeFunction::Table {
                 time: loads.times.clone(),
