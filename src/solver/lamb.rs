@@ -11,7 +11,7 @@ use crate::soil::material::Material;
 use crate::soil::mesh::Mesh;
 use crate::soil::mesh::structured::{Layer, MeshSpec, generate};
 use crate::soil::model::{ModelOptions, SoilModel};
-use crate::soil::receivers::Receiver;
+use crate::soil::receivers::SurfaceLocator;
 use crate::soil::spectral::{SpectralModel, SpectralOptions};
 use crate::solver::backend::Backend;
 use crate::solver::cpu::apply_spectral_stiffness;
@@ -214,10 +214,11 @@ pub fn run(
         band_limited: None,
     };
     let model = SoilModel::assemble(&mesh, &[material()], &opts)?;
+    let surface = SurfaceLocator::new(&model);
     let receivers = receiver_positions()
         .iter()
         .zip(DISTANCES)
-        .map(|(x, r)| Receiver::on_surface(&model, &format!("r{r}"), x[0], x[1]))
+        .map(|(x, r)| surface.locate(&format!("r{r}"), x[0], x[1]))
         .collect::<Result<Vec<_>, _>>()?;
     let mut loads = LoadSet::default();
     let (force, function) = load();

@@ -125,7 +125,8 @@ impl Traces {
             }
             row.push('\n');
         });
-        s + &rows.concat()
+        s.extend(rows);
+        s
     }
 }
 

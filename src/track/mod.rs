@@ -285,6 +285,11 @@ struct Setup {
     window: Option<f64>,
 }
 
+/// Where the first axle starts (m): `lead_in` before the exported sleepers.
+fn first_axle_start(track: &TrackConfig) -> f64 {
+    track.export_from - track.lead_in
+}
+
 /// Distance the first axle travels: from `lead_in` before the exported sleepers until the
 /// last axle (`span` behind it) is `lead_in` past them.
 fn travel(track: &TrackConfig, span: f64) -> f64 {
@@ -313,7 +318,7 @@ impl Setup {
         defects.validate(train.wheel_radius(), vehicle.wheels.len())?;
         let speed = train.speed();
         let span = vehicle.axle_span;
-        let first_axle = track.export_from - track.lead_in;
+        let first_axle = first_axle_start(track);
         let travel = travel(track, span);
         let mesh = Track::new(
             track,
@@ -441,7 +446,7 @@ pub fn plan(
     let (profile, _, dt) = contact_and_step(train, track, defects, &unit, span)?;
     let duration = travel / speed;
     let steps = (duration / dt).ceil();
-    let first_axle = track.export_from - track.lead_in;
+    let first_axle = first_axle_start(track);
     let starts = (0..train.units()).flat_map(|k| {
         unit.wheels
             .iter()

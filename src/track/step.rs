@@ -6,7 +6,9 @@ use super::config::BallastLaw;
 use super::contact::{self, Hertz};
 use super::defects::SeenProfile;
 use super::vehicle::Vehicle;
-use super::{DefectConfig, TrackConfig, TrackError, TrainConfig, roughness, travel};
+use super::{
+    DefectConfig, TrackConfig, TrackError, TrainConfig, first_axle_start, roughness, travel,
+};
 
 /// The Hertz contact, the defect profile the wheels see and the integration step
 /// (`track.time_step` or the automatic one). `vehicle` is the whole consist or one unit of
@@ -23,8 +25,8 @@ pub(super) fn contact_and_step(
     let roughness = match &track.roughness {
         Some(r) => {
             let r = roughness::Roughness::new(r)?;
-            let first_axle = track.export_from - track.lead_in;
-            r.check_covers([first_axle - span, first_axle + travel(track, span)])?;
+            let start = first_axle_start(track);
+            r.check_covers([start - span, start + travel(track, span)])?;
             Some(r)
         }
         None => None,
